@@ -1,0 +1,20 @@
+# Verification: image metrics, statistics, dump diffs, the Embree oracle, reports; and the
+# `reyes` command-line tool that drives both renderers and the checks.
+file(GLOB REYES_COMPARE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+add_library(reyes_compare STATIC ${REYES_COMPARE_SOURCES})
+target_include_directories(reyes_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(reyes_compare PUBLIC reyes_core reyes_io reyes_reference
+                      PRIVATE embree TBB::tbb nlohmann_json::nlohmann_json)
+target_include_directories(reyes_compare PRIVATE ${STB_INCLUDE_DIR})
+reyes_host_flags(reyes_compare)
+
+file(GLOB REYES_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
+add_executable(reyes ${REYES_CLI_SOURCES})
+target_link_libraries(reyes PRIVATE reyes_compare reyes_rib reyes_reference reyes_io
+                      CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+if(REYES_ENABLE_CUDA)
+  target_link_libraries(reyes PRIVATE reyes_gpu)
+  target_compile_definitions(reyes PRIVATE REYES_HAVE_GPU=1)
+endif()
+reyes_host_flags(reyes)
+set_target_properties(reyes PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -1,0 +1,14 @@
+// One qualifier for code that both the host compiler and nvcc build (pbrt-v4 style).
+// Shared headers never include CUDA headers: under nvcc the qualifier expands to
+// __host__ __device__, elsewhere to nothing.
+#pragma once
+
+#if defined(__CUDACC__)
+#define REYES_HD __host__ __device__
+#define REYES_INLINE __forceinline__
+#else
+#define REYES_HD
+#define REYES_INLINE inline
+#endif
+
+#define REYES_HDI REYES_HD REYES_INLINE

@@ -1,0 +1,29 @@
+# One GoogleTest executable per CTest label; every tests/<label>/*_test.cpp joins it.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(REYES_FIXTURES_DIR ${PROJECT_SOURCE_DIR}/fixtures)
+foreach(label unit oracle regression gpu slow)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/*_test.cpp)
+  if(NOT sources)
+    continue()
+  endif()
+  set(target reyes_${label}_tests)
+  add_executable(${target} ${sources})
+  target_link_libraries(${target} PRIVATE reyes_compare reyes_rib reyes_reference reyes_io
+                        GTest::gtest_main TBB::tbb)
+  if(REYES_ENABLE_CUDA)
+    target_link_libraries(${target} PRIVATE reyes_gpu)
+    target_compile_definitions(${target} PRIVATE REYES_HAVE_GPU=1)
+  endif()
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${GLM_INCLUDE_DIR})
+  target_compile_definitions(${target} PRIVATE REYES_FIXTURES_DIR="${REYES_FIXTURES_DIR}"
+                             REYES_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  reyes_host_flags(${target})
+  set(timeout 600)
+  if(label STREQUAL "slow")
+    set(timeout 1800)
+  endif()
+  gtest_discover_tests(${target} PROPERTIES LABELS ${label} TIMEOUT ${timeout}
+                       DISCOVERY_TIMEOUT 120)
+endforeach()
