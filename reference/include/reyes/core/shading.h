@@ -19,10 +19,11 @@ enum class SurfaceType : int32_t {
   kShowUV = 5,      // debug: (u, v, 0) of the primitive's parameter space
   kShowGrid = 6,    // debug: a flat colour per grid (hash of the grid id)
   kShowMicropolygon = 7,  // debug: a colour per micropolygon (hash of its id)
+  kDefault = 8,  // RenderMan's defaultsurface: Cs * (0.2 + 0.8 * facing ratio), needs no light
 };
 
 struct Material {
-  SurfaceType surface = SurfaceType::kMatte;
+  SurfaceType surface = SurfaceType::kDefault;
   float Cs[3] = {1, 1, 1};
   float Os[3] = {1, 1, 1};
   float Ka = 1, Kd = 1, Ks = 0.5f, roughness = 0.1f;
@@ -79,6 +80,8 @@ REYES_HD Vec3<T> shade_vertex(const Material& m, const Light* lights, int light_
       return hash_color<T>(sp.grid_id * 2654435761u + sp.vertex_id);
     case SurfaceType::kConstant:
       return Cs * Os;
+    case SurfaceType::kDefault:
+      return Cs * Os * (T(0.2) + T(0.8) * dot(Nf, V));
     default:
       break;
   }

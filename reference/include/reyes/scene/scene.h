@@ -2,6 +2,7 @@
 // renderer. Everything the pipeline reads is plain data; the RIB parser produces it.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -20,7 +21,16 @@ struct PixelFilter {
 };
 
 struct RenderOptions {
-  Camera camera;  // resolution, projection, screen window and clipping
+  Camera camera;  // derived: call update_camera() after changing any field below it
+  // What the RIB said, from which `camera` is derived.
+  int xres = 640, yres = 480;
+  float pixel_aspect = 1;
+  float frame_aspect = 0;  // FrameAspectRatio; 0 = from the resolution
+  bool screen_window_set = false;
+  double screen_window[4] = {-1, 1, -1, 1};  // left right bottom top
+  Projection projection = Projection::kOrthographic;  // the RenderMan default
+  float fov = 90;                                     // degrees, Projection "perspective" "fov"
+  double near_clip = 1e-3, far_clip = 1e30;           // Clipping (see README for the default)
   int pixel_samples_x = 2, pixel_samples_y = 2;  // PixelSamples (RenderMan default 2 2)
   float shading_rate = 1;                         // ShadingRate: micropolygon area in pixels
   PixelFilter filter;
@@ -44,6 +54,31 @@ struct Primitive {
   bool flip_normal = false; // Orientation/handedness: true when N = -(dPdu x dPdv) faces out
   uint32_t source_line = 0; // RIB line of the Patch/PatchMesh request, for messages
 };
+
+// Derives the camera (screen window, field of view, clipping) from the RIB options, following
+// the RenderMan rules: the default screen window spans [-1,1] on the shorter axis of the frame.
+inline void update_camera(RenderOptions& o) {
+  Camera& c = o.camera;
+  c.xres = o.xres;
+  c.yres = o.yres;
+  c.projection = o.projection;
+  double aspect = o.frame_aspect > 0 ? o.frame_aspect : double(o.xres) * o.pixel_aspect / o.yres;
+  if (o.screen_window_set) {
+    c.screen_left = o.screen_window[0];
+    c.screen_right = o.screen_window[1];
+    c.screen_bottom = o.screen_window[2];
+    c.screen_top = o.screen_window[3];
+  } else if (aspect >= 1) {
+    c.screen_left = -aspect, c.screen_right = aspect, c.screen_bottom = -1, c.screen_top = 1;
+  } else {
+    c.screen_left = -1, c.screen_right = 1, c.screen_bottom = -1 / aspect,
+    c.screen_top = 1 / aspect;
+  }
+  const double kPi = 3.14159265358979323846;
+  c.inv_tan_half_fov = 1.0 / std::tan(double(o.fov) * kPi / 360.0);
+  c.near_clip = o.near_clip;
+  c.far_clip = o.far_clip;
+}
 
 struct Scene {
   RenderOptions options;
