@@ -8,13 +8,22 @@ target_link_libraries(reyes_compare PUBLIC reyes_core reyes_io reyes_reference
 target_include_directories(reyes_compare PRIVATE ${STB_INCLUDE_DIR})
 reyes_host_flags(reyes_compare)
 
+# The subcommands as a library (tests drive them in-process), and the executable.
 file(GLOB REYES_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
-add_executable(reyes ${REYES_CLI_SOURCES})
-target_link_libraries(reyes PRIVATE reyes_compare reyes_rib reyes_reference reyes_io
+list(REMOVE_ITEM REYES_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
+add_library(reyes_cli STATIC ${REYES_CLI_SOURCES})
+target_include_directories(reyes_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(reyes_cli PUBLIC reyes_compare reyes_rib reyes_reference reyes_io
                       CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
-if(REYES_ENABLE_CUDA)
-  target_link_libraries(reyes PRIVATE reyes_gpu)
-  target_compile_definitions(reyes PRIVATE REYES_HAVE_GPU=1)
+target_include_directories(reyes_cli PRIVATE ${STB_INCLUDE_DIR})
+if(TARGET reyes_gpu)
+  target_link_libraries(reyes_cli PUBLIC reyes_gpu)
+  target_compile_definitions(reyes_cli PUBLIC REYES_HAVE_GPU=1)
 endif()
+target_compile_definitions(reyes_cli PRIVATE REYES_VERSION="${PROJECT_VERSION}")
+reyes_host_flags(reyes_cli)
+
+add_executable(reyes cli/main.cpp)
+target_link_libraries(reyes PRIVATE reyes_cli)
 reyes_host_flags(reyes)
 set_target_properties(reyes PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

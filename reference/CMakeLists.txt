@@ -13,7 +13,8 @@ reyes_host_flags(reyes_rib)
 # Images (EXR through OpenEXR, PNG previews through stb) and per-stage dumps.
 file(GLOB REYES_IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
 add_library(reyes_io STATIC ${REYES_IO_SOURCES})
-target_link_libraries(reyes_io PUBLIC reyes_core PRIVATE OpenEXR::OpenEXR Imath::Imath)
+target_link_libraries(reyes_io PUBLIC reyes_core PRIVATE OpenEXR::OpenEXR Imath::Imath
+                      nlohmann_json::nlohmann_json)
 target_include_directories(reyes_io PRIVATE ${STB_INCLUDE_DIR})
 reyes_host_flags(reyes_io)
 

@@ -10,15 +10,13 @@ foreach(label unit oracle regression gpu slow)
   endif()
   set(target reyes_${label}_tests)
   add_executable(${target} ${sources})
-  target_link_libraries(${target} PRIVATE reyes_compare reyes_rib reyes_reference reyes_io
-                        GTest::gtest_main TBB::tbb)
-  if(REYES_ENABLE_CUDA)
-    target_link_libraries(${target} PRIVATE reyes_gpu)
-    target_compile_definitions(${target} PRIVATE REYES_HAVE_GPU=1)
-  endif()
+  target_link_libraries(${target} PRIVATE reyes_cli reyes_compare reyes_rib reyes_reference
+                        reyes_io GTest::gtest_main TBB::tbb)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${GLM_INCLUDE_DIR})
   target_compile_definitions(${target} PRIVATE REYES_FIXTURES_DIR="${REYES_FIXTURES_DIR}"
-                             REYES_BINARY_DIR="${CMAKE_BINARY_DIR}")
+                             REYES_BINARY_DIR="${CMAKE_BINARY_DIR}"
+                             REYES_BIN="$<TARGET_FILE:reyes>")
+  add_dependencies(${target} reyes)
   reyes_host_flags(${target})
   set(timeout 600)
   if(label STREQUAL "slow")

@@ -1,0 +1,49 @@
+// Options shared by the commands that render (render, verify, bench): scene overrides,
+// render settings and the backend, with one parser and one meaning everywhere.
+#pragma once
+
+#include <string>
+
+#include "reyes/pipeline/reference_renderer.h"
+#include "reyes/scene/scene.h"
+
+namespace CLI {
+class App;
+}
+
+namespace reyes {
+
+struct RenderCliOptions {
+  std::string resolution;   // "WxH"; empty: the scene's Format
+  int spp = 0;              // 0: the scene's PixelSamples
+  float shading_rate = 0;   // 0: the scene's ShadingRate
+  int threads = 0;
+  std::string precision = "float";
+  std::string raster = "bbox";
+  std::string sampler = "random";
+  uint32_t seed = 0;
+  std::string backend = "cpu";
+  std::string gpu_schedule = "megakernel";
+  bool quiet = false;
+};
+
+// Adds the options to `app`. `with_backend` adds --backend and --gpu-schedule too.
+void add_render_cli_options(CLI::App* app, RenderCliOptions& o, bool with_backend);
+
+// Parses the scene (RibError on bad input) and applies the overrides.
+Scene load_scene(const std::string& path, const RenderCliOptions& o);
+void apply_overrides(Scene& scene, const RenderCliOptions& o);
+RenderSettings render_settings_from(const RenderCliOptions& o);
+
+// Picks strata for N samples per pixel: the most square factorisation.
+void strata_for_spp(int spp, int& strata_x, int& strata_y);
+
+// Renders with o.backend ("cpu" or "gpu"); throws std::runtime_error with a clear message when
+// the GPU backend is not built or no device is present. `gpu_frame_ms` gets the GPU frame time.
+FrameOutput render_with_backend(const Scene& scene, const RenderSettings& settings,
+                                const RenderCliOptions& o, double* gpu_frame_ms = nullptr);
+
+// Writes "stage ... 42%" progress lines to stderr (nothing when quiet).
+void attach_progress(RenderSettings& settings, bool quiet);
+
+}  // namespace reyes

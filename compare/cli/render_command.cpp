@@ -1,0 +1,139 @@
+// `reyes render`: the main job. Renders a RIB scene to an RGBA+Z EXR (and a PNG preview).
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "render_cli.h"
+#include "reyes/compare/commands.h"
+#include "reyes/compare/stats_json.h"
+#include "reyes/io/dump.h"
+#include "reyes/io/image.h"
+#include "reyes/scene/rib_parser.h"
+
+namespace reyes {
+
+namespace {
+
+struct RenderArgs {
+  std::string scene, output, png, dump_dir, stats_file;
+  bool half = false, moments = false;
+  RenderCliOptions render;
+};
+
+// The default output: the scene's Display name with an .exr extension, else <scene>.exr.
+std::string default_output(const Scene& scene, const std::string& scene_path) {
+  std::filesystem::path p = scene.options.display_name.empty()
+                                ? std::filesystem::path(scene_path).filename()
+                                : std::filesystem::path(scene.options.display_name);
+  p.replace_extension(".exr");
+  return p.string();
+}
+
+size_t count_non_finite(const Image& image) {
+  size_t n = 0;
+  for (float v : image.data) n += !std::isfinite(v) && v != 3.40282347e38f;
+  return n;
+}
+
+int run_render(const RenderArgs& a) {
+  Scene scene;
+  try {
+    scene = load_scene(a.scene, a.render);
+  } catch (const RibError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "reyes render: " << e.what() << "\n";
+    return 2;
+  }
+  RenderSettings settings = render_settings_from(a.render);
+  settings.moments = a.moments;
+  settings.keep_stage_data = !a.dump_dir.empty();
+  attach_progress(settings, a.render.quiet);
+  const std::string output = a.output.empty() ? default_output(scene, a.scene) : a.output;
+
+  FrameOutput frame;
+  double gpu_ms = 0;
+  try {
+    frame = render_with_backend(scene, settings, a.render, &gpu_ms);
+  } catch (const std::exception& e) {
+    std::cerr << "reyes render: " << e.what() << "\n";
+    return 2;
+  }
+  if (size_t bad = count_non_finite(frame.image)) {
+    std::cerr << "reyes render: internal error: " << bad
+              << " NaN/Inf values in the image; nothing written\n";
+    return 3;
+  }
+  frame.image.metadata["reyes:scene"] = a.scene;
+  frame.image.metadata["reyes:version"] = REYES_VERSION;
+  frame.image.metadata["reyes:settings"] =
+      "spp=" + std::to_string(scene.options.pixel_samples_x * scene.options.pixel_samples_y) +
+      " shading_rate=" + std::to_string(scene.options.shading_rate) + " raster=" +
+      a.render.raster + " sampler=" + a.render.sampler + " seed=" + std::to_string(a.render.seed);
+  try {
+    write_exr(output, frame.image, a.half ? ExrPixelType::kHalf : ExrPixelType::kFloat);
+    if (!a.png.empty()) write_png_preview(a.png, frame.image);
+    if (!a.dump_dir.empty())
+      write_dump(a.dump_dir, frame.stages, a.render.precision == "double" ? 8 : 4);
+    if (!a.stats_file.empty()) {
+      nlohmann::json j = stats_to_json(frame.stats);
+      j["scene"] = a.scene;
+      j["backend"] = a.render.backend;
+      j["resolution"] = {scene.options.xres, scene.options.yres};
+      if (a.render.backend == "gpu") j["gpu_frame_ms"] = gpu_ms;
+      std::ofstream out(a.stats_file);
+      out << j.dump(2) << "\n";
+      if (!out) throw std::runtime_error(a.stats_file + ": cannot write stats");
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "reyes render: " << e.what() << "\n";
+    return 4;
+  }
+  if (!a.render.quiet) {
+    const RenderStats& s = frame.stats;
+    std::fprintf(stderr,
+                 "[reyes] %dx%d, %llu patches -> %llu grids, %llu micropolygons, %llu/%llu "
+                 "samples covered, %.1f ms\n",
+                 scene.options.xres, scene.options.yres, (unsigned long long)s.patches_in,
+                 (unsigned long long)s.grids, (unsigned long long)s.micropolygons,
+                 (unsigned long long)s.samples_covered, (unsigned long long)s.samples_total,
+                 s.total_ms);
+    std::fprintf(stderr, "[reyes] wrote %s", output.c_str());
+    if (!a.png.empty()) std::fprintf(stderr, ", %s", a.png.c_str());
+    if (!a.dump_dir.empty()) std::fprintf(stderr, ", dumps in %s/", a.dump_dir.c_str());
+    if (!a.stats_file.empty()) std::fprintf(stderr, ", %s", a.stats_file.c_str());
+    std::fprintf(stderr, "\n");
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_render_command(CLI::App& parent) {
+  auto args = std::make_shared<RenderArgs>();
+  CLI::App* app = parent.add_subcommand(
+      "render",
+      "Render a RIB scene to an RGBA+Z OpenEXR image.\n"
+      "Command-line options override the scene. Exit status: 0 ok, 2 bad input or options,\n"
+      "3 internal error, 4 cannot write output (an existing output is left untouched).");
+  app->add_option("scene", args->scene, "RIB file")->required();
+  app->add_option("-o,--output", args->output,
+                  "Output EXR (default: the scene's Display name, as .exr)");
+  app->add_option("--png", args->png, "Also write a tonemapped sRGB PNG preview");
+  app->add_flag("--half", args->half, "Store R G B A as half floats (Z stays float)");
+  app->add_option("--dump", args->dump_dir,
+                  "Write per-stage dumps (leaves, grids, shaded grids, samples) to DIR; see "
+                  "docs/dump-format.md. Does not change the image");
+  app->add_option("--stats", args->stats_file,
+                  "Write per-stage counts, times and peak memory as JSON");
+  app->add_flag("--moments", args->moments,
+                "Add per-pixel sample moments (R.sum R.sumsq ... count) for reyes diff --welch");
+  add_render_cli_options(app, args->render, true);
+  return {app, [args] { return run_render(*args); }};
+}
+
+}  // namespace reyes

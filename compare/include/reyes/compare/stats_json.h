@@ -1,0 +1,12 @@
+// RenderStats as JSON (`reyes render --stats`, reports).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "reyes/pipeline/render_stats.h"
+
+namespace reyes {
+
+nlohmann::json stats_to_json(const RenderStats& stats);
+
+}  // namespace reyes

@@ -1,0 +1,1 @@
+# The CUDA megakernel renderer (filled in by the GPU work).

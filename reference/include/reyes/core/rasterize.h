@@ -1,0 +1,107 @@
+// Sampling one micropolygon into the sample buffer: both rasterizers of the paper, written
+// once for the host and the device. The caller's visitor does the buffer update (an atomic
+// minimum in the visibility pass, a colour write in the resolve pass).
+#pragma once
+
+#include <cstdint>
+
+#include "reyes/core/fixed_point.h"
+#include "reyes/core/sampler.h"
+#include "reyes/core/vec.h"
+
+namespace reyes {
+
+enum class Rasterizer : int32_t {
+  kBoundingBox = 0,  // precise: every sample in the bounding box, integer edge functions
+  kNearest = 1,      // fast and approximate: the micropolygon fills the pixel its centre is in
+};
+
+struct RasterTarget {
+  int width, height;
+  SamplerParams sampler;
+  float near_clip, far_clip;
+  Rasterizer rasterizer;
+};
+
+// A grid vertex projected to the raster: fixed-point position and camera depth.
+template <typename T>
+struct RasterVertex {
+  FixedPoint2 p;
+  T z;
+  bool valid;  // inside the guard band
+};
+
+REYES_HDI int64_t floor_div_subpixel(int64_t v) {
+  return v >= 0 ? v / kSubpixel : -((-v + kSubpixel - 1) / kSubpixel);
+}
+
+// Corners of micropolygon (i, j): 0 = (i, j), 1 = (i+1, j), 2 = (i+1, j+1), 3 = (i, j+1).
+// The visitor is called as visit(sample_index, depth, weights[4]) for each covered sample,
+// with weights over the four corners (they sum to one). `cull_backfacing`: Sides 1; `flip`:
+// the primitive's outward normal is -(dPdu x dPdv). Returns the number of samples tested.
+template <typename T, typename Visitor>
+REYES_HD uint32_t rasterize_micropolygon(const RasterTarget& target,
+                                         const RasterVertex<T> corner[4], bool cull_backfacing,
+                                         bool flip, Visitor& visit) {
+  const int spp = target.sampler.spp();
+  if (!(corner[0].valid && corner[1].valid && corner[2].valid && corner[3].valid)) return 0;
+  uint32_t tested = 0;
+  if (target.rasterizer == Rasterizer::kNearest) {
+    int64_t cx = (corner[0].p.x + corner[1].p.x + corner[2].p.x + corner[3].p.x) / 4;
+    int64_t cy = (corner[0].p.y + corner[1].p.y + corner[2].p.y + corner[3].p.y) / 4;
+    int64_t px = floor_div_subpixel(cx), py = floor_div_subpixel(cy);
+    if (px < 0 || py < 0 || px >= target.width || py >= target.height) return 0;
+    if (cull_backfacing) {
+      int64_t area = edge_function(corner[0].p, corner[1].p, corner[2].p.x, corner[2].p.y) +
+                     edge_function(corner[0].p, corner[2].p, corner[3].p.x, corner[3].p.y);
+      if ((area > 0) == flip) return 0;
+    }
+    T z = (corner[0].z + corner[1].z + corner[2].z + corner[3].z) * T(0.25);
+    if (z < T(target.near_clip) || z > T(target.far_clip)) return 0;
+    const T w[4] = {T(0.25), T(0.25), T(0.25), T(0.25)};
+    const uint32_t base = uint32_t((py * target.width + px) * spp);
+    for (int s = 0; s < spp; ++s) visit(base + uint32_t(s), z, w);
+    return uint32_t(spp);
+  }
+  for (int tri = 0; tri < 2; ++tri) {
+    int idx[3] = {0, tri == 0 ? 1 : 2, tri == 0 ? 2 : 3};
+    if (flip) {
+      int tmp = idx[1];
+      idx[1] = idx[2];
+      idx[2] = tmp;
+    }
+    EdgeTriangle t;
+    if (!setup_triangle(corner[idx[0]].p, corner[idx[1]].p, corner[idx[2]].p, cull_backfacing,
+                        t))
+      continue;
+    int64_t px0 = floor_div_subpixel(t.min_x), px1 = floor_div_subpixel(t.max_x);
+    int64_t py0 = floor_div_subpixel(t.min_y), py1 = floor_div_subpixel(t.max_y);
+    px0 = px0 < 0 ? 0 : px0;
+    py0 = py0 < 0 ? 0 : py0;
+    px1 = px1 >= target.width ? target.width - 1 : px1;
+    py1 = py1 >= target.height ? target.height - 1 : py1;
+    const T z3[3] = {corner[idx[0]].z, corner[idx[1]].z, corner[idx[2]].z};
+    for (int64_t py = py0; py <= py1; ++py) {
+      for (int64_t px = px0; px <= px1; ++px) {
+        const uint32_t base = uint32_t((py * target.width + px) * spp);
+        for (int s = 0; s < spp; ++s) {
+          int32_t sx, sy;
+          sample_position(target.sampler, int(px), int(py), s, sx, sy);
+          ++tested;
+          if (sx < t.min_x || sx > t.max_x || sy < t.min_y || sy > t.max_y) continue;
+          int64_t e[3];
+          if (!triangle_covers(t, sx, sy, e)) continue;
+          T z = interpolate(t, e, z3);
+          if (z < T(target.near_clip) || z > T(target.far_clip)) continue;
+          T w[4] = {T(0), T(0), T(0), T(0)};
+          const T inv_area = T(1) / T(t.area);
+          for (int k = 0; k < 3; ++k) w[idx[t.order[k]]] = T(e[k]) * inv_area;
+          visit(base + uint32_t(s), z, w);
+        }
+      }
+    }
+  }
+  return tested;
+}
+
+}  // namespace reyes

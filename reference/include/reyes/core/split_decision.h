@@ -1,0 +1,152 @@
+// Bound and the split-or-dice decision for one patch (DESIGN.md section 3). The same function
+// decides on the host and on the device, so both build the same split tree.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "reyes/core/bezier.h"
+#include "reyes/core/camera.h"
+
+namespace reyes {
+
+template <typename T>
+struct SplitParams {
+  CameraT<T> camera;
+  T micropolygon_side = T(1);  // sqrt(shading rate), in pixels
+  int grid_size = 256;         // most micropolygons per grid
+  int eye_split_limit = 10;
+  int max_depth = 48;          // total splits; past it the patch is diced at a clamped rate
+  T cull_padding = T(2);       // pixels added around the screen: filter radius and a margin
+};
+
+enum class BoundAction : int32_t {
+  kDice = 0,
+  kSplitU = 1,
+  kSplitV = 2,
+  kCullFrustum = 3,
+  kEyeSplitU = 4,
+  kEyeSplitV = 5,
+  kEyeSplitDrop = 6,
+};
+
+template <typename T>
+struct BoundDecision {
+  BoundAction action;
+  int nu, nv;
+  bool forced;
+  T metric_u, metric_v;
+  T raster_min_x, raster_min_y, raster_max_x, raster_max_y;  // when projected
+};
+
+// Control-polygon extent along u (rows) and v (columns) in camera space; chooses the
+// direction of an eye split.
+template <typename T>
+REYES_HD void camera_extent(const BezierPatch<T>& p, T& along_u, T& along_v) {
+  along_u = T(0);
+  along_v = T(0);
+  for (int k = 0; k < 4; ++k) {
+    T lu = T(0), lv = T(0);
+    for (int i = 0; i < 3; ++i) {
+      lu += length(p.at(k, i + 1) - p.at(k, i));
+      lv += length(p.at(i + 1, k) - p.at(i, k));
+    }
+    along_u = lu > along_u ? lu : along_u;
+    along_v = lv > along_v ? lv : along_v;
+  }
+}
+
+template <typename T>
+REYES_HDI T planar_distance(const Vec3<T>& a, const Vec3<T>& b) {
+  T dx = b.x - a.x, dy = b.y - a.y;
+  return std::sqrt(dx * dx + dy * dy);
+}
+
+template <typename T>
+REYES_HD BoundDecision<T> decide_bound(const BezierPatch<T>& patch, int depth, int eye_splits,
+                                       const SplitParams<T>& params) {
+  BoundDecision<T> d;
+  d.action = BoundAction::kCullFrustum;
+  d.nu = d.nv = 0;
+  d.forced = false;
+  d.metric_u = d.metric_v = T(0);
+  d.raster_min_x = d.raster_min_y = d.raster_max_x = d.raster_max_y = T(0);
+  const CameraT<T>& cam = params.camera;
+
+  // Depth range of the control hull (conservative: the surface lies inside the hull).
+  T zmin = patch.p[0].z, zmax = patch.p[0].z;
+  for (int i = 1; i < 16; ++i) {
+    zmin = patch.p[i].z < zmin ? patch.p[i].z : zmin;
+    zmax = patch.p[i].z > zmax ? patch.p[i].z : zmax;
+  }
+  if (!(zmax >= cam.near_clip) || !(zmin <= cam.far_clip)) return d;  // also catches NaN
+  if (cam.projection == Projection::kPerspective && zmin < cam.near_clip) {
+    // Crosses the near (eye) plane: cannot be projected, so split it, up to the limit.
+    if (eye_splits >= params.eye_split_limit) {
+      d.action = BoundAction::kEyeSplitDrop;
+      return d;
+    }
+    T eu, ev;
+    camera_extent(patch, eu, ev);
+    d.action = eu >= ev ? BoundAction::kEyeSplitU : BoundAction::kEyeSplitV;
+    return d;
+  }
+
+  Vec3<T> r[16];
+  for (int i = 0; i < 16; ++i) r[i] = project_to_raster(cam, patch.p[i]);
+  T x0 = r[0].x, x1 = r[0].x, y0 = r[0].y, y1 = r[0].y;
+  for (int i = 1; i < 16; ++i) {
+    x0 = r[i].x < x0 ? r[i].x : x0;
+    x1 = r[i].x > x1 ? r[i].x : x1;
+    y0 = r[i].y < y0 ? r[i].y : y0;
+    y1 = r[i].y > y1 ? r[i].y : y1;
+  }
+  d.raster_min_x = x0, d.raster_max_x = x1, d.raster_min_y = y0, d.raster_max_y = y1;
+  const T pad = params.cull_padding;
+  if (x1 < -pad || y1 < -pad || x0 > T(cam.xres) + pad || y0 > T(cam.yres) + pad) return d;
+
+  // Dice rate from the projected control polygon: longest row (u) and column (v).
+  T len_u = T(0), len_v = T(0);
+  for (int k = 0; k < 4; ++k) {
+    T lu = T(0), lv = T(0);
+    for (int i = 0; i < 3; ++i) {
+      lu += planar_distance(r[k * 4 + i], r[k * 4 + i + 1]);
+      lv += planar_distance(r[i * 4 + k], r[(i + 1) * 4 + k]);
+    }
+    len_u = lu > len_u ? lu : len_u;
+    len_v = lv > len_v ? lv : len_v;
+  }
+  const T kMaxMetric = T(1 << 20);
+  T mu = len_u / params.micropolygon_side, mv = len_v / params.micropolygon_side;
+  mu = mu < kMaxMetric ? mu : kMaxMetric;
+  mv = mv < kMaxMetric ? mv : kMaxMetric;
+  d.metric_u = mu;
+  d.metric_v = mv;
+  int nu = int(std::ceil(mu)), nv = int(std::ceil(mv));
+  nu = nu < 1 ? 1 : nu;
+  nv = nv < 1 ? 1 : nv;
+  if (int64_t(nu) * int64_t(nv) <= int64_t(params.grid_size)) {
+    d.action = BoundAction::kDice;
+    d.nu = nu;
+    d.nv = nv;
+    return d;
+  }
+  if (depth >= params.max_depth) {
+    // Bounded recursion: dice anyway, scaling the rate down to fit the grid size.
+    while (int64_t(nu) * int64_t(nv) > int64_t(params.grid_size)) {
+      if (nu >= nv)
+        nu = (nu + 1) / 2;
+      else
+        nv = (nv + 1) / 2;
+    }
+    d.action = BoundAction::kDice;
+    d.nu = nu;
+    d.nv = nv;
+    d.forced = true;
+    return d;
+  }
+  d.action = mu >= mv ? BoundAction::kSplitU : BoundAction::kSplitV;
+  return d;
+}
+
+}  // namespace reyes

@@ -1,0 +1,27 @@
+// Pixel reconstruction from the resolved sample buffer (shared by both renderers' host code).
+#pragma once
+
+#include <vector>
+
+#include "reyes/core/sampler.h"
+#include "reyes/io/image.h"
+#include "reyes/scene/scene.h"
+
+namespace reyes {
+
+// RenderMan's filter functions; (x, y) offset from the pixel centre in pixels.
+float filter_weight(const PixelFilter& filter, float x, float y);
+
+struct ResolvedSamples {
+  int width = 0, height = 0;
+  SamplerParams sampler;
+  std::vector<float> color;     // 3 per sample (0 when uncovered)
+  std::vector<float> depth;     // camera z (or +inf when uncovered)
+  std::vector<unsigned char> covered;
+};
+
+// Filters to an R G B A Z image (Z: nearest sample depth in the pixel, FLT_MAX when empty),
+// applies Exposure, and with `moments` adds R.sum R.sumsq G.sum ... count channels.
+Image filter_samples(const ResolvedSamples& samples, const RenderOptions& options, bool moments);
+
+}  // namespace reyes

@@ -1,0 +1,32 @@
+// Per-stage counts and times of one frame (`--stats FILE.json`).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+
+namespace reyes {
+
+struct RenderStats {
+  uint64_t patches_in = 0;
+  uint64_t bound_tests = 0;
+  uint64_t splits = 0;
+  uint64_t eye_splits = 0;
+  uint64_t culled_frustum = 0;
+  uint64_t culled_backface = 0;
+  uint64_t eye_split_dropped = 0;
+  uint64_t forced_dice = 0;
+  uint64_t grids = 0;
+  uint64_t vertices = 0;
+  uint64_t micropolygons = 0;
+  uint64_t micropolygons_outside_guard_band = 0;
+  uint64_t samples_tested = 0;
+  uint64_t samples_total = 0;
+  uint64_t samples_covered = 0;
+  uint32_t max_split_depth = 0;
+  std::map<std::string, double> stage_ms;  // bound_split, dice, shade, sample, resolve, filter
+  double total_ms = 0;
+  uint64_t peak_rss_bytes = 0;
+};
+
+}  // namespace reyes

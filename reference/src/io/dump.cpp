@@ -1,0 +1,353 @@
+// Writing and reading per-stage dumps. Layout documented in docs/dump-format.md.
+#include "reyes/io/dump.h"
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace reyes {
+
+static_assert(sizeof(LeafRecord) == 40, "dump layout: LeafRecord is 40 bytes");
+static_assert(sizeof(GridHeader) == 20, "dump layout: GridHeader is 20 bytes");
+static_assert(sizeof(SampleDumpRecord) == 32, "dump layout: SampleDumpRecord is 32 bytes");
+
+namespace {
+
+constexpr char kMagic[8] = {'R', 'E', 'Y', 'E', 'S', 'D', 'M', 'P'};
+
+struct FileHeader {
+  char magic[8];
+  uint32_t version;
+  uint32_t stage;
+  uint32_t scalar_bytes;
+  uint32_t reserved;
+  uint64_t record_count;
+  uint64_t payload_bytes;
+  uint64_t checksum;
+  uint64_t padding[2];
+};
+static_assert(sizeof(FileHeader) == 64, "dump header is 64 bytes");
+
+const char* stage_file(DumpStage s) {
+  switch (s) {
+    case DumpStage::kLeaves:
+      return "leaves.rdump";
+    case DumpStage::kGrids:
+      return "grids.rdump";
+    case DumpStage::kShaded:
+      return "shaded.rdump";
+    default:
+      return "samples.rdump";
+  }
+}
+
+class Payload {
+ public:
+  template <typename V>
+  void put(const V& v) {
+    const char* p = reinterpret_cast<const char*>(&v);
+    bytes_.insert(bytes_.end(), p, p + sizeof(V));
+  }
+  void put_bytes(const void* p, size_t n) {
+    const char* c = static_cast<const char*>(p);
+    bytes_.insert(bytes_.end(), c, c + n);
+  }
+  const std::vector<char>& bytes() const { return bytes_; }
+  void reserve(size_t n) { bytes_.reserve(n); }
+
+ private:
+  std::vector<char> bytes_;
+};
+
+void write_stage(const std::filesystem::path& dir, DumpStage stage, uint32_t scalar_bytes,
+                 uint64_t records, const Payload& payload, nlohmann::json& files) {
+  FileHeader h{};
+  std::memcpy(h.magic, kMagic, 8);
+  h.version = kDumpVersion;
+  h.stage = uint32_t(stage);
+  h.scalar_bytes = scalar_bytes;
+  h.record_count = records;
+  h.payload_bytes = payload.bytes().size();
+  h.checksum = fnv1a64(payload.bytes().data(), payload.bytes().size());
+  const std::filesystem::path path = dir / stage_file(stage);
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw DumpError(tmp.string() + ": cannot open for writing");
+    out.write(reinterpret_cast<const char*>(&h), sizeof h);
+    out.write(payload.bytes().data(), std::streamsize(payload.bytes().size()));
+    if (!out) throw DumpError(tmp.string() + ": write failed (disk full?)");
+  }
+  std::filesystem::rename(tmp, path);
+  files[stage_file(stage)] = {{"records", records},
+                              {"payload_bytes", h.payload_bytes},
+                              {"checksum", h.checksum}};
+}
+
+template <typename S>
+void put_vertex(Payload& p, const StageData& d, size_t v) {
+  for (int c = 0; c < 3; ++c) p.put(S(d.P[v * 3 + c]));
+  for (int c = 0; c < 3; ++c) p.put(S(d.N[v * 3 + c]));
+  p.put(d.u[v]);
+  p.put(d.v[v]);
+}
+
+size_t vertex_count(const GridHeader& g) { return size_t(g.nu + 1) * size_t(g.nv + 1); }
+
+nlohmann::json info_json(const FrameInfo& i) {
+  nlohmann::json j;
+  j["backend"] = i.backend;
+  j["precision"] = i.precision;
+  j["scene"] = i.scene;
+  j["width"] = i.width;
+  j["height"] = i.height;
+  j["sampler"] = {{"strata_x", i.sampler.strata_x}, {"strata_y", i.sampler.strata_y},
+                  {"seed", i.sampler.seed},         {"jitter", i.sampler.jitter},
+                  {"time_lens", int(i.sampler.time_lens)}, {"repeat_tile", i.sampler.repeat_tile}};
+  j["rasterizer"] = i.rasterizer == Rasterizer::kNearest ? "nearest" : "bbox";
+  const CameraT<double>& c = i.camera;
+  j["camera"] = {{"xres", c.xres},
+                 {"yres", c.yres},
+                 {"projection", c.projection == Projection::kPerspective ? "perspective"
+                                                                          : "orthographic"},
+                 {"inv_tan_half_fov", c.inv_tan_half_fov},
+                 {"screen", {c.screen_left, c.screen_right, c.screen_bottom, c.screen_top}},
+                 {"near", c.near_clip},
+                 {"far", c.far_clip}};
+  j["shading_rate"] = i.shading_rate;
+  j["grid_size"] = i.grid_size;
+  j["eye_split_limit"] = i.eye_split_limit;
+  return j;
+}
+
+FrameInfo info_from_json(const nlohmann::json& j) {
+  FrameInfo i;
+  i.backend = j.at("backend").get<std::string>();
+  i.precision = j.at("precision").get<std::string>();
+  i.scene = j.at("scene").get<std::string>();
+  i.width = j.at("width").get<int>();
+  i.height = j.at("height").get<int>();
+  const auto& s = j.at("sampler");
+  i.sampler.strata_x = s.at("strata_x").get<int>();
+  i.sampler.strata_y = s.at("strata_y").get<int>();
+  i.sampler.seed = s.at("seed").get<uint32_t>();
+  i.sampler.jitter = s.at("jitter").get<bool>();
+  i.sampler.time_lens = TimeLensStrategy(s.at("time_lens").get<int>());
+  i.sampler.repeat_tile = s.at("repeat_tile").get<int>();
+  i.rasterizer = j.at("rasterizer").get<std::string>() == "nearest" ? Rasterizer::kNearest
+                                                                    : Rasterizer::kBoundingBox;
+  const auto& c = j.at("camera");
+  i.camera.xres = c.at("xres").get<int>();
+  i.camera.yres = c.at("yres").get<int>();
+  i.camera.projection = c.at("projection").get<std::string>() == "perspective"
+                            ? Projection::kPerspective
+                            : Projection::kOrthographic;
+  i.camera.inv_tan_half_fov = c.at("inv_tan_half_fov").get<double>();
+  auto sw = c.at("screen");
+  i.camera.screen_left = sw.at(0).get<double>();
+  i.camera.screen_right = sw.at(1).get<double>();
+  i.camera.screen_bottom = sw.at(2).get<double>();
+  i.camera.screen_top = sw.at(3).get<double>();
+  i.camera.near_clip = c.at("near").get<double>();
+  i.camera.far_clip = c.at("far").get<double>();
+  i.shading_rate = j.at("shading_rate").get<float>();
+  i.grid_size = j.at("grid_size").get<int>();
+  i.eye_split_limit = j.at("eye_split_limit").get<int>();
+  return i;
+}
+
+struct StageFile {
+  FileHeader header;
+  std::vector<char> payload;
+};
+
+StageFile read_stage(const std::filesystem::path& dir, DumpStage stage) {
+  const std::filesystem::path path = dir / stage_file(stage);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw DumpError(path.string() + ": missing or unreadable dump file");
+  StageFile f{};
+  in.read(reinterpret_cast<char*>(&f.header), sizeof f.header);
+  if (in.gcount() != std::streamsize(sizeof f.header))
+    throw DumpError(path.string() + ": truncated (shorter than the 64-byte header)");
+  if (std::memcmp(f.header.magic, kMagic, 8) != 0)
+    throw DumpError(path.string() + ": not a reyes dump (bad magic)");
+  if (f.header.version != kDumpVersion)
+    throw DumpError(path.string() + ": dump version " + std::to_string(f.header.version) +
+                    ", this build reads version " + std::to_string(kDumpVersion));
+  if (f.header.stage != uint32_t(stage))
+    throw DumpError(path.string() + ": holds stage " + std::to_string(f.header.stage) +
+                    ", expected " + std::to_string(uint32_t(stage)));
+  f.payload.resize(f.header.payload_bytes);
+  in.read(f.payload.data(), std::streamsize(f.payload.size()));
+  if (uint64_t(in.gcount()) != f.header.payload_bytes)
+    throw DumpError(path.string() + ": truncated (header promises " +
+                    std::to_string(f.header.payload_bytes) + " payload bytes, file has " +
+                    std::to_string(in.gcount()) + ")");
+  if (fnv1a64(f.payload.data(), f.payload.size()) != f.header.checksum)
+    throw DumpError(path.string() + ": checksum mismatch (corrupted)");
+  return f;
+}
+
+class Reader {
+ public:
+  Reader(const StageFile& f, std::string name) : f_(f), name_(std::move(name)) {}
+  template <typename V>
+  V get() {
+    V v;
+    need(sizeof(V));
+    std::memcpy(&v, f_.payload.data() + pos_, sizeof(V));
+    pos_ += sizeof(V);
+    return v;
+  }
+  void need(size_t n) const {
+    if (pos_ + n > f_.payload.size())
+      throw DumpError(name_ + ": records run past the payload (inconsistent counts)");
+  }
+  bool done() const { return pos_ == f_.payload.size(); }
+
+ private:
+  const StageFile& f_;
+  std::string name_;
+  size_t pos_ = 0;
+};
+
+}  // namespace
+
+uint64_t fnv1a64(const void* data, size_t bytes, uint64_t h) {
+  const unsigned char* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < bytes; ++i) {
+    h ^= p[i];
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+void write_dump(const std::string& dir_name, const StageData& d, int scalar_bytes) {
+  if (scalar_bytes != 4 && scalar_bytes != 8) throw DumpError("scalar_bytes must be 4 or 8");
+  const std::filesystem::path dir(dir_name);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw DumpError(dir_name + ": cannot create dump directory: " + ec.message());
+  nlohmann::json files = nlohmann::json::object();
+
+  Payload leaves;
+  leaves.put_bytes(d.leaves.data(), d.leaves.size() * sizeof(LeafRecord));
+  write_stage(dir, DumpStage::kLeaves, uint32_t(scalar_bytes), d.leaves.size(), leaves, files);
+
+  Payload grids;
+  for (const GridHeader& g : d.grids) {
+    grids.put(g);
+    for (size_t k = 0; k < vertex_count(g); ++k) {
+      if (scalar_bytes == 4)
+        put_vertex<float>(grids, d, g.vertex_offset + k);
+      else
+        put_vertex<double>(grids, d, g.vertex_offset + k);
+    }
+  }
+  write_stage(dir, DumpStage::kGrids, uint32_t(scalar_bytes), d.grids.size(), grids, files);
+
+  Payload shaded;
+  for (size_t gi = 0; gi < d.grids.size(); ++gi) {
+    const GridHeader& g = d.grids[gi];
+    shaded.put(uint32_t(gi));
+    shaded.put(uint32_t(vertex_count(g)));
+    for (size_t k = 0; k < vertex_count(g); ++k) {
+      const size_t v = g.vertex_offset + k;
+      for (int c = 0; c < 3; ++c) shaded.put(d.Ci[v * 3 + c]);
+      for (int c = 0; c < 3; ++c) shaded.put(d.Oi[v * 3 + c]);
+    }
+  }
+  write_stage(dir, DumpStage::kShaded, uint32_t(scalar_bytes), d.grids.size(), shaded, files);
+
+  Payload samples;
+  samples.put_bytes(d.samples.data(), d.samples.size() * sizeof(SampleDumpRecord));
+  write_stage(dir, DumpStage::kSamples, uint32_t(scalar_bytes), d.samples.size(), samples,
+              files);
+
+  nlohmann::json info = info_json(d.info);
+  info["format"] = "reyes-dump";
+  info["version"] = kDumpVersion;
+  info["files"] = files;
+  std::ofstream out(dir / "info.json");
+  out << info.dump(2) << "\n";
+  if (!out) throw DumpError(dir_name + "/info.json: write failed");
+}
+
+StageData read_dump(const std::string& dir_name) {
+  const std::filesystem::path dir(dir_name);
+  StageData d;
+  {
+    std::ifstream in(dir / "info.json");
+    if (!in) throw DumpError(dir_name + ": not a dump directory (no info.json)");
+    nlohmann::json j;
+    try {
+      in >> j;
+      if (j.value("format", "") != "reyes-dump") throw DumpError("format is not reyes-dump");
+      d.info = info_from_json(j);
+    } catch (const std::exception& e) {
+      throw DumpError(dir_name + "/info.json: " + e.what());
+    }
+  }
+  StageFile lf = read_stage(dir, DumpStage::kLeaves);
+  if (lf.header.payload_bytes != lf.header.record_count * sizeof(LeafRecord))
+    throw DumpError(dir_name + "/leaves.rdump: size does not match its record count");
+  d.leaves.resize(lf.header.record_count);
+  std::memcpy(d.leaves.data(), lf.payload.data(), lf.payload.size());
+
+  StageFile gf = read_stage(dir, DumpStage::kGrids);
+  const uint32_t sb = gf.header.scalar_bytes;
+  if (sb != 4 && sb != 8) throw DumpError(dir_name + "/grids.rdump: bad scalar size");
+  Reader gr(gf, dir_name + "/grids.rdump");
+  uint32_t offset = 0;
+  for (uint64_t gi = 0; gi < gf.header.record_count; ++gi) {
+    GridHeader g = gr.get<GridHeader>();
+    if (g.leaf_index >= d.leaves.size())
+      throw DumpError(dir_name + "/grids.rdump: grid " + std::to_string(gi) +
+                      " names a leaf that does not exist");
+    g.vertex_offset = offset;
+    for (size_t k = 0; k < vertex_count(g); ++k) {
+      for (int c = 0; c < 6; ++c) {
+        double v = sb == 4 ? double(gr.get<float>()) : gr.get<double>();
+        (c < 3 ? d.P : d.N).push_back(v);
+      }
+      d.u.push_back(gr.get<float>());
+      d.v.push_back(gr.get<float>());
+    }
+    offset += uint32_t(vertex_count(g));
+    d.grids.push_back(g);
+  }
+  if (!gr.done()) throw DumpError(dir_name + "/grids.rdump: trailing bytes after the last grid");
+
+  StageFile sf = read_stage(dir, DumpStage::kShaded);
+  Reader sr(sf, dir_name + "/shaded.rdump");
+  if (sf.header.record_count != d.grids.size())
+    throw DumpError(dir_name + "/shaded.rdump: grid count differs from grids.rdump");
+  for (uint64_t gi = 0; gi < sf.header.record_count; ++gi) {
+    uint32_t index = sr.get<uint32_t>(), count = sr.get<uint32_t>();
+    if (index != gi || count != vertex_count(d.grids[gi]))
+      throw DumpError(dir_name + "/shaded.rdump: grid " + std::to_string(gi) +
+                      " does not match grids.rdump");
+    for (uint32_t k = 0; k < count; ++k) {
+      for (int c = 0; c < 3; ++c) d.Ci.push_back(sr.get<float>());
+      for (int c = 0; c < 3; ++c) d.Oi.push_back(sr.get<float>());
+    }
+  }
+  if (!sr.done()) throw DumpError(dir_name + "/shaded.rdump: trailing bytes");
+
+  StageFile smp = read_stage(dir, DumpStage::kSamples);
+  if (smp.header.payload_bytes != smp.header.record_count * sizeof(SampleDumpRecord))
+    throw DumpError(dir_name + "/samples.rdump: size does not match its record count");
+  const uint64_t expected =
+      uint64_t(d.info.width) * uint64_t(d.info.height) * uint64_t(d.info.sampler.spp());
+  if (smp.header.record_count != expected)
+    throw DumpError(dir_name + "/samples.rdump: " + std::to_string(smp.header.record_count) +
+                    " samples, info.json implies " + std::to_string(expected));
+  d.samples.resize(smp.header.record_count);
+  std::memcpy(d.samples.data(), smp.payload.data(), smp.payload.size());
+  return d;
+}
+
+}  // namespace reyes

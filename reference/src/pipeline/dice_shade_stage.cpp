@@ -1,0 +1,131 @@
+// Dice (grid vertices with analytic normals), the grid-level backface cull, and Shade.
+#include <tbb/parallel_for.h>
+
+#include "reyes/core/dice.h"
+#include "reyes/core/shading.h"
+#include "stages.h"
+
+namespace reyes::detail {
+
+template <typename T>
+GridSet<T> dice_grids(const Scene& scene, const SplitResult<T>& split) {
+  GridSet<T> g;
+  const size_t n = split.diced.size();
+  g.headers.resize(n);
+  g.leaf_hash.resize(n);
+  uint32_t offset = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const DicedLeaf<T>& d = split.diced[k];
+    const Primitive& prim = scene.primitives[d.item.prim_id];
+    GridHeader& h = g.headers[k];
+    h.leaf_index = split.diced_leaf_index[k];
+    h.prim_id = d.item.prim_id;
+    h.nu = uint16_t(d.nu);
+    h.nv = uint16_t(d.nv);
+    h.vertex_offset = offset;
+    h.flags = (prim.sides == 1 ? kGridSidesOne : 0u) | (prim.flip_normal ? kGridFlipNormal : 0u);
+    g.leaf_hash[k] = leaf_hash(d.item.prim_id, d.item.u0, d.item.u1, d.item.v0, d.item.v1);
+    offset += uint32_t((d.nu + 1) * (d.nv + 1));
+  }
+  g.P.resize(offset);
+  g.N.resize(offset);
+  g.u.resize(offset);
+  g.v.resize(offset);
+  tbb::parallel_for(size_t(0), n, [&](size_t k) {
+    const DicedLeaf<T>& d = split.diced[k];
+    const GridHeader& h = g.headers[k];
+    const bool flip = (h.flags & kGridFlipNormal) != 0;
+    for (int j = 0; j <= d.nv; ++j) {
+      for (int i = 0; i <= d.nu; ++i) {
+        DicedVertex<T> dv = dice_vertex(d.item.patch, d.item.u0, d.item.u1, d.item.v0, d.item.v1,
+                                        d.nu, d.nv, i, j, flip);
+        size_t idx = h.vertex_offset + size_t(j * (d.nu + 1) + i);
+        g.P[idx] = dv.P;
+        g.N[idx] = dv.N;
+        g.u[idx] = dv.u;
+        g.v[idx] = dv.v;
+      }
+    }
+  });
+  return g;
+}
+
+template <typename T>
+void cull_backfacing_grids(const CameraT<T>& camera, GridSet<T>& grids,
+                           std::vector<LeafRecord>& leaves, RenderStats& stats) {
+  const size_t n = grids.headers.size();
+  std::vector<unsigned char> keep(n, 1);
+  tbb::parallel_for(size_t(0), n, [&](size_t k) {
+    const GridHeader& h = grids.headers[k];
+    if (!(h.flags & kGridSidesOne)) return;
+    const bool flip = (h.flags & kGridFlipNormal) != 0;
+    const int row = h.nu + 1;
+    for (int j = 0; j < h.nv; ++j) {
+      for (int i = 0; i < h.nu; ++i) {
+        const size_t base = h.vertex_offset + size_t(j * row + i);
+        RasterVertex<T> c[4] = {make_raster_vertex(camera, grids.P[base]),
+                                make_raster_vertex(camera, grids.P[base + 1]),
+                                make_raster_vertex(camera, grids.P[base + row + 1]),
+                                make_raster_vertex(camera, grids.P[base + row])};
+        if (micropolygon_front_facing(c, flip)) return;
+      }
+    }
+    keep[k] = 0;
+  });
+  // Compact, keeping canonical order.
+  GridSet<T> kept;
+  uint32_t offset = 0;
+  for (size_t k = 0; k < n; ++k) {
+    GridHeader h = grids.headers[k];
+    const size_t count = size_t(h.nu + 1) * size_t(h.nv + 1);
+    if (!keep[k]) {
+      LeafRecord& leaf = leaves[h.leaf_index];
+      leaf.outcome = uint8_t(LeafOutcome::kCulledBackface);
+      ++stats.culled_backface;
+      continue;
+    }
+    const uint32_t src = h.vertex_offset;
+    h.vertex_offset = offset;
+    kept.headers.push_back(h);
+    kept.leaf_hash.push_back(grids.leaf_hash[k]);
+    kept.P.insert(kept.P.end(), grids.P.begin() + src, grids.P.begin() + src + count);
+    kept.N.insert(kept.N.end(), grids.N.begin() + src, grids.N.begin() + src + count);
+    kept.u.insert(kept.u.end(), grids.u.begin() + src, grids.u.begin() + src + count);
+    kept.v.insert(kept.v.end(), grids.v.begin() + src, grids.v.begin() + src + count);
+    offset += uint32_t(count);
+  }
+  grids = std::move(kept);
+}
+
+template <typename T>
+void shade_grids(const Scene& scene, GridSet<T>& g) {
+  g.Ci.resize(g.P.size());
+  const int light_count = int(scene.lights.size());
+  const Light* lights = scene.lights.data();
+  tbb::parallel_for(size_t(0), g.headers.size(), [&](size_t k) {
+    const GridHeader& h = g.headers[k];
+    const Primitive& prim = scene.primitives[h.prim_id];
+    const Material& m = scene.materials[size_t(prim.material)];
+    const size_t count = size_t(h.nu + 1) * size_t(h.nv + 1);
+    for (size_t i = 0; i < count; ++i) {
+      const size_t idx = h.vertex_offset + i;
+      ShadingPoint sp;
+      sp.u = prim.u_range[0] + g.u[idx] * (prim.u_range[1] - prim.u_range[0]);
+      sp.v = prim.v_range[0] + g.v[idx] * (prim.v_range[1] - prim.v_range[0]);
+      sp.grid_id = g.leaf_hash[k];
+      sp.vertex_id = uint32_t(i);
+      g.Ci[idx] = shade_vertex<T>(m, lights, light_count, g.P[idx], g.N[idx], sp);
+    }
+  });
+}
+
+template GridSet<float> dice_grids<float>(const Scene&, const SplitResult<float>&);
+template GridSet<double> dice_grids<double>(const Scene&, const SplitResult<double>&);
+template void cull_backfacing_grids<float>(const CameraT<float>&, GridSet<float>&,
+                                           std::vector<LeafRecord>&, RenderStats&);
+template void cull_backfacing_grids<double>(const CameraT<double>&, GridSet<double>&,
+                                            std::vector<LeafRecord>&, RenderStats&);
+template void shade_grids<float>(const Scene&, GridSet<float>&);
+template void shade_grids<double>(const Scene&, GridSet<double>&);
+
+}  // namespace reyes::detail

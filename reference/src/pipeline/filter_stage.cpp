@@ -1,0 +1,117 @@
+// Filter: reconstructs pixels from the resolved samples with the scene's PixelFilter.
+#include <cfloat>
+#include <cmath>
+
+#include <tbb/parallel_for.h>
+
+#include "reyes/pipeline/filter.h"
+
+namespace reyes {
+
+float filter_weight(const PixelFilter& f, float x, float y) {
+  const float hx = f.xwidth * 0.5f, hy = f.ywidth * 0.5f;
+  if (std::fabs(x) > hx || std::fabs(y) > hy) return 0.0f;
+  switch (f.type) {
+    case FilterType::kBox:
+      return 1.0f;
+    case FilterType::kTriangle:
+      return (1.0f - std::fabs(x) / hx) * (1.0f - std::fabs(y) / hy);
+    case FilterType::kCatmullRom: {
+      // RenderMan's radial Catmull-Rom.
+      float r = std::sqrt(x * x + y * y);
+      float r2 = r * r, r3 = r2 * r;
+      if (r < 1.0f) return 1.5f * r3 - 2.5f * r2 + 1.0f;
+      if (r < 2.0f) return -0.5f * r3 + 2.5f * r2 - 4.0f * r + 2.0f;
+      return 0.0f;
+    }
+    case FilterType::kGaussian:
+    default: {
+      float gx = 2.0f * x / f.xwidth, gy = 2.0f * y / f.ywidth;
+      return std::exp(-2.0f * (gx * gx + gy * gy));
+    }
+  }
+}
+
+Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bool moments) {
+  std::vector<std::string> names = {"R", "G", "B", "A", "Z"};
+  if (moments) {
+    for (const char* c : {"R", "G", "B"}) {
+      names.push_back(std::string(c) + ".sum");
+      names.push_back(std::string(c) + ".sumsq");
+    }
+    names.push_back("count");
+  }
+  const int W = rs.width, H = rs.height, spp = rs.sampler.spp();
+  Image image(W, H, names);
+
+  // Sample offsets from their pixel's corner, in pixels (exact: fixed point / 256).
+  std::vector<float> offset(size_t(W) * size_t(H) * size_t(spp) * 2);
+  tbb::parallel_for(0, H, [&](int y) {
+    for (int x = 0; x < W; ++x)
+      for (int s = 0; s < spp; ++s) {
+        int32_t sx, sy;
+        sample_position(rs.sampler, x, y, s, sx, sy);
+        size_t i = ((size_t(y) * W + x) * spp + s) * 2;
+        offset[i] = float(sx - x * kSubpixel) / float(kSubpixel);
+        offset[i + 1] = float(sy - y * kSubpixel) / float(kSubpixel);
+      }
+  });
+
+  const PixelFilter& f = options.filter;
+  const int rx = int(std::floor(f.xwidth * 0.5f + 0.5f)), ry = int(std::floor(f.ywidth * 0.5f + 0.5f));
+  const float gain = options.exposure_gain, gamma = options.exposure_gamma;
+  const int nc = image.channel_count();
+  tbb::parallel_for(0, H, [&](int y) {
+    for (int x = 0; x < W; ++x) {
+      double wsum = 0, acc[4] = {0, 0, 0, 0};
+      for (int ny = y - ry; ny <= y + ry; ++ny) {
+        if (ny < 0 || ny >= H) continue;
+        for (int nx = x - rx; nx <= x + rx; ++nx) {
+          if (nx < 0 || nx >= W) continue;
+          for (int s = 0; s < spp; ++s) {
+            size_t si = (size_t(ny) * W + nx) * spp + s;
+            float dx = float(nx - x) + offset[si * 2] - 0.5f;
+            float dy = float(ny - y) + offset[si * 2 + 1] - 0.5f;
+            float w = filter_weight(f, dx, dy);
+            if (w == 0.0f) continue;
+            wsum += w;
+            if (!rs.covered[si]) continue;
+            acc[0] += double(w) * rs.color[si * 3];
+            acc[1] += double(w) * rs.color[si * 3 + 1];
+            acc[2] += double(w) * rs.color[si * 3 + 2];
+            acc[3] += w;
+          }
+        }
+      }
+      float* px = &image.data[(size_t(y) * W + x) * size_t(nc)];
+      for (int c = 0; c < 4; ++c) px[c] = wsum > 0 ? float(acc[c] / wsum) : 0.0f;
+      for (int c = 0; c < 3; ++c) {
+        float v = px[c] * gain;
+        if (gamma != 1.0f) v = v > 0 ? std::pow(v, 1.0f / gamma) : 0.0f;
+        px[c] = v;
+      }
+      float zmin = FLT_MAX;
+      double sum[3] = {0, 0, 0}, sumsq[3] = {0, 0, 0};
+      for (int s = 0; s < spp; ++s) {
+        size_t si = (size_t(y) * W + x) * spp + s;
+        if (rs.covered[si] && rs.depth[si] < zmin) zmin = rs.depth[si];
+        for (int c = 0; c < 3; ++c) {
+          double v = rs.color[si * 3 + c];
+          sum[c] += v;
+          sumsq[c] += v * v;
+        }
+      }
+      px[4] = zmin;
+      if (moments) {
+        for (int c = 0; c < 3; ++c) {
+          px[5 + 2 * c] = float(sum[c]);
+          px[6 + 2 * c] = float(sumsq[c]);
+        }
+        px[11] = float(spp);
+      }
+    }
+  });
+  return image;
+}
+
+}  // namespace reyes

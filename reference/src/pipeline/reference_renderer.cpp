@@ -1,0 +1,164 @@
+// Drives the reference stages for one frame and gathers what they produced.
+#include "reyes/pipeline/reference_renderer.h"
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cmath>
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include "reyes/pipeline/filter.h"
+#include "stages.h"
+
+namespace reyes {
+
+SamplerParams sampler_for(const Scene& scene, const RenderSettings& settings) {
+  SamplerParams p;
+  p.strata_x = scene.options.pixel_samples_x;
+  p.strata_y = scene.options.pixel_samples_y;
+  p.jitter = scene.options.jitter;
+  p.seed = settings.seed;
+  p.time_lens = settings.time_lens;
+  return p;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+uint64_t peak_rss_bytes() {
+  struct rusage ru {};
+  getrusage(RUSAGE_SELF, &ru);
+  return uint64_t(ru.ru_maxrss) * 1024;
+}
+
+template <typename T>
+void copy_stage_data(const Scene& scene, const RenderSettings& settings,
+                     const std::vector<LeafRecord>& leaves, const detail::GridSet<T>& grids,
+                     const detail::SampleBuffers& buffers, FrameOutput& out) {
+  StageData& sd = out.stages;
+  FrameInfo& info = sd.info;
+  info.backend = "cpu";
+  info.precision = sizeof(T) == 4 ? "float" : "double";
+  info.scene = scene.source_path;
+  info.width = scene.options.camera.xres;
+  info.height = scene.options.camera.yres;
+  info.sampler = sampler_for(scene, settings);
+  info.rasterizer = settings.rasterizer;
+  info.camera = scene.options.camera;
+  info.shading_rate = scene.options.shading_rate;
+  info.grid_size = scene.options.grid_size;
+  info.eye_split_limit = scene.options.eye_splits;
+  sd.leaves = leaves;
+  sd.grids = grids.headers;
+  const size_t nv = grids.P.size();
+  sd.P.resize(nv * 3);
+  sd.N.resize(nv * 3);
+  sd.Ci.resize(nv * 3);
+  sd.Oi.assign(nv * 3, 1.0f);
+  for (size_t i = 0; i < nv; ++i)
+    for (int c = 0; c < 3; ++c) {
+      sd.P[i * 3 + c] = double(grids.P[i][c]);
+      sd.N[i * 3 + c] = double(grids.N[i][c]);
+      sd.Ci[i * 3 + c] = float(grids.Ci[i][c]);
+    }
+  sd.u = grids.u;
+  sd.v = grids.v;
+  const size_t ns = buffers.keys.size();
+  sd.samples.resize(ns);
+  for (size_t i = 0; i < ns; ++i) {
+    SampleDumpRecord& r = sd.samples[i];
+    r.key = buffers.keys[i];
+    r.grid = buffers.winner_grid[i];
+    r.mp = buffers.winner_mp[i];
+    for (int c = 0; c < 3; ++c) r.color[c] = buffers.color[i * 3 + c];
+  }
+}
+
+template <typename T>
+FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
+  FrameOutput out;
+  RenderStats& stats = out.stats;
+  auto progress = [&](const char* stage, double f) {
+    if (settings.progress) settings.progress(stage, f);
+  };
+  const auto t_frame = Clock::now();
+  const RenderOptions& options = scene.options;
+  const CameraT<T> camera = options.camera.as<T>();
+
+  progress("bound/split", 0);
+  auto t0 = Clock::now();
+  detail::SplitResult<T> split =
+      detail::bound_and_split(scene, detail::split_params_for<T>(options), stats);
+  stats.stage_ms["bound_split"] = ms_since(t0);
+
+  progress("dice", 0.1);
+  t0 = Clock::now();
+  detail::GridSet<T> grids = detail::dice_grids(scene, split);
+  detail::cull_backfacing_grids(camera, grids, split.leaves, stats);
+  stats.stage_ms["dice"] = ms_since(t0);
+  stats.grids = grids.headers.size();
+  stats.vertices = grids.P.size();
+  for (const GridHeader& h : grids.headers) stats.micropolygons += uint64_t(h.nu) * h.nv;
+
+  progress("shade", 0.2);
+  t0 = Clock::now();
+  detail::shade_grids(scene, grids);
+  stats.stage_ms["shade"] = ms_since(t0);
+
+  progress("sample", 0.3);
+  t0 = Clock::now();
+  RasterTarget target;
+  target.width = options.camera.xres;
+  target.height = options.camera.yres;
+  target.sampler = sampler_for(scene, settings);
+  target.near_clip = float(options.camera.near_clip);
+  target.far_clip = float(std::fmin(options.camera.far_clip, 3.0e38));
+  target.rasterizer = settings.rasterizer;
+  detail::SampleBuffers buffers;
+  detail::sample_grids(target, camera, grids, settings.keep_stage_data, buffers, stats);
+  stats.stage_ms["sample"] = ms_since(t0);
+
+  progress("filter", 0.9);
+  t0 = Clock::now();
+  ResolvedSamples rs;
+  rs.width = target.width;
+  rs.height = target.height;
+  rs.sampler = target.sampler;
+  rs.color = buffers.color;
+  rs.depth.resize(buffers.keys.size());
+  rs.covered.resize(buffers.keys.size());
+  for (size_t i = 0; i < buffers.keys.size(); ++i) {
+    rs.covered[i] = buffers.keys[i] != kEmptyKey;
+    rs.depth[i] = rs.covered[i] ? key_depth(buffers.keys[i]) : 0.0f;
+  }
+  out.image = filter_samples(rs, options, settings.moments);
+  stats.stage_ms["filter"] = ms_since(t0);
+
+  if (settings.keep_stage_data) copy_stage_data(scene, settings, split.leaves, grids, buffers, out);
+  stats.total_ms = ms_since(t_frame);
+  stats.peak_rss_bytes = peak_rss_bytes();
+  progress("done", 1.0);
+  return out;
+}
+
+}  // namespace
+
+FrameOutput render_reference(const Scene& scene, const RenderSettings& settings) {
+  const int threads = settings.threads > 0 ? settings.threads : tbb::info::default_concurrency();
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+  FrameOutput out = settings.precision == Precision::kDouble ? render_typed<double>(scene, settings)
+                                                             : render_typed<float>(scene, settings);
+  out.image.metadata["reyes:backend"] = "cpu";
+  out.image.metadata["reyes:precision"] =
+      settings.precision == Precision::kDouble ? "double" : "float";
+  return out;
+}
+
+}  // namespace reyes

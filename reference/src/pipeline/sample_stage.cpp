@@ -1,0 +1,123 @@
+// Sample: visibility by the minimum packed (depth, id) key over every micropolygon, then a
+// second pass that writes colours where a micropolygon holds the winning key. Both passes are
+// order-independent, so the result is the same for any thread count.
+#include <atomic>
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include "reyes/core/dice.h"
+#include "stages.h"
+
+namespace reyes::detail {
+
+namespace {
+
+void atomic_min_u64(uint64_t* target, uint64_t value) {
+  uint64_t current = __atomic_load_n(target, __ATOMIC_RELAXED);
+  while (value < current &&
+         !__atomic_compare_exchange_n(target, &current, value, true, __ATOMIC_RELAXED,
+                                      __ATOMIC_RELAXED)) {
+  }
+}
+
+// Calls fn(grid_index, mp_index, corners, sides_one, flip) for every micropolygon of grid k.
+template <typename T, typename Fn>
+void for_each_micropolygon(const CameraT<T>& camera, const GridSet<T>& grids, size_t k,
+                           std::vector<RasterVertex<T>>& scratch, Fn&& fn) {
+  const GridHeader& h = grids.headers[k];
+  const int row = h.nu + 1;
+  const size_t count = size_t(row) * size_t(h.nv + 1);
+  scratch.resize(count);
+  for (size_t i = 0; i < count; ++i)
+    scratch[i] = make_raster_vertex(camera, grids.P[h.vertex_offset + i]);
+  const bool sides_one = (h.flags & kGridSidesOne) != 0;
+  const bool flip = (h.flags & kGridFlipNormal) != 0;
+  for (int j = 0; j < h.nv; ++j) {
+    for (int i = 0; i < h.nu; ++i) {
+      const int base = j * row + i;
+      const int corner_index[4] = {base, base + 1, base + row + 1, base + row};
+      RasterVertex<T> c[4];
+      for (int q = 0; q < 4; ++q) c[q] = scratch[size_t(corner_index[q])];
+      fn(uint32_t(j * h.nu + i), c, corner_index, sides_one, flip);
+    }
+  }
+}
+
+}  // namespace
+
+template <typename T>
+void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const GridSet<T>& grids,
+                  bool keep_winners, SampleBuffers& buffers, RenderStats& stats) {
+  const size_t sample_count =
+      size_t(target.width) * size_t(target.height) * size_t(target.sampler.spp());
+  buffers.keys.assign(sample_count, kEmptyKey);
+  buffers.color.assign(sample_count * 3, 0.0f);
+  if (keep_winners) {
+    buffers.winner_grid.assign(sample_count, ~0u);
+    buffers.winner_mp.assign(sample_count, ~0u);
+  }
+  uint64_t* keys = buffers.keys.data();
+  tbb::enumerable_thread_specific<std::vector<RasterVertex<T>>> scratch;
+  tbb::enumerable_thread_specific<uint64_t> tested(0), outside(0);
+
+  // Pass 1: visibility.
+  tbb::parallel_for(size_t(0), grids.headers.size(), [&](size_t k) {
+    const uint32_t lh = grids.leaf_hash[k];
+    uint64_t& my_tested = tested.local();
+    uint64_t& my_outside = outside.local();
+    for_each_micropolygon(camera, grids, k, scratch.local(),
+                          [&](uint32_t mp, const RasterVertex<T>* c, const int*, bool sides_one,
+                              bool flip) {
+                            if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) {
+                              ++my_outside;
+                              return;
+                            }
+                            const uint32_t id = micropolygon_id(lh, mp);
+                            auto visit = [&](uint32_t sample, T z, const T*) {
+                              atomic_min_u64(keys + sample, visibility_key(float(z), id));
+                            };
+                            my_tested += rasterize_micropolygon(target, c, sides_one, flip, visit);
+                          });
+  });
+
+  // Pass 2: colours (and winners) from the micropolygon that holds each sample's key.
+  tbb::parallel_for(size_t(0), grids.headers.size(), [&](size_t k) {
+    const uint32_t lh = grids.leaf_hash[k];
+    const size_t voff = grids.headers[k].vertex_offset;
+    for_each_micropolygon(
+        camera, grids, k, scratch.local(),
+        [&](uint32_t mp, const RasterVertex<T>* c, const int* corner_index, bool sides_one,
+            bool flip) {
+          const uint32_t id = micropolygon_id(lh, mp);
+          auto visit = [&](uint32_t sample, T z, const T* w) {
+            if (keys[sample] != visibility_key(float(z), id)) return;
+            Vec3<T> color;
+            for (int q = 0; q < 4; ++q)
+              color += grids.Ci[voff + size_t(corner_index[q])] * w[q];
+            buffers.color[size_t(sample) * 3 + 0] = float(color.x);
+            buffers.color[size_t(sample) * 3 + 1] = float(color.y);
+            buffers.color[size_t(sample) * 3 + 2] = float(color.z);
+            if (keep_winners) {
+              buffers.winner_grid[sample] = uint32_t(k);
+              buffers.winner_mp[sample] = mp;
+            }
+          };
+          rasterize_micropolygon(target, c, sides_one, flip, visit);
+        });
+  });
+
+  for (uint64_t t : tested) stats.samples_tested += t;
+  for (uint64_t o : outside) stats.micropolygons_outside_guard_band += o;
+  stats.samples_total = sample_count;
+  uint64_t covered = 0;
+  for (uint64_t key : buffers.keys) covered += key != kEmptyKey;
+  stats.samples_covered = covered;
+}
+
+template void sample_grids<float>(const RasterTarget&, const CameraT<float>&,
+                                  const GridSet<float>&, bool, SampleBuffers&, RenderStats&);
+template void sample_grids<double>(const RasterTarget&, const CameraT<double>&,
+                                   const GridSet<double>&, bool, SampleBuffers&, RenderStats&);
+
+}  // namespace reyes::detail
