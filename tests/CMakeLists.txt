@@ -12,7 +12,8 @@ foreach(label unit oracle regression gpu slow)
   add_executable(${target} ${sources})
   target_link_libraries(${target} PRIVATE reyes_cli reyes_compare reyes_rib reyes_reference
                         reyes_io GTest::gtest_main TBB::tbb)
-  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${GLM_INCLUDE_DIR})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                             ${CMAKE_CURRENT_SOURCE_DIR}/support ${GLM_INCLUDE_DIR})
   target_compile_definitions(${target} PRIVATE REYES_FIXTURES_DIR="${REYES_FIXTURES_DIR}"
                              REYES_BINARY_DIR="${CMAKE_BINARY_DIR}"
                              REYES_BIN="$<TARGET_FILE:reyes>")

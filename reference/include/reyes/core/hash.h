@@ -18,7 +18,10 @@ REYES_HDI uint32_t hash_u32(uint32_t x) {
   return x;
 }
 
-REYES_HDI uint32_t hash_combine(uint32_t h, uint32_t v) { return hash_u32(h ^ hash_u32(v)); }
+// Order matters: combine(a, b) != combine(b, a), so (px, py) and (py, px) draw differently.
+REYES_HDI uint32_t hash_combine(uint32_t h, uint32_t v) {
+  return hash_u32(h * 0x9e3779b1u + hash_u32(v + 0x7f4a7c15u));
+}
 
 REYES_HDI uint32_t hash5(uint32_t a, uint32_t b, uint32_t c, uint32_t d, uint32_t e) {
   return hash_combine(hash_combine(hash_combine(hash_combine(hash_u32(a), b), c), d), e);

@@ -45,6 +45,11 @@ REYES_HDI void sample_position(const SamplerParams& p, int px, int py, int s, in
   // Stratum offset in fixed-point units, always inside [0, kSubpixel) of the pixel.
   int32_t ox = int32_t((float(sx) + jx) * (float(kSubpixel) / float(p.strata_x)));
   int32_t oy = int32_t((float(sy) + jy) * (float(kSubpixel) / float(p.strata_y)));
+  // Rounding down may land one unit inside the previous stratum: keep each sample in its own.
+  const int32_t lo_x = (sx * kSubpixel + p.strata_x - 1) / p.strata_x;
+  const int32_t lo_y = (sy * kSubpixel + p.strata_y - 1) / p.strata_y;
+  ox = ox < lo_x ? lo_x : ox;
+  oy = oy < lo_y ? lo_y : oy;
   ox = ox < kSubpixel ? ox : kSubpixel - 1;
   oy = oy < kSubpixel ? oy : kSubpixel - 1;
   x = int32_t(px) * kSubpixel + ox;

@@ -28,6 +28,7 @@ struct SampleDumpRecord {
   uint32_t grid;     // canonical grid index of the winner (~0u when uncovered)
   uint32_t mp;       // micropolygon index in that grid, j * nu + i
   float color[3];
+  uint32_t reserved = 0;  // explicit padding, so records (and dump files) are deterministic
 };
 
 // Everything needed to interpret the records: how samples were placed, how P projects.
