@@ -4,32 +4,25 @@
 
 #include <tbb/parallel_for.h>
 
+#include "reyes/core/pixel_filter.h"
 #include "reyes/pipeline/filter.h"
 
 namespace reyes {
 
-float filter_weight(const PixelFilter& f, float x, float y) {
-  const float hx = f.xwidth * 0.5f, hy = f.ywidth * 0.5f;
-  if (std::fabs(x) > hx || std::fabs(y) > hy) return 0.0f;
-  switch (f.type) {
-    case FilterType::kBox:
-      return 1.0f;
-    case FilterType::kTriangle:
-      return (1.0f - std::fabs(x) / hx) * (1.0f - std::fabs(y) / hy);
-    case FilterType::kCatmullRom: {
-      // RenderMan's radial Catmull-Rom.
-      float r = std::sqrt(x * x + y * y);
-      float r2 = r * r, r3 = r2 * r;
-      if (r < 1.0f) return 1.5f * r3 - 2.5f * r2 + 1.0f;
-      if (r < 2.0f) return -0.5f * r3 + 2.5f * r2 - 4.0f * r + 2.0f;
-      return 0.0f;
-    }
-    case FilterType::kGaussian:
-    default: {
-      float gx = 2.0f * x / f.xwidth, gy = 2.0f * y / f.ywidth;
-      return std::exp(-2.0f * (gx * gx + gy * gy));
-    }
-  }
+// The formula lives in reyes/core/pixel_filter.h, shared with the GPU's filter kernel.
+float filter_weight(const PixelFilter& f, float x, float y) { return pixel_filter_weight(f, x, y); }
+
+std::vector<int32_t> sample_table(int W, int H, const SamplerParams& sampler) {
+  const int spp = sampler.spp();
+  std::vector<int32_t> xy(size_t(W) * size_t(H) * size_t(spp) * 2);
+  tbb::parallel_for(0, H, [&](int y) {
+    for (int x = 0; x < W; ++x)
+      for (int s = 0; s < spp; ++s) {
+        size_t i = ((size_t(y) * W + x) * spp + s) * 2;
+        sample_position(sampler, x, y, s, xy[i], xy[i + 1]);
+      }
+  });
+  return xy;
 }
 
 Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bool moments) {
@@ -45,15 +38,16 @@ Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bo
   Image image(W, H, names);
 
   // Sample offsets from their pixel's corner, in pixels (exact: fixed point / 256).
+  const std::vector<int32_t> computed =
+      rs.sample_xy.empty() ? sample_table(W, H, rs.sampler) : std::vector<int32_t>();
+  const std::vector<int32_t>& xy = rs.sample_xy.empty() ? computed : rs.sample_xy;
   std::vector<float> offset(size_t(W) * size_t(H) * size_t(spp) * 2);
   tbb::parallel_for(0, H, [&](int y) {
     for (int x = 0; x < W; ++x)
       for (int s = 0; s < spp; ++s) {
-        int32_t sx, sy;
-        sample_position(rs.sampler, x, y, s, sx, sy);
         size_t i = ((size_t(y) * W + x) * spp + s) * 2;
-        offset[i] = float(sx - x * kSubpixel) / float(kSubpixel);
-        offset[i + 1] = float(sy - y * kSubpixel) / float(kSubpixel);
+        offset[i] = float(xy[i] - x * kSubpixel) / float(kSubpixel);
+        offset[i + 1] = float(xy[i + 1] - y * kSubpixel) / float(kSubpixel);
       }
   });
 

@@ -121,9 +121,12 @@ FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
   target.near_clip = float(options.camera.near_clip);
   target.far_clip = float(std::fmin(options.camera.far_clip, 3.0e38));
   target.rasterizer = settings.rasterizer;
+  std::vector<int32_t> sample_xy = sample_table(target.width, target.height, target.sampler);
+  target.sample_xy = sample_xy.data();
   detail::SampleBuffers buffers;
   detail::sample_grids(target, camera, grids, settings.keep_stage_data, buffers, stats);
   stats.stage_ms["sample"] = ms_since(t0);
+  if (settings.keep_stage_data) copy_stage_data(scene, settings, split.leaves, grids, buffers, out);
 
   progress("filter", 0.9);
   t0 = Clock::now();
@@ -131,7 +134,8 @@ FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
   rs.width = target.width;
   rs.height = target.height;
   rs.sampler = target.sampler;
-  rs.color = buffers.color;
+  rs.color = std::move(buffers.color);
+  rs.sample_xy = std::move(sample_xy);
   rs.depth.resize(buffers.keys.size());
   rs.covered.resize(buffers.keys.size());
   for (size_t i = 0; i < buffers.keys.size(); ++i) {
@@ -141,7 +145,6 @@ FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
   out.image = filter_samples(rs, options, settings.moments);
   stats.stage_ms["filter"] = ms_since(t0);
 
-  if (settings.keep_stage_data) copy_stage_data(scene, settings, split.leaves, grids, buffers, out);
   stats.total_ms = ms_since(t_frame);
   stats.peak_rss_bytes = peak_rss_bytes();
   progress("done", 1.0);

@@ -21,6 +21,9 @@ struct RasterTarget {
   SamplerParams sampler;
   float near_clip, far_clip;
   Rasterizer rasterizer;
+  // Optional table of every sample's fixed-point (x, y), pixel-major, 2 per sample; when null
+  // positions are recomputed from the hash (same values either way).
+  const int32_t* sample_xy = nullptr;
 };
 
 // A grid vertex projected to the raster: fixed-point position and camera depth.
@@ -86,7 +89,12 @@ REYES_HD uint32_t rasterize_micropolygon(const RasterTarget& target,
         const uint32_t base = uint32_t((py * target.width + px) * spp);
         for (int s = 0; s < spp; ++s) {
           int32_t sx, sy;
-          sample_position(target.sampler, int(px), int(py), s, sx, sy);
+          if (target.sample_xy) {
+            sx = target.sample_xy[(base + uint32_t(s)) * 2];
+            sy = target.sample_xy[(base + uint32_t(s)) * 2 + 1];
+          } else {
+            sample_position(target.sampler, int(px), int(py), s, sx, sy);
+          }
           ++tested;
           if (sx < t.min_x || sx > t.max_x || sy < t.min_y || sy > t.max_y) continue;
           int64_t e[3];

@@ -18,7 +18,12 @@ struct ResolvedSamples {
   std::vector<float> color;     // 3 per sample (0 when uncovered)
   std::vector<float> depth;     // camera z (or +inf when uncovered)
   std::vector<unsigned char> covered;
+  std::vector<int32_t> sample_xy;  // fixed-point positions, 2 per sample (see sample_table)
 };
+
+// Every sample's fixed-point (x, y), pixel-major: computed once per frame and shared by
+// Sample and Filter.
+std::vector<int32_t> sample_table(int width, int height, const SamplerParams& sampler);
 
 // Filters to an R G B A Z image (Z: nearest sample depth in the pixel, FLT_MAX when empty),
 // applies Exposure, and with `moments` adds R.sum R.sumsq G.sum ... count channels.
