@@ -1,4 +1,4 @@
-// Reads the documented RIB subset (README "Supported RIB") into a reyes::Scene.
+// Reads the documented RIB subset (docs/rib-subset.md) into a reyes::Scene.
 #pragma once
 
 #include <ostream>
