@@ -37,22 +37,23 @@ Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bo
   const int W = rs.width, H = rs.height, spp = rs.sampler.spp();
   Image image(W, H, names);
 
-  // Sample offsets from their pixel's corner, in pixels (exact: fixed point / 256).
+  // A sample's offset from a pixel centre is a whole number of fixed-point units (positions
+  // are k/256 px, centres at 128/256), so the filter is tabulated exactly at that resolution:
+  // table[(iy + ty) * (2 tx + 1) + ix + tx] = filter_weight(ix / 256, iy / 256).
   const std::vector<int32_t> computed =
       rs.sample_xy.empty() ? sample_table(W, H, rs.sampler) : std::vector<int32_t>();
   const std::vector<int32_t>& xy = rs.sample_xy.empty() ? computed : rs.sample_xy;
-  std::vector<float> offset(size_t(W) * size_t(H) * size_t(spp) * 2);
-  tbb::parallel_for(0, H, [&](int y) {
-    for (int x = 0; x < W; ++x)
-      for (int s = 0; s < spp; ++s) {
-        size_t i = ((size_t(y) * W + x) * spp + s) * 2;
-        offset[i] = float(xy[i] - x * kSubpixel) / float(kSubpixel);
-        offset[i + 1] = float(xy[i + 1] - y * kSubpixel) / float(kSubpixel);
-      }
-  });
-
   const PixelFilter& f = options.filter;
-  const int rx = int(std::floor(f.xwidth * 0.5f + 0.5f)), ry = int(std::floor(f.ywidth * 0.5f + 0.5f));
+  const int tx = int(std::floor(f.xwidth * 0.5f * kSubpixel)),
+            ty = int(std::floor(f.ywidth * 0.5f * kSubpixel));
+  const int table_w = 2 * tx + 1;
+  std::vector<float> table(size_t(table_w) * size_t(2 * ty + 1));
+  tbb::parallel_for(-ty, ty + 1, [&](int iy) {
+    for (int ix = -tx; ix <= tx; ++ix)
+      table[size_t(iy + ty) * table_w + size_t(ix + tx)] =
+          filter_weight(f, float(ix) / float(kSubpixel), float(iy) / float(kSubpixel));
+  });
+  const int rx = (tx + kSubpixel / 2) / kSubpixel, ry = (ty + kSubpixel / 2) / kSubpixel;
   const float gain = options.exposure_gain, gamma = options.exposure_gamma;
   const int nc = image.channel_count();
   tbb::parallel_for(0, H, [&](int y) {
@@ -64,9 +65,10 @@ Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bo
           if (nx < 0 || nx >= W) continue;
           for (int s = 0; s < spp; ++s) {
             size_t si = (size_t(ny) * W + nx) * spp + s;
-            float dx = float(nx - x) + offset[si * 2] - 0.5f;
-            float dy = float(ny - y) + offset[si * 2 + 1] - 0.5f;
-            float w = filter_weight(f, dx, dy);
+            const int ix = xy[si * 2] - (x * kSubpixel + kSubpixel / 2);
+            const int iy = xy[si * 2 + 1] - (y * kSubpixel + kSubpixel / 2);
+            if (ix < -tx || ix > tx || iy < -ty || iy > ty) continue;
+            const float w = table[size_t(iy + ty) * table_w + size_t(ix + tx)];
             if (w == 0.0f) continue;
             wsum += w;
             if (!rs.covered[si]) continue;
