@@ -1,1 +1,22 @@
-# The CUDA megakernel renderer (filled in by the GPU work).
+# The CUDA megakernel renderer (DESIGN.md section 1, issue 4). Built for sm_90 only; compiles
+# wherever nvcc is present (CI has no GPU: the tests skip there).
+file(GLOB REYES_GPU_SOURCES CONFIGURE_DEPENDS src/*.cu src/*.cpp)
+add_library(reyes_gpu STATIC ${REYES_GPU_SOURCES})
+target_include_directories(reyes_gpu PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(reyes_gpu PUBLIC reyes_core reyes_reference reyes_io)
+set_target_properties(reyes_gpu PROPERTIES CUDA_ARCHITECTURES 90-real CUDA_SEPARABLE_COMPILATION OFF
+                      CUDA_RUNTIME_LIBRARY Static POSITION_INDEPENDENT_CODE ON)
+# 90-real: exactly -gencode=arch=compute_90,code=sm_90 (no PTX for other targets).
+target_compile_options(reyes_gpu PRIVATE
+  $<$<COMPILE_LANGUAGE:CUDA>:-lineinfo
+    --expt-relaxed-constexpr -Xcompiler=-Wall>)
+if(REYES_VERIFICATION_BUILD)
+  # Strict IEEE on the device too, so the GPU's splits, grids and coverage equal the host's.
+  target_compile_options(reyes_gpu PRIVATE
+    $<$<COMPILE_LANGUAGE:CUDA>:--fmad=false --prec-div=true --prec-sqrt=true>)
+  target_compile_definitions(reyes_gpu PUBLIC REYES_GPU_VERIFICATION_BUILD=1)
+endif()
+find_package(CUDAToolkit REQUIRED)
+target_link_libraries(reyes_gpu PRIVATE CUDA::cudart_static)
+reyes_host_flags(reyes_gpu)

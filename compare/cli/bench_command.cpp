@@ -1,18 +1,249 @@
-// Placeholder until the 'bench' command lands: registers it and fails clearly.
+// `reyes bench`: times frames of a scene on the CPU reference and the GPU (megakernel and the
+// multipass baseline) in one run, and sets the GPU frame against its bandwidth floor.
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <fstream>
 #include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <thread>
+#include <vector>
 
+#include "render_cli.h"
 #include "reyes/compare/commands.h"
+#include "reyes/scene/rib_parser.h"
+#ifdef REYES_HAVE_GPU
+#include "reyes/gpu/gpu_renderer.h"
+#endif
 
 namespace reyes {
 
+namespace {
+
+struct BenchArgs {
+  std::string scene, json_file, backend = "both", gpu_schedule = "both";
+  int frames = 20, warmup = 3, cpu_frames = 3;
+  RenderCliOptions render;
+};
+
+struct Series {
+  std::string name;  // cpu, gpu-megakernel, gpu-multipass
+  std::vector<double> ms;
+  std::map<std::string, std::vector<double>> stage_ms;
+  std::map<std::string, uint64_t> counters;
+  RenderStats stats;
+  double median() const {
+    std::vector<double> v = ms;
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0 : (v.size() % 2 ? v[v.size() / 2]
+                                         : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+  }
+  double min() const { return ms.empty() ? 0 : *std::min_element(ms.begin(), ms.end()); }
+  double max() const { return ms.empty() ? 0 : *std::max_element(ms.begin(), ms.end()); }
+};
+
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+// Bytes the sample buffer must move in one frame, at least (state of the count in docs):
+// clear the keys (8 B/sample), one key write per covered sample in the visibility pass, the
+// resolve reads the key and writes the colour (8 + 12 B per covered sample), the filter reads
+// every key and each covered colour (8 B/sample + 12 B/covered), and the image is written.
+double floor_bytes(const RenderStats& s, int width, int height, int channels) {
+  const double samples = double(s.samples_total), covered = double(s.samples_covered);
+  return samples * 8 + covered * 8 + covered * (8 + 12) + samples * 8 + covered * 12 +
+         double(width) * height * channels * 4;
+}
+
+int run_bench(const BenchArgs& a) {
+  Scene scene;
+  try {
+    scene = load_scene(a.scene, a.render);
+  } catch (const RibError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "reyes bench: " << e.what() << "\n";
+    return 2;
+  }
+  RenderSettings settings = render_settings_from(a.render);
+  const int W = scene.options.xres, H = scene.options.yres;
+  const int spp = scene.options.pixel_samples_x * scene.options.pixel_samples_y;
+  std::vector<Series> series;
+  nlohmann::json j;
+  j["scene"] = a.scene;
+  j["resolution"] = {W, H};
+  j["spp"] = spp;
+  j["shading_rate"] = scene.options.shading_rate;
+  j["raster"] = a.render.raster;
+  j["frames"] = a.frames;
+  j["warmup"] = a.warmup;
+  j["host_threads"] = std::thread::hardware_concurrency();
+
+  const bool want_cpu = a.backend == "cpu" || a.backend == "both";
+  const bool want_gpu = a.backend == "gpu" || a.backend == "both";
+  double bandwidth_gbs = 0;
+  std::string device = "none";
+#ifdef REYES_HAVE_GPU
+  std::string reason;
+  const bool have_gpu = gpu::device_available(&reason);
+  if (want_gpu && !have_gpu) {
+    std::cerr << "reyes bench: --backend " << a.backend << ": no usable CUDA device: " << reason
+              << "\n";
+    if (a.backend == "gpu") return 2;
+  }
+  if (want_gpu && have_gpu) {
+    device = gpu::device_name();
+    bandwidth_gbs = gpu::measure_device_bandwidth_gbs(size_t(1) << 30, 10);
+    std::vector<gpu::Schedule> schedules;
+    if (a.gpu_schedule != "multipass") schedules.push_back(gpu::Schedule::kMegakernel);
+    if (a.gpu_schedule != "megakernel") schedules.push_back(gpu::Schedule::kMultipass);
+    for (gpu::Schedule sch : schedules) {
+      Series s;
+      s.name = sch == gpu::Schedule::kMegakernel ? "gpu-megakernel" : "gpu-multipass";
+      gpu::GpuSettings gs;
+      gs.schedule = sch;
+      for (int i = 0; i < a.warmup; ++i) gpu::render_gpu(scene, settings, gs);
+      for (int i = 0; i < a.frames; ++i) {
+        gpu::GpuFrameTimings t;
+        FrameOutput out = gpu::render_gpu(scene, settings, gs, &t);
+        s.ms.push_back(t.frame_ms);
+        for (const auto& kv : t.stage_ms) s.stage_ms[kv.first].push_back(kv.second);
+        s.counters = t.counters;
+        s.stats = out.stats;
+      }
+      series.push_back(std::move(s));
+    }
+  }
+#else
+  if (a.backend == "gpu") {
+    std::cerr << "reyes bench: this build has no GPU backend\n";
+    return 2;
+  }
+#endif
+  if (want_cpu) {
+    Series s;
+    s.name = "cpu";
+    const int cpu_frames = std::max(1, a.cpu_frames);
+    render_reference(scene, settings);  // warm-up (thread pool, page faults)
+    for (int i = 0; i < cpu_frames; ++i) {
+      auto t0 = std::chrono::steady_clock::now();
+      FrameOutput out = render_reference(scene, settings);
+      s.ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      for (const auto& kv : out.stats.stage_ms) s.stage_ms[kv.first].push_back(kv.second);
+      s.stats = out.stats;
+    }
+    series.push_back(std::move(s));
+  }
+
+  j["device"] = device;
+  j["device_copy_bandwidth_gbs"] = bandwidth_gbs;
+  std::printf("reyes bench %s  %dx%d  %d spp  shading rate %g  raster %s  device %s\n",
+              a.scene.c_str(), W, H, spp, scene.options.shading_rate, a.render.raster.c_str(),
+              device.c_str());
+  if (bandwidth_gbs > 0)
+    std::printf("device-to-device copy bandwidth (read+write): %.1f GB/s\n", bandwidth_gbs);
+  std::printf("%-16s %6s %10s %10s %10s %12s %12s %10s %8s\n", "backend", "frames", "median ms",
+              "min ms", "max ms", "Mmicropoly/s", "Gsamples/s", "floor ms", "x floor");
+  double cpu_ms = 0, mk_ms = 0, mp_ms = 0;
+  for (const Series& s : series) {
+    const double med = s.median();
+    const double mps = med > 0 ? double(s.stats.micropolygons) / (med * 1e-3) / 1e6 : 0;
+    const double sps = med > 0 ? double(s.stats.samples_total) / (med * 1e-3) / 1e9 : 0;
+    const double fbytes = floor_bytes(s.stats, W, H, 5);
+    const double floor_ms = bandwidth_gbs > 0 ? fbytes / (bandwidth_gbs * 1e9) * 1e3 : 0;
+    const bool gpu_series = s.name != "cpu";
+    std::printf("%-16s %6zu %10.3f %10.3f %10.3f %12.1f %12.2f %10.3f %8.2f\n", s.name.c_str(),
+                s.ms.size(), med, s.min(), s.max(), mps, sps, gpu_series ? floor_ms : 0.0,
+                gpu_series && floor_ms > 0 ? med / floor_ms : 0.0);
+    nlohmann::json js;
+    js["frames_ms"] = s.ms;
+    js["median_ms"] = med;
+    js["min_ms"] = s.min();
+    js["max_ms"] = s.max();
+    js["micropolygons"] = s.stats.micropolygons;
+    js["grids"] = s.stats.grids;
+    js["samples_total"] = s.stats.samples_total;
+    js["samples_tested"] = s.stats.samples_tested;
+    js["samples_covered"] = s.stats.samples_covered;
+    js["micropolygons_per_s"] = mps * 1e6;
+    js["samples_per_s"] = sps * 1e9;
+    js["max_split_depth"] = s.stats.max_split_depth;
+    for (const auto& kv : s.stage_ms) js["stage_median_ms"][kv.first] = median_of(kv.second);
+    if (gpu_series) {
+      js["floor_bytes"] = fbytes;
+      js["floor_ms"] = floor_ms;
+      js["ratio_to_floor"] = floor_ms > 0 ? med / floor_ms : 0;
+      js["counters"] = s.counters;
+    }
+    j["results"][s.name] = js;
+    if (s.name == "cpu") cpu_ms = med;
+    if (s.name == "gpu-megakernel") mk_ms = med;
+    if (s.name == "gpu-multipass") mp_ms = med;
+  }
+  for (const Series& s : series) {
+    if (s.name == "cpu") continue;
+    std::printf("%s stages (median ms):", s.name.c_str());
+    for (const auto& kv : s.stage_ms) std::printf(" %s %.3f", kv.first.c_str(), median_of(kv.second));
+    std::printf("\n%s counters:", s.name.c_str());
+    for (const auto& kv : s.counters)
+      std::printf(" %s=%llu", kv.first.c_str(), (unsigned long long)kv.second);
+    std::printf("\n");
+  }
+  if (cpu_ms > 0 && mk_ms > 0) {
+    std::printf("speedup gpu-megakernel vs cpu reference (%u host threads): %.1fx\n",
+                std::thread::hardware_concurrency(), cpu_ms / mk_ms);
+    j["speedup_gpu_vs_cpu"] = cpu_ms / mk_ms;
+  }
+  if (mk_ms > 0 && mp_ms > 0) {
+    std::printf("multipass / megakernel frame time: %.2f\n", mp_ms / mk_ms);
+    j["multipass_over_megakernel"] = mp_ms / mk_ms;
+  }
+  if (!a.json_file.empty()) {
+    std::ofstream out(a.json_file);
+    out << j.dump(2) << "\n";
+    if (!out) {
+      std::cerr << "reyes bench: cannot write " << a.json_file << "\n";
+      return 4;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
 Command add_bench_command(CLI::App& parent) {
-  CLI::App* app = parent.add_subcommand("bench", "(not available in this build yet)");
-  app->allow_extras();
-  return {app, [] {
-            std::cerr << "reyes bench: not implemented in this build yet\n";
-            return 2;
-          }};
+  auto args = std::make_shared<BenchArgs>();
+  CLI::App* app = parent.add_subcommand(
+      "bench",
+      "Time frames of a scene: CPU reference, GPU megakernel and the GPU multipass baseline,\n"
+      "in one run (warm-up, then N frames; GPU frames timed with CUDA events from patches on\n"
+      "the device to the resolved image on the device). Reports median/min/max, micropolygons\n"
+      "and samples per second, and the frame's bandwidth floor over the measured device\n"
+      "copy bandwidth.");
+  app->add_option("scene", args->scene, "RIB file")->required();
+  app->add_option("--backend", args->backend, "cpu, gpu or both")
+      ->check(CLI::IsMember({"cpu", "gpu", "both"}))
+      ->capture_default_str();
+  app->add_option("--gpu-schedule", args->gpu_schedule, "megakernel, multipass or both")
+      ->check(CLI::IsMember({"megakernel", "multipass", "both"}))
+      ->capture_default_str();
+  app->add_option("--frames", args->frames, "Timed GPU frames")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  app->add_option("--warmup", args->warmup, "Untimed GPU frames first")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  app->add_option("--cpu-frames", args->cpu_frames, "Timed CPU reference frames (after one warm-up)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app->add_option("--json", args->json_file, "Write the results as JSON");
+  add_render_cli_options(app, args->render, false);
+  return {app, [args] { return run_bench(*args); }};
 }
 
 }  // namespace reyes

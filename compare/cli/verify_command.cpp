@@ -1,18 +1,101 @@
-// Placeholder until the 'verify' command lands: registers it and fails clearly.
+// `reyes verify SCENE.rib`: every check on one scene, with report.json and report.html.
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <memory>
 
+#include "render_cli.h"
 #include "reyes/compare/commands.h"
+#include "reyes/compare/verify.h"
+#include "reyes/scene/rib_parser.h"
 
 namespace reyes {
 
+namespace {
+
+struct VerifyArgs {
+  std::string scene, backend = "cpu", report = "out/verify", ref_dir;
+  bool no_drift = false, no_physical = false;
+  int tessellation = 32;
+  RenderCliOptions render;
+};
+
+std::string overrides_text(const RenderCliOptions& o) {
+  std::string s;
+  if (!o.resolution.empty()) s += " --resolution " + o.resolution;
+  if (o.spp) s += " --spp " + std::to_string(o.spp);
+  if (o.shading_rate > 0) s += " --shading-rate " + std::to_string(o.shading_rate);
+  if (o.precision != "float") s += " --precision " + o.precision;
+  if (o.raster != "bbox") s += " --raster " + o.raster;
+  if (o.sampler != "random") s += " --sampler " + o.sampler;
+  if (o.seed) s += " --seed " + std::to_string(o.seed);
+  return s.empty() ? s : s.substr(1);
+}
+
+int run_verify_command(const VerifyArgs& a) {
+  Scene scene;
+  try {
+    scene = load_scene(a.scene, a.render);
+  } catch (const std::exception& e) {
+    std::cerr << "reyes verify: " << e.what() << "\n";
+    return 2;
+  }
+  VerifyOptions opt;
+  opt.scene_path = a.scene;
+  opt.backends = a.backend == "both" ? std::vector<std::string>{"cpu", "gpu"}
+                                     : std::vector<std::string>{a.backend};
+  opt.report_dir = a.report;
+  opt.ref_dir = a.ref_dir;
+  opt.drift = !a.no_drift;
+  opt.physical = !a.no_physical;
+  opt.tessellation = a.tessellation;
+  opt.overrides = overrides_text(a.render);
+  opt.quiet = a.render.quiet;
+  const RenderSettings settings = render_settings_from(a.render);
+  const RenderCliOptions base = a.render;
+  VerifyRenderer render = [base](const Scene& s, const RenderSettings& rs, const std::string& b) {
+    RenderCliOptions o = base;
+    o.backend = b;
+    return render_with_backend(s, rs, o);
+  };
+  Report rep;
+  try {
+    rep = run_verify(scene, settings, opt, render);
+  } catch (const std::exception& e) {
+    std::cerr << "reyes verify: " << e.what() << "\n";
+    return 2;
+  }
+  for (const ReportCheck& c : rep.checks) {
+    std::printf("%-40s %-5s %s\n", c.name.c_str(), verdict_label(c.verdict), c.summary.c_str());
+    if (c.kind == "render" && c.verdict == Verdict::kFail)
+      std::cerr << "reyes verify: " << c.name << ": " << c.summary << "\n";
+  }
+  std::printf("verdict: %s; report in %s/report.html\n", verdict_label(rep.verdict()),
+              a.report.c_str());
+  return int(rep.verdict());
+}
+
+}  // namespace
+
 Command add_verify_command(CLI::App& parent) {
-  CLI::App* app = parent.add_subcommand("verify", "(not available in this build yet)");
-  app->allow_extras();
-  return {app, [] {
-            std::cerr << "reyes verify: not implemented in this build yet\n";
-            return 2;
-          }};
+  auto a = std::make_shared<VerifyArgs>();
+  CLI::App* app = parent.add_subcommand(
+      "verify",
+      "Render a scene with dumps and run every check: the Embree oracle per backend, dump-diff\n"
+      "between backends, image metrics against <scene dir>/ref/<stem>.exr, float-vs-double\n"
+      "drift. Writes DIR/report.json and DIR/report.html. Exit status: the worst verdict\n"
+      "(0 pass, 1 warn, 2 fail).");
+  app->add_option("scene", a->scene, "RIB file")->required();
+  app->add_option("--backend", a->backend, "cpu, gpu or both")
+      ->check(CLI::IsMember({"cpu", "gpu", "both"}))
+      ->capture_default_str();
+  app->add_option("--report", a->report, "Report directory")->capture_default_str();
+  app->add_option("--ref-dir", a->ref_dir, "Reference images (default: <scene dir>/ref)");
+  app->add_flag("--no-drift", a->no_drift, "Skip the float-vs-double drift render");
+  app->add_flag("--no-physical", a->no_physical, "Skip the tessellated-surface check");
+  app->add_option("--tessellation", a->tessellation, "Quads per patch side for the physical check")
+      ->capture_default_str();
+  add_render_cli_options(app, a->render, false);
+  return {app, [a] { return run_verify_command(*a); }};
 }
 
 }  // namespace reyes

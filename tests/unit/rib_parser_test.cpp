@@ -1,6 +1,8 @@
 // RIB parser: tokenizer, structure, options, transforms, basis conversion, errors and fixtures.
 #include <gtest/gtest.h>
 
+#include <cctype>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -496,7 +498,14 @@ INSTANTIATE_TEST_SUITE_P(
                       MeshCase{"power", kPower, 4, 8, 4, 2, 1},
                       MeshCase{"bezier", kBezier, 3, 7, 4, 2, 1},
                       MeshCase{nullptr, kBSpline, 1, 5, 5, 2, 2},
-                      MeshCase{nullptr, kCatmullRom, 2, 6, 4, 2, 1}));
+                      MeshCase{nullptr, kCatmullRom, 2, 6, 4, 2, 1}),
+    // Stable, readable test names (the default prints the struct's bytes, pointers included).
+    [](const ::testing::TestParamInfo<MeshCase>& info) {
+      std::string name = info.param.basis_name ? info.param.basis_name : "explicit_matrix";
+      for (char& c : name)
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+      return name + "_step" + std::to_string(info.param.step) + "_" + std::to_string(info.index);
+    });
 
 TEST(RibParser, BSplineMeshCellsShareEdgesExactly) {
   Scene s = reyes::parse_rib_file(fixture("bspline_mesh.rib"));
