@@ -1,0 +1,499 @@
+// Stage-by-stage comparison of two dumps. See dump_diff.h and docs/verification.md.
+#include "reyes/compare/dump_diff.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <numeric>
+#include <tuple>
+
+#include "reyes/core/records.h"
+
+namespace reyes {
+
+const char* dump_diff_status_name(DumpDiffStatus s) {
+  switch (s) {
+    case DumpDiffStatus::kEqual: return "equal";
+    case DumpDiffStatus::kExplained: return "explained";
+    default: return "fail";
+  }
+}
+
+int64_t ulp_distance(double a, double b, bool as_float) {
+  if (a == b) return 0;
+  if (std::isnan(a) || std::isnan(b)) return INT64_MAX;
+  if (as_float) {
+    auto ord = [](float f) {
+      int32_t i;
+      std::memcpy(&i, &f, 4);
+      return i < 0 ? int64_t(INT32_MIN) - int64_t(i) : int64_t(i);
+    };
+    return std::llabs(ord(float(a)) - ord(float(b)));
+  }
+  auto ord = [](double d) {
+    int64_t i;
+    std::memcpy(&i, &d, 8);
+    return i < 0 ? INT64_MIN - i : i;
+  };
+  const int64_t x = ord(a), y = ord(b);
+  const __int128 diff = __int128(x) - __int128(y);
+  const __int128 ad = diff < 0 ? -diff : diff;
+  return ad > __int128(INT64_MAX) ? INT64_MAX : int64_t(ad);
+}
+
+namespace {
+
+using LeafKey = std::tuple<uint32_t, float, float, float, float>;
+LeafKey key_of(const LeafRecord& l) { return {l.prim_id, l.u0, l.u1, l.v0, l.v1}; }
+
+DumpDiffStatus worst(DumpDiffStatus a, DumpDiffStatus b) { return int(a) > int(b) ? a : b; }
+
+double area(const LeafRecord& l) { return double(l.u1 - l.u0) * double(l.v1 - l.v0); }
+bool overlap(const LeafRecord& a, const LeafRecord& b) {
+  return a.prim_id == b.prim_id && a.u0 < b.u1 && b.u0 < a.u1 && a.v0 < b.v1 && b.v0 < a.v1;
+}
+bool contains(const LeafRecord& outer, const LeafRecord& inner) {
+  return outer.prim_id == inner.prim_id && outer.u0 <= inner.u0 && inner.u1 <= outer.u1 &&
+         outer.v0 <= inner.v0 && inner.v1 <= outer.v1 &&
+         (outer.u0 != inner.u0 || outer.u1 != inner.u1 || outer.v0 != inner.v0 ||
+          outer.v1 != inner.v1);
+}
+
+std::string leaf_name(const LeafRecord& l) {
+  char b[160];
+  std::snprintf(b, sizeof b, "prim %u [%g,%g]x[%g,%g]", l.prim_id, double(l.u0), double(l.u1),
+                double(l.v0), double(l.v1));
+  return b;
+}
+
+const char* outcome_name(uint8_t o) {
+  switch (LeafOutcome(o)) {
+    case LeafOutcome::kDiced: return "diced";
+    case LeafOutcome::kCulledFrustum: return "culled (frustum)";
+    case LeafOutcome::kCulledBackface: return "culled (backface)";
+    case LeafOutcome::kEyeSplitDropped: return "eye-split dropped";
+  }
+  return "?";
+}
+
+// Was the decision taken at leaf `l` (to stop splitting here) within float error of flipping?
+bool decision_near_threshold(const LeafRecord& l, int grid_size, double rel, std::string& why) {
+  const double mu = l.metric_u, mv = l.metric_v;
+  if (l.outcome == uint8_t(LeafOutcome::kDiced)) {
+    if (l.forced) {
+      why = "forced dice at the depth limit on one side";
+      return false;
+    }
+    // ceil() of each metric, perturbed by the relative float error.
+    bool any_split = false, any_dice = false;
+    for (double fu : {1 - rel, 1.0, 1 + rel})
+      for (double fv : {1 - rel, 1.0, 1 + rel}) {
+        const int64_t nu = std::max<int64_t>(1, int64_t(std::ceil(mu * fu)));
+        const int64_t nv = std::max<int64_t>(1, int64_t(std::ceil(mv * fv)));
+        (nu * nv <= grid_size ? any_dice : any_split) = true;
+      }
+    if (any_dice && any_split) {
+      char b[200];
+      std::snprintf(b, sizeof b,
+                    "dice decision within float error: metrics %.9g x %.9g, ceil product vs "
+                    "grid size %d flips within relative %g",
+                    mu, mv, grid_size, rel);
+      why = b;
+      return true;
+    }
+    char b[200];
+    std::snprintf(b, sizeof b,
+                  "metrics %.9g x %.9g give %lld x %lld micropolygons against grid size %d: not "
+                  "near the threshold",
+                  mu, mv, (long long)std::max<int64_t>(1, int64_t(std::ceil(mu))),
+                  (long long)std::max<int64_t>(1, int64_t(std::ceil(mv))), grid_size);
+    why = b;
+    return false;
+  }
+  why = std::string("stopped as ") + outcome_name(l.outcome) +
+        " on one side and split on the other; the bound that decided it is not in the dump";
+  return false;
+}
+
+struct UnionFind {
+  std::vector<size_t> p;
+  explicit UnionFind(size_t n) : p(n) { std::iota(p.begin(), p.end(), size_t(0)); }
+  size_t find(size_t x) {
+    while (p[x] != x) x = p[x] = p[p[x]];
+    return x;
+  }
+  void unite(size_t a, size_t b) { p[find(a)] = find(b); }
+};
+
+void diff_leaves(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
+                 DumpDiffResult& r, std::map<LeafKey, size_t>& ka, std::map<LeafKey, size_t>& kb,
+                 std::vector<int>& region_of_a, std::vector<int>& region_of_b) {
+  LeafStageDiff& s = r.leaves;
+  s.leaves_a = a.leaves.size();
+  s.leaves_b = b.leaves.size();
+  for (size_t i = 0; i < a.leaves.size(); ++i) ka[key_of(a.leaves[i])] = i;
+  for (size_t i = 0; i < b.leaves.size(); ++i) kb[key_of(b.leaves[i])] = i;
+  // Divergent leaves, and matched ones with different outcomes.
+  struct Div {
+    int side;  // 0: only in A, 1: only in B
+    size_t index;
+  };
+  std::vector<Div> div;
+  for (size_t i = 0; i < a.leaves.size(); ++i) {
+    auto it = kb.find(key_of(a.leaves[i]));
+    if (it == kb.end()) {
+      div.push_back({0, i});
+      continue;
+    }
+    ++s.matched;
+    const LeafRecord &la = a.leaves[i], &lb = b.leaves[it->second];
+    if (la.outcome != lb.outcome) {
+      ++s.outcome_mismatch;
+      if (s.examples.size() < opt.max_examples)
+        s.examples.push_back(leaf_name(la) + ": outcome " + outcome_name(la.outcome) + " vs " +
+                             outcome_name(lb.outcome));
+    }
+    if (float_bits(la.metric_u) != float_bits(lb.metric_u) ||
+        float_bits(la.metric_v) != float_bits(lb.metric_v))
+      ++s.metric_differences;
+  }
+  for (size_t i = 0; i < b.leaves.size(); ++i)
+    if (!ka.count(key_of(b.leaves[i]))) div.push_back({1, i});
+  s.only_a = 0;
+  s.only_b = 0;
+  for (const Div& d : div) (d.side == 0 ? s.only_a : s.only_b)++;
+
+  auto rec = [&](const Div& d) -> const LeafRecord& {
+    return d.side == 0 ? a.leaves[d.index] : b.leaves[d.index];
+  };
+  // Connected components of overlapping divergent leaves (sorted by prim, then u0: a sweep).
+  std::sort(div.begin(), div.end(), [&](const Div& x, const Div& y) {
+    const LeafRecord &p = rec(x), &q = rec(y);
+    return p.prim_id != q.prim_id ? p.prim_id < q.prim_id : p.u0 < q.u0;
+  });
+  UnionFind uf(div.size());
+  for (size_t i = 0; i < div.size(); ++i)
+    for (size_t j = i + 1; j < div.size(); ++j) {
+      const LeafRecord &p = rec(div[i]), &q = rec(div[j]);
+      if (q.prim_id != p.prim_id || q.u0 >= p.u1) break;
+      if (overlap(p, q)) uf.unite(i, j);
+    }
+  std::map<size_t, std::vector<size_t>> comps;
+  for (size_t i = 0; i < div.size(); ++i) comps[uf.find(i)].push_back(i);
+  region_of_a.assign(a.leaves.size(), -1);
+  region_of_b.assign(b.leaves.size(), -1);
+  for (auto& [root, members] : comps) {
+    (void)root;
+    LeafRegion reg;
+    reg.prim_id = rec(div[members[0]]).prim_id;
+    for (size_t m : members) {
+      const LeafRecord& l = rec(div[m]);
+      reg.u0 = std::min(reg.u0, l.u0);
+      reg.u1 = std::max(reg.u1, l.u1);
+      reg.v0 = std::min(reg.v0, l.v0);
+      reg.v1 = std::max(reg.v1, l.v1);
+      if (div[m].side == 0) {
+        reg.area_a += area(l);
+        ++reg.leaves_a;
+      } else {
+        reg.area_b += area(l);
+        ++reg.leaves_b;
+      }
+    }
+    if (reg.area_a != reg.area_b) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "uv area differs: %.9g in A (%d leaves) vs %.9g in B (%d leaves): leaves "
+                    "lost or duplicated, not a split decision",
+                    reg.area_a, reg.leaves_a, reg.area_b, reg.leaves_b);
+      reg.reason = buf;
+      reg.explained = false;
+    } else {
+      // Roots: leaves of one side that contain leaves of the other (where one side stopped
+      // and the other went on splitting). Explained when every root's decision was within
+      // float error of its threshold (or a split-direction tie).
+      bool all = true;
+      int roots = 0;
+      std::string why_all;
+      for (size_t m : members) {
+        const LeafRecord& l = rec(div[m]);
+        bool is_root = false;
+        for (size_t o : members)
+          if (div[o].side != div[m].side && contains(l, rec(div[o]))) is_root = true;
+        if (!is_root) continue;
+        ++roots;
+        std::string why;
+        const StageData& side = div[m].side == 0 ? a : b;
+        bool ok = decision_near_threshold(l, side.info.grid_size, opt.threshold_relative, why);
+        all = all && ok;
+        if (why_all.empty() || !ok) why_all = std::string(div[m].side == 0 ? "A " : "B ") + leaf_name(l) + ": " + why;
+      }
+      if (roots == 0) {
+        all = false;
+        why_all = "the two sides split the same patch in different directions; the parent's "
+                  "metrics are not in the dump";
+      }
+      reg.explained = all;
+      reg.reason = why_all;
+    }
+    const int id = int(s.regions.size());
+    for (size_t m : members) (div[m].side == 0 ? region_of_a : region_of_b)[div[m].index] = id;
+    (reg.explained ? s.regions_explained : s.regions_failed)++;
+    s.regions.push_back(reg);
+  }
+  if (s.regions_failed || s.outcome_mismatch) s.status = DumpDiffStatus::kFail;
+  else if (!s.regions.empty()) s.status = DumpDiffStatus::kExplained;
+}
+
+void add_example(std::vector<std::string>& v, size_t max, const std::string& s) {
+  if (v.size() < max) v.push_back(s);
+}
+
+}  // namespace
+
+DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiffOptions& opt) {
+  DumpDiffResult r;
+  const FrameInfo &ia = a.info, &ib = b.info;
+  auto note = [&](bool differ, const std::string& what) {
+    if (differ) r.info_differences.push_back(what);
+  };
+  note(ia.backend != ib.backend, "backend " + ia.backend + " vs " + ib.backend);
+  note(ia.precision != ib.precision, "precision " + ia.precision + " vs " + ib.precision);
+  note(ia.width != ib.width || ia.height != ib.height, "resolution differs");
+  note(ia.sampler.spp() != ib.sampler.spp() || ia.sampler.seed != ib.sampler.seed ||
+           ia.sampler.jitter != ib.sampler.jitter ||
+           ia.sampler.time_lens != ib.sampler.time_lens,
+       "sampler differs");
+  note(ia.rasterizer != ib.rasterizer, "rasterizer differs");
+  note(ia.shading_rate != ib.shading_rate || ia.grid_size != ib.grid_size,
+       "shading rate or grid size differs");
+  r.width = ia.width;
+  r.height = ia.height;
+  r.spp = ia.sampler.spp();
+
+  // ---- leaves
+  std::map<LeafKey, size_t> ka, kb;
+  std::vector<int> region_a, region_b;
+  diff_leaves(a, b, opt, r, ka, kb, region_a, region_b);
+
+  // ---- grids of matched leaves
+  GridStageDiff& g = r.grids;
+  g.mixed_precision = ia.precision != ib.precision;
+  const bool as_float = ia.precision == "float";
+  std::vector<int64_t> grid_of_leaf_a(a.leaves.size(), -1), grid_of_leaf_b(b.leaves.size(), -1);
+  for (size_t i = 0; i < a.grids.size(); ++i) grid_of_leaf_a[a.grids[i].leaf_index] = int64_t(i);
+  for (size_t i = 0; i < b.grids.size(); ++i) grid_of_leaf_b[b.grids[i].leaf_index] = int64_t(i);
+  std::vector<char> grid_differs_a(a.grids.size(), 0), grid_differs_b(b.grids.size(), 0);
+  std::vector<int64_t> grid_match_b(a.grids.size(), -1);  // A grid -> B grid of the same leaf
+  for (size_t la = 0; la < a.leaves.size(); ++la) {
+    auto it = kb.find(key_of(a.leaves[la]));
+    if (it == kb.end()) continue;
+    const int64_t ga = grid_of_leaf_a[la], gb = grid_of_leaf_b[it->second];
+    if (ga < 0 && gb < 0) continue;
+    if (ga < 0 || gb < 0) {
+      ++g.missing_grids;
+      add_example(g.examples, opt.max_examples,
+                  leaf_name(a.leaves[la]) + ": grid in " + (ga < 0 ? "B" : "A") + " only");
+      continue;
+    }
+    const GridHeader &ha = a.grids[size_t(ga)], &hb = b.grids[size_t(gb)];
+    grid_match_b[size_t(ga)] = gb;
+    ++g.grids_compared;
+    if (ha.nu != hb.nu || ha.nv != hb.nv) {
+      ++g.dice_rate_mismatch;
+      grid_differs_a[size_t(ga)] = grid_differs_b[size_t(gb)] = 2;
+      add_example(g.examples, opt.max_examples,
+                  leaf_name(a.leaves[la]) + ": dice rate " + std::to_string(ha.nu) + "x" +
+                      std::to_string(ha.nv) + " vs " + std::to_string(hb.nu) + "x" +
+                      std::to_string(hb.nv));
+      continue;
+    }
+    const size_t nverts = size_t(ha.nu + 1) * size_t(ha.nv + 1);
+    for (size_t k = 0; k < nverts; ++k) {
+      const size_t va = ha.vertex_offset + k, vb = hb.vertex_offset + k;
+      ++g.vertices_compared;
+      bool pd = false, nd = false, pov = false, nov = false, cd = false, cov = false;
+      for (int c = 0; c < 3; ++c) {
+        for (int which = 0; which < 2; ++which) {
+          const double x = (which == 0 ? a.P : a.N)[va * 3 + size_t(c)];
+          const double y = (which == 0 ? b.P : b.N)[vb * 3 + size_t(c)];
+          if (x == y) continue;
+          const double abs_err = std::fabs(x - y);
+          // Relative to the vector's size (a component near 0 would exaggerate it).
+          const std::vector<double>& arr = which == 0 ? a.P : a.N;
+          const double mag = std::max({std::fabs(arr[va * 3]), std::fabs(arr[va * 3 + 1]),
+                                       std::fabs(arr[va * 3 + 2]), 1e-30});
+          const double rel = abs_err / mag;
+          bool over;
+          if (g.mixed_precision) {
+            over = !(rel <= opt.mixed_precision_relative);
+          } else {
+            const int64_t u = ulp_distance(x, y, as_float);
+            over = u > opt.max_ulps;
+            (which == 0 ? g.max_p_ulps : g.max_n_ulps) =
+                std::max(which == 0 ? g.max_p_ulps : g.max_n_ulps, u);
+          }
+          if (which == 0) {
+            pd = true;
+            pov = pov || over;
+            g.max_p_abs = std::max(g.max_p_abs, abs_err);
+            g.max_p_rel = std::max(g.max_p_rel, rel);
+          } else {
+            nd = true;
+            nov = nov || over;
+            g.max_n_abs = std::max(g.max_n_abs, abs_err);
+            g.max_n_rel = std::max(g.max_n_rel, rel);
+          }
+        }
+        const double ce = std::fabs(double(a.Ci[va * 3 + size_t(c)]) - double(b.Ci[vb * 3 + size_t(c)]));
+        if (ce > 0 || std::isnan(ce)) {
+          cd = true;
+          g.max_color_abs = std::max(g.max_color_abs, std::isnan(ce) ? INFINITY : ce);
+          // Float vs double: shading differences follow the geometry's (informational).
+          if (!(ce <= opt.color_tolerance) && !g.mixed_precision) cov = true;
+        }
+      }
+      const bool uvd = a.u[va] != b.u[vb] || a.v[va] != b.v[vb];
+      g.p_differ += pd;
+      g.n_differ += nd;
+      g.p_over += pov;
+      g.n_over += g.mixed_precision ? 0 : nov;  // float vs double N: informational
+      g.uv_differ += uvd;
+      g.color_differ += cd;
+      g.color_over += cov;
+      if (pd || nd || uvd) grid_differs_a[size_t(ga)] = grid_differs_b[size_t(gb)] = 1;
+      if ((pd || nd || uvd || cov) && g.examples.size() < opt.max_examples) {
+        char buf[300];
+        const int i = int(k % size_t(ha.nu + 1)), j = int(k / size_t(ha.nu + 1));
+        std::snprintf(buf, sizeof buf,
+                      "%s vertex (%d,%d): P (%.9g %.9g %.9g) vs (%.9g %.9g %.9g)%s%s%s",
+                      leaf_name(a.leaves[la]).c_str(), i, j, a.P[va * 3], a.P[va * 3 + 1],
+                      a.P[va * 3 + 2], b.P[vb * 3], b.P[vb * 3 + 1], b.P[vb * 3 + 2],
+                      nd ? ", N differs" : "", uvd ? ", u/v differ" : "",
+                      cov ? ", Ci beyond tolerance" : "");
+        g.examples.push_back(buf);
+      }
+    }
+  }
+  if (g.missing_grids || g.dice_rate_mismatch || g.p_over || g.n_over || g.uv_differ ||
+      g.color_over)
+    g.status = DumpDiffStatus::kFail;
+  else if (g.p_differ || g.n_differ || g.color_differ)
+    g.status = DumpDiffStatus::kExplained;
+
+  // ---- samples
+  SampleStageDiff& s = r.samples;
+  if (ia.width != ib.width || ia.height != ib.height || ia.sampler.spp() != ib.sampler.spp() ||
+      a.samples.size() != b.samples.size() || ia.sampler.seed != ib.sampler.seed ||
+      ia.sampler.jitter != ib.sampler.jitter || ia.sampler.strata_x != ib.sampler.strata_x) {
+    s.comparable = false;
+    r.incomparable = true;
+    s.status = DumpDiffStatus::kFail;
+    add_example(s.examples, opt.max_examples,
+                "sample buffers differ in size or sample positions (seed, jitter, strata): "
+                "not comparable sample by sample (use reyes diff --welch on the images)");
+  } else {
+    s.samples = a.samples.size();
+    const size_t pixels = size_t(r.width) * size_t(r.height);
+    r.map_count.assign(pixels, 0);
+    r.map_failed.assign(pixels, 0);
+    r.map_category.assign(pixels, 0);
+    // Is a difference at a sample explained by what happened to the winners' grids?
+    auto grid_state_a = [&](uint32_t gi) -> int {
+      if (gi >= a.grids.size()) return 2;
+      const int reg = region_a[a.grids[gi].leaf_index];
+      if (reg >= 0) return r.leaves.regions[size_t(reg)].explained ? 1 : 2;
+      return grid_differs_a[gi];
+    };
+    auto grid_state_b = [&](uint32_t gi) -> int {
+      if (gi >= b.grids.size()) return 2;
+      const int reg = region_b[b.grids[gi].leaf_index];
+      if (reg >= 0) return r.leaves.regions[size_t(reg)].explained ? 1 : 2;
+      return grid_differs_b[gi];
+    };
+    for (size_t i = 0; i < a.samples.size(); ++i) {
+      const SampleDumpRecord &x = a.samples[i], &y = b.samples[i];
+      const bool hx = x.key != kEmptyKey, hy = y.key != kEmptyKey;
+      SampleDiffCategory cat = SampleDiffCategory::kEqual;
+      bool fail = false;
+      if (!hx && !hy) continue;
+      // Explanation: the winners' grids differ within tolerance or their leaves diverged
+      // explainably. 0: grids identical (so the difference is unexplained).
+      int state = 0;
+      if (hx) state = std::max(state, grid_state_a(x.grid));
+      if (hy) state = std::max(state, grid_state_b(y.grid));
+      const bool explained_by_geometry = state == 1;
+      if (hx != hy) {
+        cat = SampleDiffCategory::kCoverage;
+        (hx ? s.coverage_a_only : s.coverage_b_only)++;
+        fail = !explained_by_geometry;
+      } else {
+        const bool same_winner =
+            x.grid < a.grids.size() && y.grid < b.grids.size() &&
+            key_of(a.leaves[a.grids[x.grid].leaf_index]) ==
+                key_of(b.leaves[b.grids[y.grid].leaf_index]) &&
+            x.mp == y.mp;
+        if (!same_winner) {
+          cat = SampleDiffCategory::kWinner;
+          ++s.winner_differ;
+          fail = !explained_by_geometry;
+        } else {
+          const float da = key_depth(x.key), db = key_depth(y.key);
+          if (float_bits(da) != float_bits(db)) {
+            const int64_t u = ulp_distance(da, db, true);
+            s.max_depth_ulps = std::max(s.max_depth_ulps, u);
+            ++s.depth_differ;
+            cat = SampleDiffCategory::kDepth;
+            if (u > opt.max_depth_ulps) {
+              ++s.depth_over;
+              fail = !explained_by_geometry && !g.mixed_precision;
+            }
+          }
+          double ce = 0;
+          for (int c = 0; c < 3; ++c) {
+            const double e = std::fabs(double(x.color[c]) - double(y.color[c]));
+            ce = std::isnan(e) ? INFINITY : std::max(ce, e);
+          }
+          if (ce > 0) {
+            ++s.color_differ;
+            s.max_color_abs = std::max(s.max_color_abs, ce);
+            if (cat == SampleDiffCategory::kEqual) cat = SampleDiffCategory::kColor;
+            if (!(ce <= opt.color_tolerance)) {
+              ++s.color_over;
+              fail = fail || !(g.mixed_precision && state == 1);
+            }
+          }
+        }
+      }
+      if (cat == SampleDiffCategory::kEqual) continue;
+      (fail ? s.failed : s.explained)++;
+      const size_t p = i / size_t(r.spp);
+      if (r.map_count[p] < 65535) r.map_count[p]++;
+      if (fail && r.map_failed[p] < 65535) r.map_failed[p]++;
+      r.map_category[p] = std::max(r.map_category[p], uint8_t(cat));
+      if (s.examples.size() < opt.max_examples && (fail || s.examples.size() < opt.max_examples / 2)) {
+        static const char* names[] = {"equal", "colour", "depth", "winner", "coverage"};
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "pixel (%zu,%zu) sample %zu: %s differs%s",
+                      p % size_t(r.width), p / size_t(r.width), i % size_t(r.spp),
+                      names[int(cat)], fail ? " (unexplained)" : " (explained)");
+        s.examples.push_back(buf);
+      }
+    }
+    if (s.failed) s.status = DumpDiffStatus::kFail;
+    else if (s.explained) s.status = DumpDiffStatus::kExplained;
+  }
+  r.status = worst(worst(r.leaves.status, r.grids.status), r.samples.status);
+  if (r.status == DumpDiffStatus::kEqual && !r.info_differences.empty()) {
+    // Same records from different backends/precisions are still "equal".
+    bool only_labels = true;
+    for (const std::string& d : r.info_differences)
+      only_labels = only_labels && (d.rfind("backend", 0) == 0 || d.rfind("precision", 0) == 0);
+    if (!only_labels) r.status = DumpDiffStatus::kExplained;
+  }
+  return r;
+}
+
+}  // namespace reyes

@@ -1,0 +1,323 @@
+// `reyes verify`: every check on one scene, as a report. See verify.h, docs/verification.md.
+#include "reyes/compare/verify.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+
+#include "reyes/compare/dump_diff.h"
+#include "reyes/compare/heatmap.h"
+#include "reyes/compare/image_metrics.h"
+#include "reyes/compare/oracle.h"
+#include "reyes/compare/stats_json.h"
+#include "reyes/io/dump.h"
+#include "reyes/io/image.h"
+
+namespace reyes {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string num(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+std::string num(uint64_t v) { return std::to_string(v); }
+
+unsigned char srgb8(float v) {
+  if (!(v > 0)) return 0;
+  if (v >= 1) return 255;
+  const float s = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1 / 2.4f) - 0.055f;
+  return (unsigned char)(s * 255.0f + 0.5f);
+}
+
+ReportImage preview(const Image& im, const std::string& label) {
+  ReportImage r{label, im.width, im.height, {}};
+  r.rgb.resize(size_t(im.width) * size_t(im.height) * 3);
+  const int ch[3] = {im.channel_index("R"), im.channel_index("G"), im.channel_index("B")};
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x)
+      for (int c = 0; c < 3; ++c)
+        r.rgb[(size_t(y) * size_t(im.width) + size_t(x)) * 3 + size_t(c)] =
+            ch[c] >= 0 ? srgb8(im.at(x, y, ch[c])) : 0;
+  return r;
+}
+
+void add_stats(ReportCheck& c, const RenderStats& s) {
+  c.metrics.push_back({"patches in", num(s.patches_in)});
+  c.metrics.push_back({"splits / eye splits", num(s.splits) + " / " + num(s.eye_splits)});
+  c.metrics.push_back({"culled frustum / backface / eye-split dropped",
+                       num(s.culled_frustum) + " / " + num(s.culled_backface) + " / " +
+                           num(s.eye_split_dropped)});
+  c.metrics.push_back({"grids", num(s.grids)});
+  c.metrics.push_back({"micropolygons", num(s.micropolygons)});
+  c.metrics.push_back({"micropolygons outside guard band", num(s.micropolygons_outside_guard_band)});
+  c.metrics.push_back({"samples covered / total", num(s.samples_covered) + " / " + num(s.samples_total)});
+  for (const auto& [stage, ms] : s.stage_ms) c.metrics.push_back({"time " + stage + " (ms)", num(ms)});
+  c.metrics.push_back({"time total (ms)", num(s.total_ms)});
+  c.metrics.push_back({"peak RSS (MiB)", num(double(s.peak_rss_bytes) / (1 << 20))});
+}
+
+void add_diff_metrics(ReportCheck& c, const DiffResult& d) {
+  c.metrics.push_back({"mean abs error", num(d.mean_abs_error)});
+  c.metrics.push_back({"RMSE", num(d.rmse)});
+  c.metrics.push_back({"PSNR (dB)", std::isfinite(d.psnr) ? num(d.psnr) : "+inf"});
+  c.metrics.push_back({"relMSE", num(d.rel_mse)});
+  char b[200];
+  std::snprintf(b, sizeof b, "%.6g at (%d,%d) %s: %.6g vs %.6g", d.max_abs_error, d.max_x, d.max_y,
+                d.max_channel.c_str(), d.max_test_value, d.max_reference_value);
+  c.metrics.push_back({"max abs error", b});
+  c.metrics.push_back({"warn pixels", num(uint64_t(d.warn_pixels)) + " (" + num(d.warn_percent) + "%)"});
+  c.metrics.push_back({"fail pixels", num(uint64_t(d.fail_pixels)) + " (" + num(d.fail_percent) + "%)"});
+  c.metrics.push_back({"NaN/Inf (test)", num(uint64_t(d.nan_test + d.inf_test))});
+  for (const ChannelDiff& ch : d.per_channel)
+    c.metrics.push_back({"mean shift " + ch.name, num(ch.mean_shift)});
+}
+
+void add_diff_images(ReportCheck& c, const Image& test, const Image& ref, const DiffResult& d,
+                     const std::string& test_label, const std::string& ref_label) {
+  c.images.push_back(preview(test, test_label));
+  c.images.push_back(preview(ref, ref_label));
+  if (d.verdict == DiffVerdict::kMismatch) return;
+  c.images.push_back({"diff x16", test.width, test.height, diff_x16_rgb(test, ref, 16.0f)});
+  const std::vector<float> err = max_abs_error_map(test, ref, d.channels);
+  const float scale = heatmap_scale(err, float(d.thresholds.fail));
+  c.images.push_back({"error map (" + heatmap_legend(scale) + ")", test.width, test.height,
+                      error_heatmap_rgb(err, test.width, test.height, scale)});
+}
+
+Verdict from_diff(DiffVerdict v) {
+  switch (v) {
+    case DiffVerdict::kPass: return Verdict::kPass;
+    case DiffVerdict::kWarn: return Verdict::kWarn;
+    default: return Verdict::kFail;
+  }
+}
+
+// Per-scene thresholds from fixtures/ref/<stem>.json ("thresholds": {...}); defaults in docs.
+DiffThresholds reference_thresholds(const fs::path& json_path, nlohmann::json* raw) {
+  DiffThresholds t;
+  t.fail = 0.004;
+  t.fail_percent = 0.5;
+  t.warn = 0.002;
+  t.warn_percent = 0.1;
+  if (!fs::exists(json_path)) return t;
+  std::ifstream in(json_path);
+  nlohmann::json j;
+  in >> j;
+  if (raw) *raw = j;
+  const nlohmann::json th = j.value("thresholds", nlohmann::json::object());
+  t.fail = th.value("fail", t.fail);
+  t.fail_relative = th.value("fail_relative", t.fail_relative);
+  t.fail_percent = th.value("fail_percent", t.fail_percent);
+  t.warn = th.value("warn", t.warn);
+  t.warn_relative = th.value("warn_relative", t.warn_relative);
+  t.warn_percent = th.value("warn_percent", t.warn_percent);
+  if (th.contains("hardfail")) t.hardfail = th["hardfail"].get<double>();
+  return t;
+}
+
+}  // namespace
+
+Report run_verify(const Scene& scene, const RenderSettings& settings, const VerifyOptions& opt,
+                  const VerifyRenderer& render) {
+  Report rep;
+  const fs::path scene_path(opt.scene_path);
+  const std::string stem = scene_path.stem().string();
+  const fs::path dir(opt.report_dir);
+  fs::create_directories(dir);
+  std::string backends;
+  for (const std::string& b : opt.backends) backends += (backends.empty() ? "" : ",") + b;
+  rep.title = "reyes verify " + stem;
+  rep.scene = opt.scene_path;
+  const std::string ov = opt.overrides.empty() ? "" : " " + opt.overrides;
+  rep.command = "reyes verify " + opt.scene_path + " --backend " +
+                (opt.backends.size() > 1 ? std::string("both") : opt.backends[0]) + " --report " +
+                opt.report_dir + ov;
+  auto log = [&](const std::string& s) {
+    if (!opt.quiet) std::cerr << "[verify] " << s << "\n";
+  };
+
+  std::map<std::string, FrameOutput> frames;
+  for (const std::string& b : opt.backends) {
+    ReportCheck c;
+    c.name = "render (" + b + ")";
+    c.kind = "render";
+    const std::string dump_dir = (dir / b).string();
+    const std::string render_cmd = "reyes render " + opt.scene_path + ov + " --backend " + b +
+                                   " --dump " + dump_dir + " -o " + (dir / (b + ".exr")).string();
+    c.commands.push_back(render_cmd);
+    log("rendering on " + b);
+    RenderSettings s = settings;
+    s.keep_stage_data = true;
+    try {
+      FrameOutput f = render(scene, s, b);
+      write_dump(dump_dir, f.stages, settings.precision == Precision::kDouble ? 8 : 4);
+      write_exr((dir / (b + ".exr")).string(), f.image);
+      c.verdict = Verdict::kPass;
+      c.summary = std::to_string(f.stats.grids) + " grids, " + std::to_string(f.stats.micropolygons) +
+                  " micropolygons, " + num(f.stats.total_ms) + " ms";
+      add_stats(c, f.stats);
+      c.json = stats_to_json(f.stats);
+      c.images.push_back(preview(f.image, "new (" + b + ")"));
+      frames.emplace(b, std::move(f));
+    } catch (const std::exception& e) {
+      c.verdict = Verdict::kFail;
+      c.summary = std::string("render failed: ") + e.what();
+    }
+    rep.checks.push_back(std::move(c));
+  }
+
+  for (auto& [b, f] : frames) {
+    ReportCheck c;
+    c.name = "oracle (" + b + ")";
+    c.kind = "oracle";
+    log("oracle on " + b);
+    const OracleResult o = run_oracle(f.stages);
+    c.verdict = !o.applicable ? Verdict::kSkip : (o.pass() ? Verdict::kPass : Verdict::kFail);
+    c.summary = !o.applicable ? o.note
+                              : std::to_string(o.gated_mismatches()) +
+                                    " mismatches outside the edge band (gated); " +
+                                    std::to_string(o.samples - o.count[0]) +
+                                    " samples not in agreement in all";
+    for (int k = 0; k < kOracleCategoryCount; ++k) {
+      const OracleCategory oc = OracleCategory(k);
+      c.metrics.push_back({std::string(oracle_category_name(oc)) + " (all / edge band / gated)",
+                           num(o.count[size_t(k)]) + " / " + num(o.edge_band[size_t(k)]) + " / " +
+                               num(o.gated(oc))});
+    }
+    c.metrics.push_back({"illegal winners (fill rule)", num(o.illegal_winners)});
+    c.metrics.push_back({"triangles", num(o.triangles)});
+    c.metrics.push_back({"oracle time (ms)", num(o.total_ms)});
+    c.details = oracle_summary(o);
+    c.json = oracle_to_json(o);
+    if (o.applicable) {
+      c.images.push_back({"category map: " + oracle_legend(), o.width, o.height, oracle_category_rgb(o)});
+      write_exr((dir / ("oracle_" + b + ".exr")).string(), oracle_category_image(o));
+    }
+    c.commands.push_back("reyes oracle " + (dir / b).string() + " --png categories.png --json oracle.json");
+    rep.checks.push_back(std::move(c));
+
+    if (opt.physical) {
+      ReportCheck p;
+      p.name = "physical surface error (" + b + ")";
+      p.kind = "physical";
+      const PhysicalResult pr = run_physical_check(scene, f.stages, {opt.tessellation});
+      p.verdict = Verdict::kPass;  // informational: the Reyes approximation's own error
+      p.summary = "informational: coverage disagreement " + num(pr.coverage_disagreement()) +
+                  " samples, mean relative depth error " + num(pr.depth_rel_mean);
+      p.metrics = {{"tessellation per patch", std::to_string(pr.tessellation)},
+                   {"coverage: reyes only / surface only",
+                    num(pr.raster_only) + " / " + num(pr.physical_only)},
+                   {"depth relative error mean / rms / max",
+                    num(pr.depth_rel_mean) + " / " + num(pr.depth_rel_rms) + " / " + num(pr.depth_rel_max)}};
+      p.json = physical_to_json(pr);
+      p.commands.push_back("reyes oracle " + (dir / b).string() + " --physical " + opt.scene_path +
+                           " --tessellation " + std::to_string(opt.tessellation));
+      rep.checks.push_back(std::move(p));
+    }
+  }
+
+  if (frames.count("cpu") && frames.count("gpu")) {
+    ReportCheck c;
+    c.name = "dump-diff (cpu vs gpu)";
+    c.kind = "dump_diff";
+    const DumpDiffResult d = diff_dumps(frames["cpu"].stages, frames["gpu"].stages);
+    c.verdict = d.status == DumpDiffStatus::kEqual ? Verdict::kPass
+                : d.status == DumpDiffStatus::kExplained ? Verdict::kWarn : Verdict::kFail;
+    c.summary = std::string("stages: leaves ") + dump_diff_status_name(d.leaves.status) + ", grids " +
+                dump_diff_status_name(d.grids.status) + ", samples " +
+                dump_diff_status_name(d.samples.status);
+    c.details = dump_diff_summary(d, "cpu", "gpu");
+    c.json = dump_diff_to_json(d);
+    c.commands.push_back("reyes dump-diff " + (dir / "cpu").string() + " " + (dir / "gpu").string() +
+                         " --map samples_diff.exr");
+    rep.checks.push_back(std::move(c));
+  }
+
+  const fs::path ref_dir = opt.ref_dir.empty() ? scene_path.parent_path() / "ref" : fs::path(opt.ref_dir);
+  const fs::path ref_exr = ref_dir / (stem + ".exr"), ref_json = ref_dir / (stem + ".json");
+  const std::string regen = "reyes render " + opt.scene_path + ov + " -o " + ref_exr.string();
+  for (auto& [b, f] : frames) {
+    ReportCheck c;
+    c.name = "image vs reference (" + b + ")";
+    c.kind = "image";
+    c.commands.push_back("reyes diff " + (dir / (b + ".exr")).string() + " " + ref_exr.string());
+    c.commands.push_back("regenerate the reference: " + regen);
+    if (!fs::exists(ref_exr)) {
+      c.verdict = Verdict::kSkip;
+      c.summary = "no reference image " + ref_exr.string();
+      rep.checks.push_back(std::move(c));
+      continue;
+    }
+    try {
+      nlohmann::json raw;
+      const DiffThresholds t = reference_thresholds(ref_json, &raw);
+      const Image ref = read_exr(ref_exr.string());
+      if (ref.width != f.image.width || ref.height != f.image.height) {
+        c.verdict = Verdict::kSkip;
+        c.summary = "reference is " + std::to_string(ref.width) + "x" + std::to_string(ref.height) +
+                    ", this render " + std::to_string(f.image.width) + "x" +
+                    std::to_string(f.image.height) + ": render with the reference's settings" +
+                    (raw.contains("render") ? " (" + raw["render"].dump() + ")" : "");
+        rep.checks.push_back(std::move(c));
+        continue;
+      }
+      const DiffResult d = compare(f.image, ref, t);
+      c.verdict = from_diff(d.verdict);
+      c.summary = std::string("reyes diff verdict ") + verdict_name(d.verdict) +
+                  (d.reasons.empty() ? "" : ": " + d.reasons[0]);
+      add_diff_metrics(c, d);
+      add_diff_images(c, f.image, ref, d, "new (" + b + ")", "reference");
+      c.details = format_summary(d, b, "reference");
+      nlohmann::json j;
+      to_json(j, d);
+      c.json = j;
+    } catch (const std::exception& e) {
+      c.verdict = Verdict::kFail;
+      c.summary = std::string("cannot compare: ") + e.what();
+    }
+    rep.checks.push_back(std::move(c));
+  }
+
+  if (opt.drift && frames.count("cpu") && settings.precision == Precision::kFloat) {
+    ReportCheck c;
+    c.name = "float vs double drift (cpu)";
+    c.kind = "drift";
+    log("rendering the double-precision reference");
+    RenderSettings s = settings;
+    s.precision = Precision::kDouble;
+    s.keep_stage_data = false;
+    try {
+      const FrameOutput dbl = render(scene, s, "cpu");
+      DiffThresholds t;  // reported with reyes diff's defaults; the verdict uses the mean
+      const DiffResult d = compare(frames["cpu"].image, dbl.image, t);
+      c.verdict = d.mean_abs_error <= kDriftWarnMeanAbs   ? Verdict::kPass
+                  : d.mean_abs_error <= kDriftFailMeanAbs ? Verdict::kWarn
+                                                          : Verdict::kFail;
+      if (d.verdict == DiffVerdict::kMismatch) c.verdict = Verdict::kFail;
+      c.summary = "mean abs error float vs double " + num(d.mean_abs_error) + " (warn > " +
+                  num(kDriftWarnMeanAbs) + ", fail > " + num(kDriftFailMeanAbs) + ")";
+      add_diff_metrics(c, d);
+      add_diff_images(c, frames["cpu"].image, dbl.image, d, "float", "double");
+      nlohmann::json j;
+      to_json(j, d);
+      c.json = j;
+      c.commands.push_back("reyes render " + opt.scene_path + ov + " --precision double -o double.exr && reyes diff " +
+                           (dir / "cpu.exr").string() + " double.exr");
+    } catch (const std::exception& e) {
+      c.verdict = Verdict::kFail;
+      c.summary = std::string("double render failed: ") + e.what();
+    }
+    rep.checks.push_back(std::move(c));
+  }
+  write_report(dir.string(), rep);
+  return rep;
+}
+
+}  // namespace reyes

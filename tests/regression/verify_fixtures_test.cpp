@@ -1,0 +1,85 @@
+// `reyes verify --backend cpu` over every fixture passes (small overrides keep it fast:
+// 256x256 at 4 spp, the teapot included; see docs/verification.md), and it can fail.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+int run(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+class VerifyFixture : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(VerifyFixture, CpuPasses) {
+  const std::string dir = ::testing::TempDir() + "/verify_" + GetParam();
+  const std::string cmd = std::string(REYES_BIN) + " verify " + REYES_FIXTURES_DIR + "/" +
+                          GetParam() + ".rib --backend cpu --resolution 256x256 --spp 4 -q " +
+                          "--report " + dir + " > " + dir + ".log 2>&1";
+  const int rc = run(cmd);
+  std::ifstream in(dir + "/report.json");
+  ASSERT_TRUE(in) << "no report.json";
+  nlohmann::json j;
+  in >> j;
+  EXPECT_EQ(rc, 0) << j.dump(1).substr(0, 4000);
+  EXPECT_EQ(j["verdict"], "pass");
+  bool has_oracle = false;
+  for (const auto& c : j["checks"])
+    if (c["kind"] == "oracle") {
+      has_oracle = true;
+      EXPECT_EQ(c["details"]["gated_mismatches"], 0);
+    }
+  EXPECT_TRUE(has_oracle);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/report.html"));
+}
+
+INSTANTIATE_TEST_SUITE_P(Fixtures, VerifyFixture,
+                         ::testing::Values("flat_patch", "shared_edge", "sphere", "eye_split",
+                                           "bspline_mesh", "teapot"));
+
+// A reference image that is 1% brighter than the render: the image check fails.
+TEST(Verify, FailsAgainstAWrongReference) {
+  const std::string ref = ::testing::TempDir() + "/verify_refs";
+  std::filesystem::create_directories(ref);
+  const std::string bin = REYES_BIN, scene = std::string(REYES_FIXTURES_DIR) + "/flat_patch.rib";
+  // A reference rendered at other settings (different spp, so different samples) is fine
+  // for flat_patch (exact coverage); then plant a brighter copy via a different colour: use
+  // a different scene's image of the same size as the "reference".
+  ASSERT_EQ(run(bin + " render " + std::string(REYES_FIXTURES_DIR) + "/shared_edge.rib --resolution 64x64 --spp 4 -q -o " + ref + "/flat_patch.exr"), 0);
+  const std::string dir = ::testing::TempDir() + "/verify_wrongref";
+  const int rc = run(bin + " verify " + scene + " --resolution 64x64 --spp 4 -q --no-drift --ref-dir " + ref +
+                     " --report " + dir + " > /dev/null 2>&1");
+  EXPECT_EQ(rc, 2);
+  std::ifstream in(dir + "/report.json");
+  nlohmann::json j;
+  in >> j;
+  bool image_failed = false;
+  for (const auto& c : j["checks"]) image_failed |= c["kind"] == "image" && c["verdict"] == "fail";
+  EXPECT_TRUE(image_failed);
+  // And with a matching reference it passes.
+  ASSERT_EQ(run(bin + " render " + scene + " --resolution 64x64 --spp 4 -q -o " + ref + "/flat_patch.exr"), 0);
+  EXPECT_EQ(run(bin + " verify " + scene + " --resolution 64x64 --spp 4 -q --no-drift --ref-dir " + ref +
+                " --report " + dir + " > /dev/null 2>&1"), 0);
+}
+
+#ifndef REYES_HAVE_GPU
+TEST(Verify, GpuBackendAbsentFailsClearly) {
+  const std::string log = ::testing::TempDir() + "/verify_gpu.log";
+  const int rc = run(std::string(REYES_BIN) + " verify " + REYES_FIXTURES_DIR +
+                     "/flat_patch.rib --backend gpu -q --resolution 32x32 --report " +
+                     ::testing::TempDir() + "/verify_gpu > " + log + " 2>&1");
+  EXPECT_EQ(rc, 2);
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("no GPU backend"), std::string::npos) << text;
+}
+#endif
+
+}  // namespace
