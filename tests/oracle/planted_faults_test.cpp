@@ -100,12 +100,6 @@ void resample(StageData& d, Fault fault) {
   // Reversed depth keeps the largest key; store it as the winner's key as a renderer would.
 }
 
-uint64_t sum(const std::array<uint64_t, kOracleCategoryCount>& a) {
-  uint64_t n = 0;
-  for (uint64_t v : a) n += v;
-  return n;
-}
-
 // The test-local sampler reproduces the product's visibility exactly, so a fault planted in
 // it is a fault of the sampler, not of the copy.
 TEST(PlantedFaults, TestSamplerMatchesTheRenderer) {

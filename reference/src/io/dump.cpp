@@ -51,10 +51,6 @@ class Payload {
     const char* p = reinterpret_cast<const char*>(&v);
     bytes_.insert(bytes_.end(), p, p + sizeof(V));
   }
-  void put_bytes(const void* p, size_t n) {
-    const char* c = static_cast<const char*>(p);
-    bytes_.insert(bytes_.end(), c, c + n);
-  }
   const std::vector<char>& bytes() const { return bytes_; }
   void reserve(size_t n) { bytes_.reserve(n); }
 
@@ -63,22 +59,22 @@ class Payload {
 };
 
 void write_stage(const std::filesystem::path& dir, DumpStage stage, uint32_t scalar_bytes,
-                 uint64_t records, const Payload& payload, nlohmann::json& files) {
+                 uint64_t records, const void* bytes, size_t size, nlohmann::json& files) {
   FileHeader h{};
   std::memcpy(h.magic, kMagic, 8);
   h.version = kDumpVersion;
   h.stage = uint32_t(stage);
   h.scalar_bytes = scalar_bytes;
   h.record_count = records;
-  h.payload_bytes = payload.bytes().size();
-  h.checksum = fnv1a64(payload.bytes().data(), payload.bytes().size());
+  h.payload_bytes = size;
+  h.checksum = fnv1a64(bytes, size);
   const std::filesystem::path path = dir / stage_file(stage);
   const std::filesystem::path tmp = path.string() + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw DumpError(tmp.string() + ": cannot open for writing");
     out.write(reinterpret_cast<const char*>(&h), sizeof h);
-    out.write(payload.bytes().data(), std::streamsize(payload.bytes().size()));
+    out.write(static_cast<const char*>(bytes), std::streamsize(size));
     if (!out) throw DumpError(tmp.string() + ": write failed (disk full?)");
   }
   std::filesystem::rename(tmp, path);
@@ -164,7 +160,11 @@ struct StageFile {
   std::vector<char> payload;
 };
 
-StageFile read_stage(const std::filesystem::path& dir, DumpStage stage) {
+// Reads and validates one stage file. With `into` set, a payload of exactly `into_bytes` is read
+// straight into it (the sample buffer is large: no second copy) and StageFile::payload stays
+// empty.
+StageFile read_stage(const std::filesystem::path& dir, DumpStage stage, void* into = nullptr,
+                     uint64_t into_bytes = 0) {
   const std::filesystem::path path = dir / stage_file(stage);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw DumpError(path.string() + ": missing or unreadable dump file");
@@ -180,13 +180,21 @@ StageFile read_stage(const std::filesystem::path& dir, DumpStage stage) {
   if (f.header.stage != uint32_t(stage))
     throw DumpError(path.string() + ": holds stage " + std::to_string(f.header.stage) +
                     ", expected " + std::to_string(uint32_t(stage)));
-  f.payload.resize(f.header.payload_bytes);
-  in.read(f.payload.data(), std::streamsize(f.payload.size()));
+  if (into && f.header.payload_bytes != into_bytes)
+    throw DumpError(path.string() + ": payload of " + std::to_string(f.header.payload_bytes) +
+                    " bytes, expected " + std::to_string(into_bytes) +
+                    " for the records info.json describes");
+  char* dest = static_cast<char*>(into);
+  if (!into) {
+    f.payload.resize(f.header.payload_bytes);
+    dest = f.payload.data();
+  }
+  in.read(dest, std::streamsize(f.header.payload_bytes));
   if (uint64_t(in.gcount()) != f.header.payload_bytes)
     throw DumpError(path.string() + ": truncated (header promises " +
                     std::to_string(f.header.payload_bytes) + " payload bytes, file has " +
                     std::to_string(in.gcount()) + ")");
-  if (fnv1a64(f.payload.data(), f.payload.size()) != f.header.checksum)
+  if (fnv1a64(dest, f.header.payload_bytes) != f.header.checksum)
     throw DumpError(path.string() + ": checksum mismatch (corrupted)");
   return f;
 }
@@ -233,9 +241,8 @@ void write_dump(const std::string& dir_name, const StageData& d, int scalar_byte
   if (ec) throw DumpError(dir_name + ": cannot create dump directory: " + ec.message());
   nlohmann::json files = nlohmann::json::object();
 
-  Payload leaves;
-  leaves.put_bytes(d.leaves.data(), d.leaves.size() * sizeof(LeafRecord));
-  write_stage(dir, DumpStage::kLeaves, uint32_t(scalar_bytes), d.leaves.size(), leaves, files);
+  write_stage(dir, DumpStage::kLeaves, uint32_t(scalar_bytes), d.leaves.size(), d.leaves.data(),
+              d.leaves.size() * sizeof(LeafRecord), files);
 
   Payload grids;
   for (const GridHeader& g : d.grids) {
@@ -247,7 +254,8 @@ void write_dump(const std::string& dir_name, const StageData& d, int scalar_byte
         put_vertex<double>(grids, d, g.vertex_offset + k);
     }
   }
-  write_stage(dir, DumpStage::kGrids, uint32_t(scalar_bytes), d.grids.size(), grids, files);
+  write_stage(dir, DumpStage::kGrids, uint32_t(scalar_bytes), d.grids.size(),
+              grids.bytes().data(), grids.bytes().size(), files);
 
   Payload shaded;
   for (size_t gi = 0; gi < d.grids.size(); ++gi) {
@@ -260,12 +268,11 @@ void write_dump(const std::string& dir_name, const StageData& d, int scalar_byte
       for (int c = 0; c < 3; ++c) shaded.put(d.Oi[v * 3 + c]);
     }
   }
-  write_stage(dir, DumpStage::kShaded, uint32_t(scalar_bytes), d.grids.size(), shaded, files);
+  write_stage(dir, DumpStage::kShaded, uint32_t(scalar_bytes), d.grids.size(),
+              shaded.bytes().data(), shaded.bytes().size(), files);
 
-  Payload samples;
-  samples.put_bytes(d.samples.data(), d.samples.size() * sizeof(SampleDumpRecord));
-  write_stage(dir, DumpStage::kSamples, uint32_t(scalar_bytes), d.samples.size(), samples,
-              files);
+  write_stage(dir, DumpStage::kSamples, uint32_t(scalar_bytes), d.samples.size(),
+              d.samples.data(), d.samples.size() * sizeof(SampleDumpRecord), files);
 
   nlohmann::json info = info_json(d.info);
   info["format"] = "reyes-dump";
@@ -301,6 +308,11 @@ StageData read_dump(const std::string& dir_name) {
   const uint32_t sb = gf.header.scalar_bytes;
   if (sb != 4 && sb != 8) throw DumpError(dir_name + "/grids.rdump: bad scalar size");
   Reader gr(gf, dir_name + "/grids.rdump");
+  const size_t approx_vertices = gf.payload.size() / (6 * sb + 8);
+  d.P.reserve(approx_vertices * 3);
+  d.N.reserve(approx_vertices * 3);
+  d.u.reserve(approx_vertices);
+  d.v.reserve(approx_vertices);
   uint32_t offset = 0;
   for (uint64_t gi = 0; gi < gf.header.record_count; ++gi) {
     GridHeader g = gr.get<GridHeader>();
@@ -337,16 +349,10 @@ StageData read_dump(const std::string& dir_name) {
   }
   if (!sr.done()) throw DumpError(dir_name + "/shaded.rdump: trailing bytes");
 
-  StageFile smp = read_stage(dir, DumpStage::kSamples);
-  if (smp.header.payload_bytes != smp.header.record_count * sizeof(SampleDumpRecord))
-    throw DumpError(dir_name + "/samples.rdump: size does not match its record count");
   const uint64_t expected =
       uint64_t(d.info.width) * uint64_t(d.info.height) * uint64_t(d.info.sampler.spp());
-  if (smp.header.record_count != expected)
-    throw DumpError(dir_name + "/samples.rdump: " + std::to_string(smp.header.record_count) +
-                    " samples, info.json implies " + std::to_string(expected));
-  d.samples.resize(smp.header.record_count);
-  std::memcpy(d.samples.data(), smp.payload.data(), smp.payload.size());
+  d.samples.resize(expected);
+  read_stage(dir, DumpStage::kSamples, d.samples.data(), expected * sizeof(SampleDumpRecord));
   return d;
 }
 
