@@ -2,7 +2,6 @@
 // statistical comparison of two moment renders). Exit status: 0 pass, 1 warn, 2 fail,
 // 3 size or channel mismatch, 4 file error.
 #include <CLI/CLI.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -78,9 +77,10 @@ int run_welch(const DiffOptions& o, const Image& a, const Image& b) {
   wo.alpha = o.alpha;
   WelchResult r = welch_compare(a, b, wo);
   if (r.verdict == DiffVerdict::kMismatch)
-    std::cerr << "reyes diff: " << o.test_path << " vs " << o.reference_path << ": "
-              << r.mismatch << "\n";
-  if (!o.quiet && !(o.json_path == "-")) std::cout << format_welch_summary(r, o.test_path, o.reference_path);
+    std::cerr << "reyes diff: " << o.test_path << " vs " << o.reference_path << ": " << r.mismatch
+              << "\n";
+  if (!o.quiet && !(o.json_path == "-"))
+    std::cout << format_welch_summary(r, o.test_path, o.reference_path);
   if (!o.json_path.empty()) {
     nlohmann::json j = r;
     j["test_image"] = o.test_path;
@@ -117,8 +117,8 @@ int run_diff(const DiffOptions& o) {
   j["reference_image"] = o.reference_path;
 
   if (r.verdict == DiffVerdict::kMismatch) {
-    std::cerr << "reyes diff: " << o.test_path << " vs " << o.reference_path << ": "
-              << r.mismatch << "\n";
+    std::cerr << "reyes diff: " << o.test_path << " vs " << o.reference_path << ": " << r.mismatch
+              << "\n";
     if (summary_to_stdout) std::cout << format_summary(r, o.test_path, o.reference_path);
     if (!o.json_path.empty()) {
       std::string err;
@@ -139,8 +139,8 @@ int run_diff(const DiffOptions& o) {
     }
     if (!o.heatmap_path.empty()) {
       std::vector<float> err = max_abs_error_map(test, reference, r.channels);
-      float scale = o.heatmap_max > 0 ? o.heatmap_max
-                                      : heatmap_scale(err, float(o.thresholds.fail));
+      float scale =
+          o.heatmap_max > 0 ? o.heatmap_max : heatmap_scale(err, float(o.thresholds.fail));
       write_png_rgb(o.heatmap_path, test.width, test.height,
                     error_heatmap_rgb(err, test.width, test.height, scale));
       legend = heatmap_legend(scale);
@@ -188,24 +188,31 @@ Command add_diff_command(CLI::App& parent) {
   DiffThresholds& t = o->thresholds;
   auto nn = non_negative_or_inf();
   app->add_option("--fail", t.fail, "Absolute error above which a pixel fails")
-      ->capture_default_str()->check(nn);
+      ->capture_default_str()
+      ->check(nn);
   app->add_option("--failrelative", t.fail_relative,
                   "Relative error |t-r|/max(|r|,1e-6) a failing pixel must also exceed")
-      ->capture_default_str()->check(nn);
+      ->capture_default_str()
+      ->check(nn);
   app->add_option("--failpercent", t.fail_percent,
                   "Percent of pixels allowed to fail before the image fails")
-      ->capture_default_str()->check(CLI::Range(0.0, 100.0));
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
   app->add_option("--warn", t.warn, "Absolute error above which a pixel warns")
-      ->capture_default_str()->check(nn);
+      ->capture_default_str()
+      ->check(nn);
   app->add_option("--warnrelative", t.warn_relative,
                   "Relative error a warning pixel must also exceed")
-      ->capture_default_str()->check(nn);
+      ->capture_default_str()
+      ->check(nn);
   app->add_option("--warnpercent", t.warn_percent,
                   "Percent of pixels allowed to warn before the image warns")
-      ->capture_default_str()->check(CLI::Range(0.0, 100.0));
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
   app->add_option("--hardfail", t.hardfail,
                   "Fail if any channel's |test-ref| exceeds this, whatever the percentages")
-      ->capture_default_str()->check(nn);
+      ->capture_default_str()
+      ->check(nn);
   app->add_option("--channels", t.channels,
                   "Channels to compare, comma-separated (default: R,G,B,A where present; all "
                   "must be in both images)")
@@ -216,7 +223,8 @@ Command add_diff_command(CLI::App& parent) {
                 "Per-pixel Welch t-test on the moment channels (R.sum, R.sumsq, ..., count) "
                 "instead of the threshold comparison: exit 0 pass, 2 fail, 3 no moments");
   app->add_option("--alpha", o->alpha, "Family-wise significance level of --welch (Sidak)")
-      ->capture_default_str()->check(CLI::Range(1e-12, 0.5));
+      ->capture_default_str()
+      ->check(CLI::Range(1e-12, 0.5));
 
   Command cmd;
   cmd.app = app;

@@ -3,7 +3,6 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-
 #include <nlohmann/json.hpp>
 
 #include "reyes/compare/commands.h"
@@ -46,8 +45,10 @@ int run_dump_diff(const DumpDiffArgs& args) {
       if (!out) throw std::runtime_error(args.json + ": cannot write");
     }
     if (!args.map.empty()) {
-      if (r.incomparable) std::cerr << "reyes dump-diff: samples not comparable, no map\n";
-      else write_exr(args.map, dump_diff_map(r));
+      if (r.incomparable)
+        std::cerr << "reyes dump-diff: samples not comparable, no map\n";
+      else
+        write_exr(args.map, dump_diff_map(r));
     }
   } catch (const std::exception& e) {
     std::cerr << "reyes dump-diff: " << e.what() << "\n";
@@ -69,14 +70,14 @@ Command add_dump_diff_command(CLI::App& parent) {
   app->add_option("a", a->a, "First dump directory")->required();
   app->add_option("b", a->b, "Second dump directory")->required();
   app->add_option("--json", a->json, "Write the comparison as JSON");
-  app->add_option("--map", a->map, "Write an EXR of where samples differ (count, failed, category)");
+  app->add_option("--map", a->map,
+                  "Write an EXR of where samples differ (count, failed, category)");
   app->add_option("--color-tolerance", a->options.color_tolerance,
                   "Absolute colour tolerance (Ci and samples)")
       ->capture_default_str();
   app->add_option("--max-ulps", a->options.max_ulps, "Grid P/N tolerance in ULPs")
       ->capture_default_str();
-  app->add_option("--max-depth-ulps", a->options.max_depth_ulps,
-                  "Sample depth tolerance in ULPs")
+  app->add_option("--max-depth-ulps", a->options.max_depth_ulps, "Sample depth tolerance in ULPs")
       ->capture_default_str();
   app->add_option("--threshold-relative", a->options.threshold_relative,
                   "How close to a split threshold a metric must be to explain a divergence")

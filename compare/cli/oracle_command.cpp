@@ -3,7 +3,6 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-
 #include <nlohmann/json.hpp>
 
 #include "render_cli.h"
@@ -54,13 +53,14 @@ int run_oracle_command(const OracleArgs& a) {
   }
   if (!a.quiet) std::cout << oracle_summary(r);
   if (have_phys && !a.quiet) {
-    std::printf("physical (tessellation %d, %llu triangles): coverage disagreement %llu of %llu "
-                "samples (reyes only %llu, surface only %llu); depth relative error mean %.3g, "
-                "max %.3g\n",
-                phys.tessellation, (unsigned long long)phys.triangles,
-                (unsigned long long)phys.coverage_disagreement(), (unsigned long long)phys.samples,
-                (unsigned long long)phys.raster_only, (unsigned long long)phys.physical_only,
-                phys.depth_rel_mean, phys.depth_rel_max);
+    std::printf(
+        "physical (tessellation %d, %llu triangles): coverage disagreement %llu of %llu "
+        "samples (reyes only %llu, surface only %llu); depth relative error mean %.3g, "
+        "max %.3g\n",
+        phys.tessellation, (unsigned long long)phys.triangles,
+        (unsigned long long)phys.coverage_disagreement(), (unsigned long long)phys.samples,
+        (unsigned long long)phys.raster_only, (unsigned long long)phys.physical_only,
+        phys.depth_rel_mean, phys.depth_rel_max);
   }
   try {
     if (!a.json.empty()) {

@@ -23,8 +23,7 @@ void add_render_cli_options(CLI::App* app, RenderCliOptions& o, bool with_backen
       ->check(CLI::PositiveNumber);
   app->add_option("--threads", o.threads, "CPU worker threads (0 = all cores)")
       ->check(CLI::NonNegativeNumber);
-  app->add_option("--precision", o.precision,
-                  "Scalar type of the reference geometry pipeline")
+  app->add_option("--precision", o.precision, "Scalar type of the reference geometry pipeline")
       ->check(CLI::IsMember({"float", "double"}))
       ->capture_default_str();
   app->add_option("--raster", o.raster,
@@ -95,8 +94,8 @@ RenderSettings render_settings_from(const RenderCliOptions& o) {
 
 void attach_progress(RenderSettings& settings, bool quiet) {
   if (quiet) return;
-  auto start = std::make_shared<std::chrono::steady_clock::time_point>(
-      std::chrono::steady_clock::now());
+  auto start =
+      std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
   settings.progress = [start](const char* stage, double fraction) {
     double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - *start).count();
     std::fprintf(stderr, "[reyes %7.2fs] %3d%%  %s\n", s, int(fraction * 100 + 0.5), stage);
@@ -111,8 +110,8 @@ FrameOutput render_with_backend(const Scene& scene, const RenderSettings& settin
   if (!gpu::device_available(&reason))
     throw std::runtime_error("--backend gpu: no usable CUDA device: " + reason);
   gpu::GpuSettings gs;
-  gs.schedule = o.gpu_schedule == "multipass" ? gpu::Schedule::kMultipass
-                                              : gpu::Schedule::kMegakernel;
+  gs.schedule =
+      o.gpu_schedule == "multipass" ? gpu::Schedule::kMultipass : gpu::Schedule::kMegakernel;
   gpu::GpuFrameTimings timings;
   FrameOutput out = gpu::render_gpu(scene, settings, gs, &timings);
   if (gpu_frame_ms) *gpu_frame_ms = timings.frame_ms;

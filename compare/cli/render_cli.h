@@ -14,9 +14,9 @@ class App;
 namespace reyes {
 
 struct RenderCliOptions {
-  std::string resolution;   // "WxH"; empty: the scene's Format
-  int spp = 0;              // 0: the scene's PixelSamples
-  float shading_rate = 0;   // 0: the scene's ShadingRate
+  std::string resolution;  // "WxH"; empty: the scene's Format
+  int spp = 0;             // 0: the scene's PixelSamples
+  float shading_rate = 0;  // 0: the scene's ShadingRate
   int threads = 0;
   std::string precision = "float";
   std::string raster = "bbox";

@@ -72,8 +72,8 @@ int run_render(const RenderArgs& a) {
   frame.image.metadata["reyes:version"] = REYES_VERSION;
   frame.image.metadata["reyes:settings"] =
       "spp=" + std::to_string(scene.options.pixel_samples_x * scene.options.pixel_samples_y) +
-      " shading_rate=" + std::to_string(scene.options.shading_rate) + " raster=" +
-      a.render.raster + " sampler=" + a.render.sampler + " seed=" + std::to_string(a.render.seed);
+      " shading_rate=" + std::to_string(scene.options.shading_rate) + " raster=" + a.render.raster +
+      " sampler=" + a.render.sampler + " seed=" + std::to_string(a.render.seed);
   try {
     write_exr(output, frame.image, a.half ? ExrPixelType::kHalf : ExrPixelType::kFloat);
     if (!a.png.empty()) write_png_preview(a.png, frame.image);

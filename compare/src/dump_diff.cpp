@@ -15,9 +15,12 @@ namespace reyes {
 
 const char* dump_diff_status_name(DumpDiffStatus s) {
   switch (s) {
-    case DumpDiffStatus::kEqual: return "equal";
-    case DumpDiffStatus::kExplained: return "explained";
-    default: return "fail";
+    case DumpDiffStatus::kEqual:
+      return "equal";
+    case DumpDiffStatus::kExplained:
+      return "explained";
+    default:
+      return "fail";
   }
 }
 
@@ -46,11 +49,17 @@ int64_t ulp_distance(double a, double b, bool as_float) {
 namespace {
 
 using LeafKey = std::tuple<uint32_t, float, float, float, float>;
-LeafKey key_of(const LeafRecord& l) { return {l.prim_id, l.u0, l.u1, l.v0, l.v1}; }
+LeafKey key_of(const LeafRecord& l) {
+  return {l.prim_id, l.u0, l.u1, l.v0, l.v1};
+}
 
-DumpDiffStatus worst(DumpDiffStatus a, DumpDiffStatus b) { return int(a) > int(b) ? a : b; }
+DumpDiffStatus worst(DumpDiffStatus a, DumpDiffStatus b) {
+  return int(a) > int(b) ? a : b;
+}
 
-double area(const LeafRecord& l) { return double(l.u1 - l.u0) * double(l.v1 - l.v0); }
+double area(const LeafRecord& l) {
+  return double(l.u1 - l.u0) * double(l.v1 - l.v0);
+}
 bool overlap(const LeafRecord& a, const LeafRecord& b) {
   return a.prim_id == b.prim_id && a.u0 < b.u1 && b.u0 < a.u1 && a.v0 < b.v1 && b.v0 < a.v1;
 }
@@ -70,10 +79,14 @@ std::string leaf_name(const LeafRecord& l) {
 
 const char* outcome_name(uint8_t o) {
   switch (LeafOutcome(o)) {
-    case LeafOutcome::kDiced: return "diced";
-    case LeafOutcome::kCulledFrustum: return "culled (frustum)";
-    case LeafOutcome::kCulledBackface: return "culled (backface)";
-    case LeafOutcome::kEyeSplitDropped: return "eye-split dropped";
+    case LeafOutcome::kDiced:
+      return "diced";
+    case LeafOutcome::kCulledFrustum:
+      return "culled (frustum)";
+    case LeafOutcome::kCulledBackface:
+      return "culled (backface)";
+    case LeafOutcome::kEyeSplitDropped:
+      return "eye-split dropped";
   }
   return "?";
 }
@@ -228,12 +241,14 @@ void diff_leaves(const StageData& a, const StageData& b, const DumpDiffOptions& 
         const StageData& side = div[m].side == 0 ? a : b;
         bool ok = decision_near_threshold(l, side.info.grid_size, opt.threshold_relative, why);
         all = all && ok;
-        if (why_all.empty() || !ok) why_all = std::string(div[m].side == 0 ? "A " : "B ") + leaf_name(l) + ": " + why;
+        if (why_all.empty() || !ok)
+          why_all = std::string(div[m].side == 0 ? "A " : "B ") + leaf_name(l) + ": " + why;
       }
       if (roots == 0) {
         all = false;
-        why_all = "the two sides split the same patch in different directions; the parent's "
-                  "metrics are not in the dump";
+        why_all =
+            "the two sides split the same patch in different directions; the parent's "
+            "metrics are not in the dump";
       }
       reg.explained = all;
       reg.reason = why_all;
@@ -243,8 +258,10 @@ void diff_leaves(const StageData& a, const StageData& b, const DumpDiffOptions& 
     (reg.explained ? s.regions_explained : s.regions_failed)++;
     s.regions.push_back(reg);
   }
-  if (s.regions_failed || s.outcome_mismatch) s.status = DumpDiffStatus::kFail;
-  else if (!s.regions.empty()) s.status = DumpDiffStatus::kExplained;
+  if (s.regions_failed || s.outcome_mismatch)
+    s.status = DumpDiffStatus::kFail;
+  else if (!s.regions.empty())
+    s.status = DumpDiffStatus::kExplained;
 }
 
 void add_example(std::vector<std::string>& v, size_t max, const std::string& s) {
@@ -263,8 +280,7 @@ DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiff
   note(ia.precision != ib.precision, "precision " + ia.precision + " vs " + ib.precision);
   note(ia.width != ib.width || ia.height != ib.height, "resolution differs");
   note(ia.sampler.spp() != ib.sampler.spp() || ia.sampler.seed != ib.sampler.seed ||
-           ia.sampler.jitter != ib.sampler.jitter ||
-           ia.sampler.time_lens != ib.sampler.time_lens,
+           ia.sampler.jitter != ib.sampler.jitter || ia.sampler.time_lens != ib.sampler.time_lens,
        "sampler differs");
   note(ia.rasterizer != ib.rasterizer, "rasterizer differs");
   note(ia.shading_rate != ib.shading_rate || ia.grid_size != ib.grid_size,
@@ -347,7 +363,8 @@ DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiff
             g.max_n_rel = std::max(g.max_n_rel, rel);
           }
         }
-        const double ce = std::fabs(double(a.Ci[va * 3 + size_t(c)]) - double(b.Ci[vb * 3 + size_t(c)]));
+        const double ce =
+            std::fabs(double(a.Ci[va * 3 + size_t(c)]) - double(b.Ci[vb * 3 + size_t(c)]));
         if (ce > 0 || std::isnan(ce)) {
           cd = true;
           g.max_color_abs = std::max(g.max_color_abs, std::isnan(ce) ? INFINITY : ce);
@@ -367,12 +384,11 @@ DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiff
       if ((pd || nd || uvd || cov) && g.examples.size() < opt.max_examples) {
         char buf[300];
         const int i = int(k % size_t(ha.nu + 1)), j = int(k / size_t(ha.nu + 1));
-        std::snprintf(buf, sizeof buf,
-                      "%s vertex (%d,%d): P (%.9g %.9g %.9g) vs (%.9g %.9g %.9g)%s%s%s",
-                      leaf_name(a.leaves[la]).c_str(), i, j, a.P[va * 3], a.P[va * 3 + 1],
-                      a.P[va * 3 + 2], b.P[vb * 3], b.P[vb * 3 + 1], b.P[vb * 3 + 2],
-                      nd ? ", N differs" : "", uvd ? ", u/v differ" : "",
-                      cov ? ", Ci beyond tolerance" : "");
+        std::snprintf(
+            buf, sizeof buf, "%s vertex (%d,%d): P (%.9g %.9g %.9g) vs (%.9g %.9g %.9g)%s%s%s",
+            leaf_name(a.leaves[la]).c_str(), i, j, a.P[va * 3], a.P[va * 3 + 1], a.P[va * 3 + 2],
+            b.P[vb * 3], b.P[vb * 3 + 1], b.P[vb * 3 + 2], nd ? ", N differs" : "",
+            uvd ? ", u/v differ" : "", cov ? ", Ci beyond tolerance" : "");
         g.examples.push_back(buf);
       }
     }
@@ -430,11 +446,10 @@ DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiff
         (hx ? s.coverage_a_only : s.coverage_b_only)++;
         fail = !explained_by_geometry;
       } else {
-        const bool same_winner =
-            x.grid < a.grids.size() && y.grid < b.grids.size() &&
-            key_of(a.leaves[a.grids[x.grid].leaf_index]) ==
-                key_of(b.leaves[b.grids[y.grid].leaf_index]) &&
-            x.mp == y.mp;
+        const bool same_winner = x.grid < a.grids.size() && y.grid < b.grids.size() &&
+                                 key_of(a.leaves[a.grids[x.grid].leaf_index]) ==
+                                     key_of(b.leaves[b.grids[y.grid].leaf_index]) &&
+                                 x.mp == y.mp;
         if (!same_winner) {
           cat = SampleDiffCategory::kWinner;
           ++s.winner_differ;
@@ -473,17 +488,20 @@ DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiff
       if (r.map_count[p] < 65535) r.map_count[p]++;
       if (fail && r.map_failed[p] < 65535) r.map_failed[p]++;
       r.map_category[p] = std::max(r.map_category[p], uint8_t(cat));
-      if (s.examples.size() < opt.max_examples && (fail || s.examples.size() < opt.max_examples / 2)) {
+      if (s.examples.size() < opt.max_examples &&
+          (fail || s.examples.size() < opt.max_examples / 2)) {
         static const char* names[] = {"equal", "colour", "depth", "winner", "coverage"};
         char buf[200];
         std::snprintf(buf, sizeof buf, "pixel (%zu,%zu) sample %zu: %s differs%s",
-                      p % size_t(r.width), p / size_t(r.width), i % size_t(r.spp),
-                      names[int(cat)], fail ? " (unexplained)" : " (explained)");
+                      p % size_t(r.width), p / size_t(r.width), i % size_t(r.spp), names[int(cat)],
+                      fail ? " (unexplained)" : " (explained)");
         s.examples.push_back(buf);
       }
     }
-    if (s.failed) s.status = DumpDiffStatus::kFail;
-    else if (s.explained) s.status = DumpDiffStatus::kExplained;
+    if (s.failed)
+      s.status = DumpDiffStatus::kFail;
+    else if (s.explained)
+      s.status = DumpDiffStatus::kExplained;
   }
   r.status = worst(worst(r.leaves.status, r.grids.status), r.samples.status);
   if (r.status == DumpDiffStatus::kEqual && !r.info_differences.empty()) {

@@ -1,8 +1,7 @@
 // dump-diff results as a summary table, JSON and a per-pixel EXR map.
 #include <cstdio>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "reyes/compare/dump_diff.h"
 
@@ -50,10 +49,10 @@ std::string dump_diff_summary(const DumpDiffResult& r, const std::string& na,
                   "%llu dice-rate mismatches, %llu missing; P differs at %llu (max rel %.3g, "
                   "abs %.3g), N at %llu (max rel %.3g); Ci beyond tolerance at %llu\n",
                   "grids", dump_diff_status_name(g.status), (unsigned long long)g.grids_compared,
-                  (unsigned long long)g.vertices_compared,
-                  (unsigned long long)g.dice_rate_mismatch, (unsigned long long)g.missing_grids,
-                  (unsigned long long)g.p_differ, g.max_p_rel, g.max_p_abs,
-                  (unsigned long long)g.n_differ, g.max_n_rel, (unsigned long long)g.color_over);
+                  (unsigned long long)g.vertices_compared, (unsigned long long)g.dice_rate_mismatch,
+                  (unsigned long long)g.missing_grids, (unsigned long long)g.p_differ, g.max_p_rel,
+                  g.max_p_abs, (unsigned long long)g.n_differ, g.max_n_rel,
+                  (unsigned long long)g.color_over);
   else
     std::snprintf(b, sizeof b,
                   "  %-8s %-10s %llu grids, %llu vertices, %llu dice-rate mismatches, %llu "
@@ -61,13 +60,13 @@ std::string dump_diff_summary(const DumpDiffResult& r, const std::string& na,
                   "(max %lld ulps; %llu beyond); u/v at %llu; Ci at %llu (max %.3g; %llu "
                   "beyond)\n",
                   "grids", dump_diff_status_name(g.status), (unsigned long long)g.grids_compared,
-                  (unsigned long long)g.vertices_compared,
-                  (unsigned long long)g.dice_rate_mismatch, (unsigned long long)g.missing_grids,
-                  (unsigned long long)g.p_differ, (long long)g.max_p_ulps, g.max_p_abs,
-                  (unsigned long long)g.p_over, (unsigned long long)g.n_differ,
-                  (long long)g.max_n_ulps, (unsigned long long)g.n_over,
-                  (unsigned long long)g.uv_differ, (unsigned long long)g.color_differ,
-                  g.max_color_abs, (unsigned long long)g.color_over);
+                  (unsigned long long)g.vertices_compared, (unsigned long long)g.dice_rate_mismatch,
+                  (unsigned long long)g.missing_grids, (unsigned long long)g.p_differ,
+                  (long long)g.max_p_ulps, g.max_p_abs, (unsigned long long)g.p_over,
+                  (unsigned long long)g.n_differ, (long long)g.max_n_ulps,
+                  (unsigned long long)g.n_over, (unsigned long long)g.uv_differ,
+                  (unsigned long long)g.color_differ, g.max_color_abs,
+                  (unsigned long long)g.color_over);
   o += b;
   const SampleStageDiff& s = r.samples;
   if (!s.comparable)
@@ -141,15 +140,23 @@ nlohmann::json dump_diff_to_json(const DumpDiffResult& r) {
                 {"missing_grids", g.missing_grids},
                 {"dice_rate_mismatch", g.dice_rate_mismatch},
                 {"vertices_compared", g.vertices_compared},
-                {"P", {{"differ", g.p_differ}, {"beyond_tolerance", g.p_over},
-                       {"max_ulps", g.max_p_ulps}, {"max_abs", g.max_p_abs},
-                       {"max_rel", g.max_p_rel}}},
-                {"N", {{"differ", g.n_differ}, {"beyond_tolerance", g.n_over},
-                       {"max_ulps", g.max_n_ulps}, {"max_abs", g.max_n_abs},
-                       {"max_rel", g.max_n_rel}}},
+                {"P",
+                 {{"differ", g.p_differ},
+                  {"beyond_tolerance", g.p_over},
+                  {"max_ulps", g.max_p_ulps},
+                  {"max_abs", g.max_p_abs},
+                  {"max_rel", g.max_p_rel}}},
+                {"N",
+                 {{"differ", g.n_differ},
+                  {"beyond_tolerance", g.n_over},
+                  {"max_ulps", g.max_n_ulps},
+                  {"max_abs", g.max_n_abs},
+                  {"max_rel", g.max_n_rel}}},
                 {"uv_differ", g.uv_differ},
-                {"Ci", {{"differ", g.color_differ}, {"beyond_tolerance", g.color_over},
-                        {"max_abs", g.max_color_abs}}},
+                {"Ci",
+                 {{"differ", g.color_differ},
+                  {"beyond_tolerance", g.color_over},
+                  {"max_abs", g.max_color_abs}}},
                 {"examples", g.examples}};
   const SampleStageDiff& s = r.samples;
   j["samples"] = {{"status", dump_diff_status_name(s.status)},

@@ -10,9 +10,9 @@ namespace reyes {
 namespace {
 
 // matplotlib "inferno" sampled at 0, 1/8, ..., 1 (sRGB bytes); interpolated linearly.
-constexpr unsigned char kInferno[9][3] = {
-    {0, 0, 4},      {31, 12, 72},   {85, 15, 109},  {136, 34, 106}, {186, 54, 85},
-    {227, 89, 51},  {249, 140, 10}, {249, 201, 50}, {252, 255, 164}};
+constexpr unsigned char kInferno[9][3] = {{0, 0, 4},      {31, 12, 72},   {85, 15, 109},
+                                          {136, 34, 106}, {186, 54, 85},  {227, 89, 51},
+                                          {249, 140, 10}, {249, 201, 50}, {252, 255, 164}};
 
 unsigned char srgb_byte(float linear) {
   float v = linear > 0.0f ? (linear < 1.0f ? linear : 1.0f) : 0.0f;
@@ -77,8 +77,10 @@ std::vector<unsigned char> diff_x16_rgb(const Image& test, const Image& referenc
   for (int k = 0; k < 3; ++k) {
     ti[k] = test.channel_index(names[k]);
     ri[k] = reference.channel_index(names[k]);
-    if (ti[k] < 0 || ri[k] < 0) ti[k] = ri[k] = -1;
-    else ++present;
+    if (ti[k] < 0 || ri[k] < 0)
+      ti[k] = ri[k] = -1;
+    else
+      ++present;
   }
   if (present == 0 && test.channel_count() >= 1 && reference.channel_count() >= 1) {
     // No colour channel in common: show the first channel (e.g. Z) as grey.

@@ -12,10 +12,14 @@ namespace reyes {
 
 const char* verdict_name(DiffVerdict v) {
   switch (v) {
-    case DiffVerdict::kPass: return "pass";
-    case DiffVerdict::kWarn: return "warn";
-    case DiffVerdict::kFail: return "fail";
-    case DiffVerdict::kMismatch: return "mismatch";
+    case DiffVerdict::kPass:
+      return "pass";
+    case DiffVerdict::kWarn:
+      return "warn";
+    case DiffVerdict::kFail:
+      return "fail";
+    case DiffVerdict::kMismatch:
+      return "mismatch";
   }
   return "?";
 }
@@ -65,8 +69,8 @@ std::vector<std::string> diff_channels(const Image& test, const Image& reference
       if (!in_t || !in_r) {
         if (!err.empty()) err += "; ";
         err += "channel '" + c + "' is missing from " +
-               std::string(!in_t && !in_r ? "both images" : (!in_t ? "the test image"
-                                                                  : "the reference image"));
+               std::string(!in_t && !in_r ? "both images"
+                                          : (!in_t ? "the test image" : "the reference image"));
         continue;
       }
       out.push_back(c);
@@ -112,8 +116,8 @@ DiffResult compare(const Image& test, const Image& reference, const DiffThreshol
   if (test.width != reference.width || test.height != reference.height) {
     r.verdict = DiffVerdict::kMismatch;
     r.mismatch = "size mismatch: test is " + std::to_string(test.width) + "x" +
-                 std::to_string(test.height) + ", reference is " +
-                 std::to_string(reference.width) + "x" + std::to_string(reference.height);
+                 std::to_string(test.height) + ", reference is " + std::to_string(reference.width) +
+                 "x" + std::to_string(reference.height);
     return r;
   }
   std::string err;
@@ -231,9 +235,9 @@ DiffResult compare(const Image& test, const Image& reference, const DiffThreshol
   }
   if (nonfinite_mismatch > 0) {
     failed = true;
-    r.reasons.push_back("the reference image has " + std::to_string(r.nan_reference) +
-                        " NaN and " + std::to_string(r.inf_reference) +
-                        " Inf values; " + std::to_string(nonfinite_mismatch) +
+    r.reasons.push_back("the reference image has " + std::to_string(r.nan_reference) + " NaN and " +
+                        std::to_string(r.inf_reference) + " Inf values; " +
+                        std::to_string(nonfinite_mismatch) +
                         " of them where the test image is finite");
   }
   if (r.hardfail_pixels > 0) {
@@ -243,8 +247,8 @@ DiffResult compare(const Image& test, const Image& reference, const DiffThreshol
   }
   if (r.fail_percent > th.fail_percent) {
     failed = true;
-    r.reasons.push_back(std::to_string(r.fail_pixels) + " pixels (" +
-                        fmt("%.4g", r.fail_percent) + "%) fail (error > " + num(th.fail) +
+    r.reasons.push_back(std::to_string(r.fail_pixels) + " pixels (" + fmt("%.4g", r.fail_percent) +
+                        "%) fail (error > " + num(th.fail) +
                         (th.fail_relative > 0 ? " and relative > " + num(th.fail_relative) : "") +
                         "); allowed " + num(th.fail_percent) + "%");
   }
@@ -252,8 +256,8 @@ DiffResult compare(const Image& test, const Image& reference, const DiffThreshol
     r.verdict = DiffVerdict::kFail;
   } else if (r.warn_percent > th.warn_percent) {
     r.verdict = DiffVerdict::kWarn;
-    r.reasons.push_back(std::to_string(r.warn_pixels) + " pixels (" +
-                        fmt("%.4g", r.warn_percent) + "%) warn (error > " + num(th.warn) +
+    r.reasons.push_back(std::to_string(r.warn_pixels) + " pixels (" + fmt("%.4g", r.warn_percent) +
+                        "%) warn (error > " + num(th.warn) +
                         (th.warn_relative > 0 ? " and relative > " + num(th.warn_relative) : "") +
                         "); allowed " + num(th.warn_percent) + "%");
   } else {
@@ -325,8 +329,8 @@ std::string format_summary(const DiffResult& r, const std::string& test_name,
     if (c.nan_reference + c.inf_reference > 0)
       nf += " (ref " + std::to_string(c.nan_reference + c.inf_reference) + ")";
     std::snprintf(line, sizeof line, "  %-8s %12s %12s %12s %13s %13s %9s\n", c.name.c_str(),
-                  num(c.mean_abs_error).c_str(), num(c.rmse).c_str(),
-                  num(c.max_abs_error).c_str(), num(c.mean_test).c_str(),
+                  num(c.mean_abs_error).c_str(), num(c.rmse).c_str(), num(c.max_abs_error).c_str(),
+                  num(c.mean_test).c_str(),
                   (c.mean_shift > 0 ? "+" + num(c.mean_shift) : num(c.mean_shift)).c_str(),
                   nf.c_str());
     s += line;
@@ -362,7 +366,8 @@ std::string format_summary(const DiffResult& r, const std::string& test_name,
        ", reference " + std::to_string(r.nan_reference) + "/" + std::to_string(r.inf_reference) +
        "\n";
   std::string v = verdict_name(r.verdict);
-  std::transform(v.begin(), v.end(), v.begin(), [](unsigned char ch) { return char(std::toupper(ch)); });
+  std::transform(v.begin(), v.end(), v.begin(),
+                 [](unsigned char ch) { return char(std::toupper(ch)); });
   s += "\n  verdict: " + v + " (exit " + std::to_string(r.exit_status()) + ")\n";
   for (const auto& why : r.reasons) s += "    - " + why + "\n";
   return s;

@@ -3,6 +3,9 @@
 #include "reyes/compare/oracle.h"
 
 #include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
@@ -12,15 +15,11 @@
 #include <stdexcept>
 #include <string>
 
-#include <tbb/blocked_range.h>
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
-
+#include "oracle_internal.h"
 #include "reyes/core/dice.h"
 #include "reyes/core/fixed_point.h"
 #include "reyes/core/records.h"
 #include "reyes/core/sampler.h"
-#include "oracle_internal.h"
 
 namespace reyes {
 
@@ -108,8 +107,7 @@ bool micropolygon_valid(const StageData& d, const std::vector<RasterPoint>& rp, 
 
 // Distance in fixed-point units from (sx, sy) to the nearest edge line of t, and whether it is
 // within `band` units, decided exactly: e^2 <= band^2 * |edge|^2 in 128-bit integers.
-double edge_distance(const EdgeTriangle& t, int64_t sx, int64_t sy, int64_t band,
-                     bool& in_band) {
+double edge_distance(const EdgeTriangle& t, int64_t sx, int64_t sy, int64_t band, bool& in_band) {
   double best = 1e300;
   in_band = false;
   for (int k = 0; k < 3; ++k) {
@@ -119,7 +117,8 @@ double edge_distance(const EdgeTriangle& t, int64_t sx, int64_t sy, int64_t band
     const __int128 e2 = __int128(e) * e;
     const __int128 l2 = __int128(dx) * dx + __int128(dy) * dy;
     if (e2 <= __int128(band) * band * l2) in_band = true;
-    const double dist = std::fabs(double(e)) / std::sqrt(double(dx) * double(dx) + double(dy) * double(dy));
+    const double dist =
+        std::fabs(double(e)) / std::sqrt(double(dx) * double(dx) + double(dy) * double(dy));
     best = std::min(best, dist);
   }
   return best;
@@ -131,12 +130,18 @@ using namespace oracle_detail;
 
 const char* oracle_category_name(OracleCategory c) {
   switch (c) {
-    case OracleCategory::kAgree: return "agree";
-    case OracleCategory::kHole: return "hole";
-    case OracleCategory::kOverCoverage: return "over_coverage";
-    case OracleCategory::kWrongWinner: return "wrong_winner";
-    case OracleCategory::kDepthMismatch: return "depth_mismatch";
-    case OracleCategory::kDepthTie: return "depth_tie";
+    case OracleCategory::kAgree:
+      return "agree";
+    case OracleCategory::kHole:
+      return "hole";
+    case OracleCategory::kOverCoverage:
+      return "over_coverage";
+    case OracleCategory::kWrongWinner:
+      return "wrong_winner";
+    case OracleCategory::kDepthMismatch:
+      return "depth_mismatch";
+    case OracleCategory::kDepthTie:
+      return "depth_tie";
   }
   return "?";
 }
@@ -166,8 +171,7 @@ struct Classifier {
 
   // Exact key of triangle (grid, mp, tri) at the sample, as the rasterizer computes it;
   // false when the triangle does not own the sample or the depth is clipped.
-  bool exact_key(uint32_t grid, uint32_t mp, int tri, int64_t sx, int64_t sy,
-                 uint64_t& key) const {
+  bool exact_key(uint32_t grid, uint32_t mp, int tri, int64_t sx, int64_t sy, uint64_t& key) const {
     EdgeTriangle t;
     int v[3];
     if (micropolygon_triangle(d, rp, grid, mp, tri, t, v) != 0) return false;
@@ -230,8 +234,9 @@ OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
   res.samples = d.samples.size();
   if (info.rasterizer == Rasterizer::kNearest) {
     res.applicable = false;
-    res.note = "the nearest rasterizer fills whole pixels by design; the oracle checks the "
-               "bounding-box rasterizer only";
+    res.note =
+        "the nearest rasterizer fills whole pixels by design; the oracle checks the "
+        "bounding-box rasterizer only";
     return res;
   }
   const bool is_float = info.precision != "double";
@@ -286,9 +291,9 @@ OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
     const int keys = res.motion_keys;
     rtcSetGeometryTimeStepCount(geom, unsigned(keys));
     for (int key = 0; key < keys; ++key) {
-      float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
-          geom, RTC_BUFFER_TYPE_VERTEX, unsigned(key), RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-          rp.size()));
+      float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX,
+                                                              unsigned(key), RTC_FORMAT_FLOAT3,
+                                                              3 * sizeof(float), rp.size()));
       for (size_t i = 0; i < rp.size(); ++i) {
         // Exact for |X| < 2^24 fixed-point units (65536 px); see docs/verification.md.
         vb[i * 3 + 0] = rp[i].valid ? float(double(rp[i].x) / kSubpixel) : 0.0f;
@@ -321,129 +326,137 @@ OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
   const size_t row_samples = size_t(W) * size_t(spp);
   const auto t_trace = Clock::now();
 
-  tbb::parallel_for(tbb::blocked_range<int>(0, info.height), [&](const tbb::blocked_range<int>& rows) {
-    Local& L = locals.local();
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    alignas(64) RTCRayHit16 rh;
-    alignas(64) int valid[16];
-    int32_t sxs[16], sys[16];
-    for (int py = rows.begin(); py != rows.end(); ++py) {
-      const size_t row0 = size_t(py) * row_samples;
-      for (size_t c0 = 0; c0 < row_samples; c0 += 16) {
-        const int n = int(std::min<size_t>(16, row_samples - c0));
-        for (int k = 0; k < 16; ++k) {
-          valid[k] = k < n ? -1 : 0;
-          const size_t local = c0 + size_t(k < n ? k : 0);
-          const int px = int(local / size_t(spp)), s = int(local % size_t(spp));
-          const SampleRecord sr = make_sample(info.sampler, px, py, s);
-          sxs[k] = sr.x;
-          sys[k] = sr.y;
-          rh.ray.org_x[k] = float(sr.x) / float(kSubpixel);
-          rh.ray.org_y[k] = float(sr.y) / float(kSubpixel);
-          rh.ray.org_z[k] = 0.0f;
-          rh.ray.dir_x[k] = 0.0f;
-          rh.ray.dir_y[k] = 0.0f;
-          rh.ray.dir_z[k] = 1.0f;
-          rh.ray.tnear[k] = near_clip;
-          rh.ray.tfar[k] = far_clip;
-          rh.ray.time[k] = sr.time;  // lens offset ignored: no depth of field yet
-          rh.ray.mask[k] = ~0u;
-          rh.ray.flags[k] = 0;
-          rh.ray.id[k] = unsigned(k);
-          rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-          rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
-          rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, info.height), [&](const tbb::blocked_range<int>& rows) {
+        Local& L = locals.local();
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+        alignas(64) RTCRayHit16 rh;
+        alignas(64) int valid[16];
+        int32_t sxs[16], sys[16];
+        for (int py = rows.begin(); py != rows.end(); ++py) {
+          const size_t row0 = size_t(py) * row_samples;
+          for (size_t c0 = 0; c0 < row_samples; c0 += 16) {
+            const int n = int(std::min<size_t>(16, row_samples - c0));
+            for (int k = 0; k < 16; ++k) {
+              valid[k] = k < n ? -1 : 0;
+              const size_t local = c0 + size_t(k < n ? k : 0);
+              const int px = int(local / size_t(spp)), s = int(local % size_t(spp));
+              const SampleRecord sr = make_sample(info.sampler, px, py, s);
+              sxs[k] = sr.x;
+              sys[k] = sr.y;
+              rh.ray.org_x[k] = float(sr.x) / float(kSubpixel);
+              rh.ray.org_y[k] = float(sr.y) / float(kSubpixel);
+              rh.ray.org_z[k] = 0.0f;
+              rh.ray.dir_x[k] = 0.0f;
+              rh.ray.dir_y[k] = 0.0f;
+              rh.ray.dir_z[k] = 1.0f;
+              rh.ray.tnear[k] = near_clip;
+              rh.ray.tfar[k] = far_clip;
+              rh.ray.time[k] = sr.time;  // lens offset ignored: no depth of field yet
+              rh.ray.mask[k] = ~0u;
+              rh.ray.flags[k] = 0;
+              rh.ray.id[k] = unsigned(k);
+              rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+              rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+              rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+            }
+            rtcIntersect16(valid, scene, &ctx, &rh);
+            for (int k = 0; k < n; ++k) {
+              const size_t si = row0 + c0 + size_t(k);
+              const SampleDumpRecord& smp = d.samples[si];
+              const bool r_hit = smp.key != kEmptyKey;
+              const bool e_hit = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+              const int64_t sx = sxs[k], sy = sys[k];
+              OracleCategory cat = OracleCategory::kAgree;
+              const float zr = r_hit ? key_depth(smp.key) : 0.0f;
+              const float ze = e_hit ? rh.ray.tfar[k] : 0.0f;
+              TriangleRef et{~0u, ~0u, 0};
+              if (e_hit) et = tris[rh.hit.primID[k]];
+              double rel = 0;
+              if (r_hit && e_hit)
+                rel = std::fabs(double(zr) - double(ze)) / std::max(double(zr), double(ze));
+              if (r_hit && !e_hit)
+                cat = OracleCategory::kOverCoverage;
+              else if (!r_hit && e_hit)
+                cat = OracleCategory::kHole;
+              else if (r_hit && e_hit) {
+                const bool same = smp.grid == et.grid && smp.mp == et.mp;
+                if (same)
+                  cat = rel <= opt.depth_tolerance ? OracleCategory::kAgree
+                                                   : OracleCategory::kDepthMismatch;
+                else
+                  cat = rel <= opt.depth_tolerance ? OracleCategory::kDepthTie
+                                                   : OracleCategory::kWrongWinner;
+                if (cat == OracleCategory::kAgree) L.max_agree = std::max(L.max_agree, rel);
+              }
+              // Every rasterizer winner must own its sample under the exact fill rule.
+              bool illegal = false;
+              if (r_hit) {
+                if (smp.grid >= d.grids.size() ||
+                    smp.mp >= uint32_t(d.grids[smp.grid].nu) * d.grids[smp.grid].nv) {
+                  illegal = true;
+                } else {
+                  illegal = !cl.mp_owns(smp.grid, smp.mp, sx, sy);
+                }
+              }
+              if (illegal) {
+                ++L.illegal;
+                if (cat == OracleCategory::kAgree || cat == OracleCategory::kDepthTie)
+                  cat = OracleCategory::kOverCoverage;
+              }
+              bool in_band = false, violation = illegal;
+              double dist = 1e300;
+              if (cat != OracleCategory::kAgree) {
+                const bool r_ok = r_hit && smp.grid < d.grids.size() &&
+                                  smp.mp < uint32_t(d.grids[smp.grid].nu) * d.grids[smp.grid].nv;
+                if (r_ok) cl.band_of_mp(smp.grid, smp.mp, sx, sy, dist, in_band);
+                if (e_hit) cl.band_of_tri(et.grid, et.mp, et.tri, sx, sy, dist, in_band);
+                if (in_band && e_hit && !violation &&
+                    (cat == OracleCategory::kHole || cat == OracleCategory::kWrongWinner ||
+                     cat == OracleCategory::kDepthTie)) {
+                  // Does the triangle Embree hit own the sample exactly, with a smaller key?
+                  uint64_t k2;
+                  if (cl.exact_key(et.grid, et.mp, et.tri, sx, sy, k2) && k2 < smp.key)
+                    violation = true;
+                }
+              }
+              L.count[size_t(cat)]++;
+              if (in_band) L.band[size_t(cat)]++;
+              if (in_band && violation) L.viol[size_t(cat)]++;
+              // An illegal winner outside the band is already gated as a mismatch.
+              if (opt.keep_sample_categories)
+                res.sample_flags[si] =
+                    uint8_t(uint8_t(cat) | (in_band ? kOracleEdgeBand : 0) |
+                            (violation ? kOracleRuleViolation : 0) | (r_hit ? kCoveredFlag : 0));
+              if (cat != OracleCategory::kAgree) {
+                size_t have = 0;
+                for (const OracleExample& ex : L.examples) have += ex.category == cat;
+                if (have < opt.max_examples) {
+                  OracleExample ex{};
+                  ex.sample = si;
+                  ex.px = int((c0 + size_t(k)) / size_t(spp));
+                  ex.py = py;
+                  ex.s = int((c0 + size_t(k)) % size_t(spp));
+                  ex.category = cat;
+                  ex.edge_band = in_band;
+                  ex.rule_violation = violation;
+                  ex.raster_grid = r_hit ? smp.grid : ~0u;
+                  ex.raster_mp = r_hit ? smp.mp : ~0u;
+                  ex.embree_grid = et.grid;
+                  ex.embree_mp = et.mp;
+                  ex.embree_tri = e_hit ? et.tri : ~0u;
+                  ex.raster_depth = zr;
+                  ex.embree_depth = ze;
+                  ex.edge_distance_units = dist;
+                  L.examples.push_back(ex);
+                }
+              }
+            }
+          }
         }
-        rtcIntersect16(valid, scene, &ctx, &rh);
-        for (int k = 0; k < n; ++k) {
-          const size_t si = row0 + c0 + size_t(k);
-          const SampleDumpRecord& smp = d.samples[si];
-          const bool r_hit = smp.key != kEmptyKey;
-          const bool e_hit = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
-          const int64_t sx = sxs[k], sy = sys[k];
-          OracleCategory cat = OracleCategory::kAgree;
-          const float zr = r_hit ? key_depth(smp.key) : 0.0f;
-          const float ze = e_hit ? rh.ray.tfar[k] : 0.0f;
-          TriangleRef et{~0u, ~0u, 0};
-          if (e_hit) et = tris[rh.hit.primID[k]];
-          double rel = 0;
-          if (r_hit && e_hit) rel = std::fabs(double(zr) - double(ze)) / std::max(double(zr), double(ze));
-          if (r_hit && !e_hit) cat = OracleCategory::kOverCoverage;
-          else if (!r_hit && e_hit) cat = OracleCategory::kHole;
-          else if (r_hit && e_hit) {
-            const bool same = smp.grid == et.grid && smp.mp == et.mp;
-            if (same) cat = rel <= opt.depth_tolerance ? OracleCategory::kAgree : OracleCategory::kDepthMismatch;
-            else cat = rel <= opt.depth_tolerance ? OracleCategory::kDepthTie : OracleCategory::kWrongWinner;
-            if (cat == OracleCategory::kAgree) L.max_agree = std::max(L.max_agree, rel);
-          }
-          // Every rasterizer winner must own its sample under the exact fill rule.
-          bool illegal = false;
-          if (r_hit) {
-            if (smp.grid >= d.grids.size() ||
-                smp.mp >= uint32_t(d.grids[smp.grid].nu) * d.grids[smp.grid].nv) {
-              illegal = true;
-            } else {
-              illegal = !cl.mp_owns(smp.grid, smp.mp, sx, sy);
-            }
-          }
-          if (illegal) {
-            ++L.illegal;
-            if (cat == OracleCategory::kAgree || cat == OracleCategory::kDepthTie)
-              cat = OracleCategory::kOverCoverage;
-          }
-          bool in_band = false, violation = illegal;
-          double dist = 1e300;
-          if (cat != OracleCategory::kAgree) {
-            const bool r_ok = r_hit && smp.grid < d.grids.size() &&
-                              smp.mp < uint32_t(d.grids[smp.grid].nu) * d.grids[smp.grid].nv;
-            if (r_ok) cl.band_of_mp(smp.grid, smp.mp, sx, sy, dist, in_band);
-            if (e_hit) cl.band_of_tri(et.grid, et.mp, et.tri, sx, sy, dist, in_band);
-            if (in_band && e_hit && !violation &&
-                (cat == OracleCategory::kHole || cat == OracleCategory::kWrongWinner ||
-                 cat == OracleCategory::kDepthTie)) {
-              // Does the triangle Embree hit own the sample exactly, with a smaller key?
-              uint64_t k2;
-              if (cl.exact_key(et.grid, et.mp, et.tri, sx, sy, k2) && k2 < smp.key)
-                violation = true;
-            }
-          }
-          L.count[size_t(cat)]++;
-          if (in_band) L.band[size_t(cat)]++;
-          if (in_band && violation) L.viol[size_t(cat)]++;
-          // An illegal winner outside the band is already gated as a mismatch.
-          if (opt.keep_sample_categories)
-            res.sample_flags[si] = uint8_t(uint8_t(cat) | (in_band ? kOracleEdgeBand : 0) |
-                                           (violation ? kOracleRuleViolation : 0) |
-                                           (r_hit ? kCoveredFlag : 0));
-          if (cat != OracleCategory::kAgree) {
-            size_t have = 0;
-            for (const OracleExample& ex : L.examples) have += ex.category == cat;
-            if (have < opt.max_examples) {
-              OracleExample ex{};
-              ex.sample = si;
-              ex.px = int((c0 + size_t(k)) / size_t(spp));
-              ex.py = py;
-              ex.s = int((c0 + size_t(k)) % size_t(spp));
-              ex.category = cat;
-              ex.edge_band = in_band;
-              ex.rule_violation = violation;
-              ex.raster_grid = r_hit ? smp.grid : ~0u;
-              ex.raster_mp = r_hit ? smp.mp : ~0u;
-              ex.embree_grid = et.grid;
-              ex.embree_mp = et.mp;
-              ex.embree_tri = e_hit ? et.tri : ~0u;
-              ex.raster_depth = zr;
-              ex.embree_depth = ze;
-              ex.edge_distance_units = dist;
-              L.examples.push_back(ex);
-            }
-          }
-        }
-      }
-    }
-  });
+      });
   res.trace_ms = ms_since(t_trace);
   for (const Local& L : locals) {
     for (int c = 0; c < kOracleCategoryCount; ++c) {
@@ -482,14 +495,22 @@ namespace {
 // 3 wrong winner; severity order below.
 int severity(int code) {
   switch (code) {
-    case 3: return 7;
-    case 2: return 6;
-    case 1: return 5;
-    case 4: return 4;
-    case 6: return 3;
-    case 5: return 2;
-    case 7: return 1;
-    default: return 0;
+    case 3:
+      return 7;
+    case 2:
+      return 6;
+    case 1:
+      return 5;
+    case 4:
+      return 4;
+    case 6:
+      return 3;
+    case 5:
+      return 2;
+    case 7:
+      return 1;
+    default:
+      return 0;
   }
 }
 
@@ -506,10 +527,14 @@ std::vector<int> pixel_codes(const OracleResult& r, std::vector<int>* mismatches
       const uint8_t f = r.sample_flags[p * size_t(r.spp) + size_t(s)];
       const int cat = f & kCategoryMask;
       int code;
-      if (cat == 0) code = (f & kCoveredFlag) ? 7 : 0;
-      else if (cat == 5) code = 5;
-      else if ((f & kOracleEdgeBand) && !(f & kOracleRuleViolation)) code = 6;
-      else code = cat;
+      if (cat == 0)
+        code = (f & kCoveredFlag) ? 7 : 0;
+      else if (cat == 5)
+        code = 5;
+      else if ((f & kOracleEdgeBand) && !(f & kOracleRuleViolation))
+        code = 6;
+      else
+        code = cat;
       if (cat != 0) {
         if (mismatches) (*mismatches)[p]++;
         if (gated && code >= 1 && code <= 4) (*gated)[p]++;
@@ -540,14 +565,14 @@ Image oracle_category_image(const OracleResult& r) {
 
 std::vector<unsigned char> oracle_category_rgb(const OracleResult& r) {
   static const unsigned char colour[8][3] = {
-      {0, 0, 0},        // 0 agree, empty
-      {255, 0, 0},      // 1 hole
-      {40, 110, 255},   // 2 over-coverage
-      {255, 0, 255},    // 3 wrong winner
-      {255, 220, 0},    // 4 depth mismatch
-      {0, 120, 0},      // 5 depth tie
-      {0, 170, 170},    // 6 edge band (consistent with the fill rule)
-      {70, 70, 70},     // 7 agree, covered
+      {0, 0, 0},       // 0 agree, empty
+      {255, 0, 0},     // 1 hole
+      {40, 110, 255},  // 2 over-coverage
+      {255, 0, 255},   // 3 wrong winner
+      {255, 220, 0},   // 4 depth mismatch
+      {0, 120, 0},     // 5 depth tie
+      {0, 170, 170},   // 6 edge band (consistent with the fill rule)
+      {70, 70, 70},    // 7 agree, covered
   };
   std::vector<int> codes = pixel_codes(r, nullptr, nullptr);
   std::vector<unsigned char> rgb(codes.size() * 3);

@@ -2,15 +2,14 @@
 // raster space, one ray per sample, against the dump's sample buffer. It measures the
 // geometric error of the Reyes approximation (dicing, fixed-point snapping), not a bug.
 #include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
-
-#include <tbb/blocked_range.h>
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
 
 #include "reyes/compare/oracle.h"
 #include "reyes/core/bezier.h"
@@ -107,56 +106,57 @@ PhysicalResult run_physical_check(const Scene& scene, const StageData& d,
   const int W = d.info.width, spp = d.info.sampler.spp();
   const size_t row_samples = size_t(W) * size_t(spp);
   const auto t_trace = Clock::now();
-  tbb::parallel_for(tbb::blocked_range<int>(0, d.info.height), [&](const tbb::blocked_range<int>& rows) {
-    Local& L = locals.local();
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    alignas(64) RTCRayHit16 rh;
-    alignas(64) int valid[16];
-    for (int py = rows.begin(); py != rows.end(); ++py) {
-      for (size_t c0 = 0; c0 < row_samples; c0 += 16) {
-        const int m = int(std::min<size_t>(16, row_samples - c0));
-        for (int k = 0; k < 16; ++k) {
-          valid[k] = k < m ? -1 : 0;
-          const size_t local = c0 + size_t(k < m ? k : 0);
-          const SampleRecord sr = make_sample(d.info.sampler, int(local / size_t(spp)), py,
-                                              int(local % size_t(spp)));
-          rh.ray.org_x[k] = float(sr.x) / float(kSubpixel);
-          rh.ray.org_y[k] = float(sr.y) / float(kSubpixel);
-          rh.ray.org_z[k] = 0;
-          rh.ray.dir_x[k] = 0;
-          rh.ray.dir_y[k] = 0;
-          rh.ray.dir_z[k] = 1;
-          rh.ray.tnear[k] = near_clip;
-          rh.ray.tfar[k] = far_clip;
-          rh.ray.time[k] = sr.time;
-          rh.ray.mask[k] = ~0u;
-          rh.ray.flags[k] = 0;
-          rh.ray.id[k] = unsigned(k);
-          rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-          rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-        }
-        rtcIntersect16(valid, es, &ctx, &rh);
-        for (int k = 0; k < m; ++k) {
-          const SampleDumpRecord& s = d.samples[size_t(py) * row_samples + c0 + size_t(k)];
-          const bool rhit = s.key != kEmptyKey;
-          const bool phit = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
-          L.rc += rhit;
-          L.pc += phit;
-          L.ro += rhit && !phit;
-          L.po += phit && !rhit;
-          if (rhit && phit) {
-            ++L.both;
-            const double zr = key_depth(s.key), zp = rh.ray.tfar[k];
-            const double rel = std::fabs(zr - zp) / std::max(std::fabs(zp), 1e-30);
-            L.sum += rel;
-            L.sum2 += rel * rel;
-            L.max = std::max(L.max, rel);
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, d.info.height), [&](const tbb::blocked_range<int>& rows) {
+        Local& L = locals.local();
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        alignas(64) RTCRayHit16 rh;
+        alignas(64) int valid[16];
+        for (int py = rows.begin(); py != rows.end(); ++py) {
+          for (size_t c0 = 0; c0 < row_samples; c0 += 16) {
+            const int m = int(std::min<size_t>(16, row_samples - c0));
+            for (int k = 0; k < 16; ++k) {
+              valid[k] = k < m ? -1 : 0;
+              const size_t local = c0 + size_t(k < m ? k : 0);
+              const SampleRecord sr = make_sample(d.info.sampler, int(local / size_t(spp)), py,
+                                                  int(local % size_t(spp)));
+              rh.ray.org_x[k] = float(sr.x) / float(kSubpixel);
+              rh.ray.org_y[k] = float(sr.y) / float(kSubpixel);
+              rh.ray.org_z[k] = 0;
+              rh.ray.dir_x[k] = 0;
+              rh.ray.dir_y[k] = 0;
+              rh.ray.dir_z[k] = 1;
+              rh.ray.tnear[k] = near_clip;
+              rh.ray.tfar[k] = far_clip;
+              rh.ray.time[k] = sr.time;
+              rh.ray.mask[k] = ~0u;
+              rh.ray.flags[k] = 0;
+              rh.ray.id[k] = unsigned(k);
+              rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+              rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+            }
+            rtcIntersect16(valid, es, &ctx, &rh);
+            for (int k = 0; k < m; ++k) {
+              const SampleDumpRecord& s = d.samples[size_t(py) * row_samples + c0 + size_t(k)];
+              const bool rhit = s.key != kEmptyKey;
+              const bool phit = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+              L.rc += rhit;
+              L.pc += phit;
+              L.ro += rhit && !phit;
+              L.po += phit && !rhit;
+              if (rhit && phit) {
+                ++L.both;
+                const double zr = key_depth(s.key), zp = rh.ray.tfar[k];
+                const double rel = std::fabs(zr - zp) / std::max(std::fabs(zp), 1e-30);
+                L.sum += rel;
+                L.sum2 += rel * rel;
+                L.max = std::max(L.max, rel);
+              }
+            }
           }
         }
-      }
-    }
-  });
+      });
   res.trace_ms = ms_since(t_trace);
   double sum = 0, sum2 = 0;
   for (const Local& L : locals) {

@@ -1,8 +1,7 @@
 // The oracle's results as JSON and as the summary table `reyes oracle` prints.
 #include <cstdio>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "reyes/compare/oracle.h"
 
@@ -62,9 +61,10 @@ std::string oracle_summary(const OracleResult& r) {
   std::string out;
   char line[256];
   if (!r.applicable) return "oracle: not applicable: " + r.note + "\n";
-  std::snprintf(line, sizeof line, "oracle: %dx%d, %d spp, %llu samples, %llu triangles (%llu mp)\n",
-                r.width, r.height, r.spp, (unsigned long long)r.samples,
-                (unsigned long long)r.triangles, (unsigned long long)r.micropolygons);
+  std::snprintf(line, sizeof line,
+                "oracle: %dx%d, %d spp, %llu samples, %llu triangles (%llu mp)\n", r.width,
+                r.height, r.spp, (unsigned long long)r.samples, (unsigned long long)r.triangles,
+                (unsigned long long)r.micropolygons);
   out += line;
   std::snprintf(line, sizeof line,
                 "  skipped: %llu mp outside the guard band, %llu back-facing and %llu zero-area "
@@ -77,11 +77,10 @@ std::string oracle_summary(const OracleResult& r) {
   out += line;
   for (int c = 0; c < kOracleCategoryCount; ++c) {
     const OracleCategory oc = OracleCategory(c);
-    std::snprintf(line, sizeof line, "  %-16s %12llu %12llu %14llu %10llu\n",
-                  oracle_category_name(oc), (unsigned long long)r.count[size_t(c)],
-                  (unsigned long long)r.edge_band[size_t(c)],
-                  (unsigned long long)r.rule_violations[size_t(c)],
-                  (unsigned long long)r.gated(oc));
+    std::snprintf(
+        line, sizeof line, "  %-16s %12llu %12llu %14llu %10llu\n", oracle_category_name(oc),
+        (unsigned long long)r.count[size_t(c)], (unsigned long long)r.edge_band[size_t(c)],
+        (unsigned long long)r.rule_violations[size_t(c)], (unsigned long long)r.gated(oc));
     out += line;
   }
   std::snprintf(line, sizeof line,
@@ -110,8 +109,8 @@ nlohmann::json physical_to_json(const PhysicalResult& r) {
           {"coverage_disagreement_fraction",
            r.samples ? double(r.coverage_disagreement()) / double(r.samples) : 0.0},
           {"both_covered", r.both},
-          {"depth_relative_error", {{"mean", r.depth_rel_mean}, {"rms", r.depth_rel_rms},
-                                    {"max", r.depth_rel_max}}},
+          {"depth_relative_error",
+           {{"mean", r.depth_rel_mean}, {"rms", r.depth_rel_rms}, {"max", r.depth_rel_max}}},
           {"time_ms", {{"build", r.build_ms}, {"trace", r.trace_ms}}}};
 }
 

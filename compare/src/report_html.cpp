@@ -66,11 +66,20 @@ std::string esc(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -78,10 +87,14 @@ std::string esc(const std::string& s) {
 
 int rank(Verdict v) {  // failures first
   switch (v) {
-    case Verdict::kFail: return 0;
-    case Verdict::kWarn: return 1;
-    case Verdict::kPass: return 2;
-    default: return 3;
+    case Verdict::kFail:
+      return 0;
+    case Verdict::kWarn:
+      return 1;
+    case Verdict::kPass:
+      return 2;
+    default:
+      return 3;
   }
 }
 
@@ -137,10 +150,9 @@ std::string report_to_html(const Report& r) {
       for (const ReportImage& im : c->images) {
         const std::vector<unsigned char> png = encode_png(im);
         if (png.empty()) continue;
-        h << "<figure><img alt=\"" << esc(im.label) << "\" width=\"" << im.width
-          << "\" height=\"" << im.height << "\" src=\"data:image/png;base64,"
-          << base64_encode(png) << "\"><figcaption>" << esc(im.label)
-          << "</figcaption></figure>\n";
+        h << "<figure><img alt=\"" << esc(im.label) << "\" width=\"" << im.width << "\" height=\""
+          << im.height << "\" src=\"data:image/png;base64," << base64_encode(png)
+          << "\"><figcaption>" << esc(im.label) << "</figcaption></figure>\n";
       }
       h << "</div>\n";
     }

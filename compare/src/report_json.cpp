@@ -9,10 +9,14 @@ namespace reyes {
 
 const char* verdict_label(Verdict v) {
   switch (v) {
-    case Verdict::kPass: return "pass";
-    case Verdict::kWarn: return "warn";
-    case Verdict::kFail: return "fail";
-    default: return "skip";
+    case Verdict::kPass:
+      return "pass";
+    case Verdict::kWarn:
+      return "warn";
+    case Verdict::kFail:
+      return "fail";
+    default:
+      return "skip";
   }
 }
 

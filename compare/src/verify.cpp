@@ -27,7 +27,9 @@ std::string num(double v) {
   std::snprintf(b, sizeof b, "%.6g", v);
   return b;
 }
-std::string num(uint64_t v) { return std::to_string(v); }
+std::string num(uint64_t v) {
+  return std::to_string(v);
+}
 
 unsigned char srgb8(float v) {
   if (!(v > 0)) return 0;
@@ -51,14 +53,17 @@ ReportImage preview(const Image& im, const std::string& label) {
 void add_stats(ReportCheck& c, const RenderStats& s) {
   c.metrics.push_back({"patches in", num(s.patches_in)});
   c.metrics.push_back({"splits / eye splits", num(s.splits) + " / " + num(s.eye_splits)});
-  c.metrics.push_back({"culled frustum / backface / eye-split dropped",
-                       num(s.culled_frustum) + " / " + num(s.culled_backface) + " / " +
-                           num(s.eye_split_dropped)});
+  c.metrics.push_back(
+      {"culled frustum / backface / eye-split dropped",
+       num(s.culled_frustum) + " / " + num(s.culled_backface) + " / " + num(s.eye_split_dropped)});
   c.metrics.push_back({"grids", num(s.grids)});
   c.metrics.push_back({"micropolygons", num(s.micropolygons)});
-  c.metrics.push_back({"micropolygons outside guard band", num(s.micropolygons_outside_guard_band)});
-  c.metrics.push_back({"samples covered / total", num(s.samples_covered) + " / " + num(s.samples_total)});
-  for (const auto& [stage, ms] : s.stage_ms) c.metrics.push_back({"time " + stage + " (ms)", num(ms)});
+  c.metrics.push_back(
+      {"micropolygons outside guard band", num(s.micropolygons_outside_guard_band)});
+  c.metrics.push_back(
+      {"samples covered / total", num(s.samples_covered) + " / " + num(s.samples_total)});
+  for (const auto& [stage, ms] : s.stage_ms)
+    c.metrics.push_back({"time " + stage + " (ms)", num(ms)});
   c.metrics.push_back({"time total (ms)", num(s.total_ms)});
   c.metrics.push_back({"peak RSS (MiB)", num(double(s.peak_rss_bytes) / (1 << 20))});
 }
@@ -72,8 +77,10 @@ void add_diff_metrics(ReportCheck& c, const DiffResult& d) {
   std::snprintf(b, sizeof b, "%.6g at (%d,%d) %s: %.6g vs %.6g", d.max_abs_error, d.max_x, d.max_y,
                 d.max_channel.c_str(), d.max_test_value, d.max_reference_value);
   c.metrics.push_back({"max abs error", b});
-  c.metrics.push_back({"warn pixels", num(uint64_t(d.warn_pixels)) + " (" + num(d.warn_percent) + "%)"});
-  c.metrics.push_back({"fail pixels", num(uint64_t(d.fail_pixels)) + " (" + num(d.fail_percent) + "%)"});
+  c.metrics.push_back(
+      {"warn pixels", num(uint64_t(d.warn_pixels)) + " (" + num(d.warn_percent) + "%)"});
+  c.metrics.push_back(
+      {"fail pixels", num(uint64_t(d.fail_pixels)) + " (" + num(d.fail_percent) + "%)"});
   c.metrics.push_back({"NaN/Inf (test)", num(uint64_t(d.nan_test + d.inf_test))});
   for (const ChannelDiff& ch : d.per_channel)
     c.metrics.push_back({"mean shift " + ch.name, num(ch.mean_shift)});
@@ -93,9 +100,12 @@ void add_diff_images(ReportCheck& c, const Image& test, const Image& ref, const 
 
 Verdict from_diff(DiffVerdict v) {
   switch (v) {
-    case DiffVerdict::kPass: return Verdict::kPass;
-    case DiffVerdict::kWarn: return Verdict::kWarn;
-    default: return Verdict::kFail;
+    case DiffVerdict::kPass:
+      return Verdict::kPass;
+    case DiffVerdict::kWarn:
+      return Verdict::kWarn;
+    default:
+      return Verdict::kFail;
   }
 }
 
@@ -160,8 +170,9 @@ Report run_verify(const Scene& scene, const RenderSettings& settings, const Veri
       write_dump(dump_dir, f.stages, settings.precision == Precision::kDouble ? 8 : 4);
       write_exr((dir / (b + ".exr")).string(), f.image);
       c.verdict = Verdict::kPass;
-      c.summary = std::to_string(f.stats.grids) + " grids, " + std::to_string(f.stats.micropolygons) +
-                  " micropolygons, " + num(f.stats.total_ms) + " ms";
+      c.summary = std::to_string(f.stats.grids) + " grids, " +
+                  std::to_string(f.stats.micropolygons) + " micropolygons, " +
+                  num(f.stats.total_ms) + " ms";
       add_stats(c, f.stats);
       c.json = stats_to_json(f.stats);
       c.images.push_back(preview(f.image, "new (" + b + ")"));
@@ -180,11 +191,11 @@ Report run_verify(const Scene& scene, const RenderSettings& settings, const Veri
     log("oracle on " + b);
     const OracleResult o = run_oracle(f.stages);
     c.verdict = !o.applicable ? Verdict::kSkip : (o.pass() ? Verdict::kPass : Verdict::kFail);
-    c.summary = !o.applicable ? o.note
-                              : std::to_string(o.gated_mismatches()) +
-                                    " mismatches outside the edge band (gated); " +
-                                    std::to_string(o.samples - o.count[0]) +
-                                    " samples not in agreement in all";
+    c.summary =
+        !o.applicable
+            ? o.note
+            : std::to_string(o.gated_mismatches()) + " mismatches outside the edge band (gated); " +
+                  std::to_string(o.samples - o.count[0]) + " samples not in agreement in all";
     for (int k = 0; k < kOracleCategoryCount; ++k) {
       const OracleCategory oc = OracleCategory(k);
       c.metrics.push_back({std::string(oracle_category_name(oc)) + " (all / edge band / gated)",
@@ -197,10 +208,12 @@ Report run_verify(const Scene& scene, const RenderSettings& settings, const Veri
     c.details = oracle_summary(o);
     c.json = oracle_to_json(o);
     if (o.applicable) {
-      c.images.push_back({"category map: " + oracle_legend(), o.width, o.height, oracle_category_rgb(o)});
+      c.images.push_back(
+          {"category map: " + oracle_legend(), o.width, o.height, oracle_category_rgb(o)});
       write_exr((dir / ("oracle_" + b + ".exr")).string(), oracle_category_image(o));
     }
-    c.commands.push_back("reyes oracle " + (dir / b).string() + " --png categories.png --json oracle.json");
+    c.commands.push_back("reyes oracle " + (dir / b).string() +
+                         " --png categories.png --json oracle.json");
     rep.checks.push_back(std::move(c));
 
     if (opt.physical) {
@@ -211,11 +224,12 @@ Report run_verify(const Scene& scene, const RenderSettings& settings, const Veri
       p.verdict = Verdict::kPass;  // informational: the Reyes approximation's own error
       p.summary = "informational: coverage disagreement " + num(pr.coverage_disagreement()) +
                   " samples, mean relative depth error " + num(pr.depth_rel_mean);
-      p.metrics = {{"tessellation per patch", std::to_string(pr.tessellation)},
-                   {"coverage: reyes only / surface only",
-                    num(pr.raster_only) + " / " + num(pr.physical_only)},
-                   {"depth relative error mean / rms / max",
-                    num(pr.depth_rel_mean) + " / " + num(pr.depth_rel_rms) + " / " + num(pr.depth_rel_max)}};
+      p.metrics = {
+          {"tessellation per patch", std::to_string(pr.tessellation)},
+          {"coverage: reyes only / surface only",
+           num(pr.raster_only) + " / " + num(pr.physical_only)},
+          {"depth relative error mean / rms / max",
+           num(pr.depth_rel_mean) + " / " + num(pr.depth_rel_rms) + " / " + num(pr.depth_rel_max)}};
       p.json = physical_to_json(pr);
       p.commands.push_back("reyes oracle " + (dir / b).string() + " --physical " + opt.scene_path +
                            " --tessellation " + std::to_string(opt.tessellation));
@@ -228,19 +242,21 @@ Report run_verify(const Scene& scene, const RenderSettings& settings, const Veri
     c.name = "dump-diff (cpu vs gpu)";
     c.kind = "dump_diff";
     const DumpDiffResult d = diff_dumps(frames["cpu"].stages, frames["gpu"].stages);
-    c.verdict = d.status == DumpDiffStatus::kEqual ? Verdict::kPass
-                : d.status == DumpDiffStatus::kExplained ? Verdict::kWarn : Verdict::kFail;
-    c.summary = std::string("stages: leaves ") + dump_diff_status_name(d.leaves.status) + ", grids " +
-                dump_diff_status_name(d.grids.status) + ", samples " +
+    c.verdict = d.status == DumpDiffStatus::kEqual       ? Verdict::kPass
+                : d.status == DumpDiffStatus::kExplained ? Verdict::kWarn
+                                                         : Verdict::kFail;
+    c.summary = std::string("stages: leaves ") + dump_diff_status_name(d.leaves.status) +
+                ", grids " + dump_diff_status_name(d.grids.status) + ", samples " +
                 dump_diff_status_name(d.samples.status);
     c.details = dump_diff_summary(d, "cpu", "gpu");
     c.json = dump_diff_to_json(d);
-    c.commands.push_back("reyes dump-diff " + (dir / "cpu").string() + " " + (dir / "gpu").string() +
-                         " --map samples_diff.exr");
+    c.commands.push_back("reyes dump-diff " + (dir / "cpu").string() + " " +
+                         (dir / "gpu").string() + " --map samples_diff.exr");
     rep.checks.push_back(std::move(c));
   }
 
-  const fs::path ref_dir = opt.ref_dir.empty() ? scene_path.parent_path() / "ref" : fs::path(opt.ref_dir);
+  const fs::path ref_dir =
+      opt.ref_dir.empty() ? scene_path.parent_path() / "ref" : fs::path(opt.ref_dir);
   const fs::path ref_exr = ref_dir / (stem + ".exr"), ref_json = ref_dir / (stem + ".json");
   const std::string regen = "reyes render " + opt.scene_path + ov + " -o " + ref_exr.string();
   for (auto& [b, f] : frames) {
@@ -308,7 +324,8 @@ Report run_verify(const Scene& scene, const RenderSettings& settings, const Veri
       nlohmann::json j;
       to_json(j, d);
       c.json = j;
-      c.commands.push_back("reyes render " + opt.scene_path + ov + " --precision double -o double.exr && reyes diff " +
+      c.commands.push_back("reyes render " + opt.scene_path + ov +
+                           " --precision double -o double.exr && reyes diff " +
                            (dir / "cpu.exr").string() + " double.exr");
     } catch (const std::exception& e) {
       c.verdict = Verdict::kFail;

@@ -118,12 +118,11 @@ double beta_cf(double a, double b, double x) {
 }  // namespace
 
 double regularized_incomplete_beta(double a, double b, double x) {
-  if (!(a > 0) || !(b > 0) || std::isnan(x))
-    return std::numeric_limits<double>::quiet_NaN();
+  if (!(a > 0) || !(b > 0) || std::isnan(x)) return std::numeric_limits<double>::quiet_NaN();
   if (x <= 0) return 0.0;
   if (x >= 1) return 1.0;
-  double ln_front = std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) +
-                    b * std::log1p(-x);
+  double ln_front =
+      std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
   double front = std::exp(ln_front);
   if (x < (a + 1.0) / (a + b + 2.0)) return front * beta_cf(a, b, x) / a;
   return 1.0 - front * beta_cf(b, a, 1.0 - x) / b;
@@ -304,8 +303,7 @@ WelchResult welch_compare(const Image& a, const Image& b, const WelchOptions& op
   if (!la.complete() || !lb.complete()) {
     r.verdict = DiffVerdict::kMismatch;
     std::string ma = missing(a, "A"), mb = missing(b, "B");
-    r.mismatch = ma + (ma.empty() || mb.empty() ? "" : "; ") + mb +
-                 " (render with --moments)";
+    r.mismatch = ma + (ma.empty() || mb.empty() ? "" : "; ") + mb + " (render with --moments)";
     return r;
   }
 
@@ -386,9 +384,9 @@ WelchResult welch_compare(const Image& a, const Image& b, const WelchOptions& op
     int bin = std::min(bins - 1, std::max(0, int(t.p * bins)));
     ++r.histogram[size_t(bin)];
   }
-  r.pass_fraction =
-      r.tested_pixels > 0 ? double(r.tested_pixels - r.failing_pixels) / double(r.tested_pixels)
-                          : 1.0;
+  r.pass_fraction = r.tested_pixels > 0
+                        ? double(r.tested_pixels - r.failing_pixels) / double(r.tested_pixels)
+                        : 1.0;
 
   // Worst pixels.
   size_t nworst = std::min(tested.size(), size_t(std::max(0, opt.worst_pixels)));
@@ -399,15 +397,16 @@ WelchResult welch_compare(const Image& a, const Image& b, const WelchOptions& op
                     });
   for (size_t i = 0; i < nworst; ++i) {
     const auto& t = tested[i];
-    r.worst.push_back({t.x, t.y, t.p, opt.channels[size_t(t.channel)], t.mean_a, t.mean_b, t.w.t,
-                       t.w.df});
+    r.worst.push_back(
+        {t.x, t.y, t.p, opt.channels[size_t(t.channel)], t.mean_a, t.mean_b, t.w.t, t.w.df});
   }
 
   // Histogram uniformity.
   if (r.tested_pixels > 0 && bins > 1) {
     double expected = double(r.tested_pixels) / bins;
     double chi2 = 0;
-    for (int64_t o : r.histogram) chi2 += (double(o) - expected) * (double(o) - expected) / expected;
+    for (int64_t o : r.histogram)
+      chi2 += (double(o) - expected) * (double(o) - expected) / expected;
     r.chi_square = chi2;
     r.chi_square_dof = bins - 1;
     r.uniformity_p = chi_square_survival(chi2, r.chi_square_dof);
@@ -419,10 +418,9 @@ WelchResult welch_compare(const Image& a, const Image& b, const WelchOptions& op
   // Verdict.
   if (r.failing_pixels > 0) {
     r.reasons.push_back(std::to_string(r.failing_pixels) + " of " +
-                        std::to_string(r.tested_pixels) +
-                        " pixels differ significantly (p < " + fmtg(r.alpha_per_test, "%.3g") +
-                        ", alpha " + fmtg(opt.alpha, "%.3g") + " Sidak-corrected); smallest p " +
-                        fmtg(r.min_p, "%.3g"));
+                        std::to_string(r.tested_pixels) + " pixels differ significantly (p < " +
+                        fmtg(r.alpha_per_test, "%.3g") + ", alpha " + fmtg(opt.alpha, "%.3g") +
+                        " Sidak-corrected); smallest p " + fmtg(r.min_p, "%.3g"));
   }
   if (opt.check_small_p_excess && r.small_p_excess_p < opt.alpha) {
     r.reasons.push_back("excess of small p-values: " + std::to_string(r.small_p_count) +
@@ -445,8 +443,7 @@ std::string format_welch_summary(const WelchResult& r, const std::string& a_name
   for (const auto& c : r.options.channels) s += " " + c;
   s += "\n";
   s += "  tested pixels   " + std::to_string(r.tested_pixels) + " (constant " +
-       std::to_string(r.constant_pixels) + ", skipped " + std::to_string(r.skipped_pixels) +
-       ")\n";
+       std::to_string(r.constant_pixels) + ", skipped " + std::to_string(r.skipped_pixels) + ")\n";
   s += "  alpha           " + fmtg(r.alpha, "%.3g") + " -> per pixel " +
        fmtg(r.alpha_per_test, "%.3g") + " (Sidak)\n";
   s += "  failing pixels  " + std::to_string(r.failing_pixels) + "  (pass fraction " +
@@ -460,8 +457,7 @@ std::string format_welch_summary(const WelchResult& r, const std::string& a_name
   s += "  uniformity      chi2 " + fmtg(r.chi_square, "%.4g") + " (dof " +
        fmtg(r.chi_square_dof, "%.0f") + "), p " + fmtg(r.uniformity_p, "%.3g") + "\n";
   s += "  small p excess  " + std::to_string(r.small_p_count) + " observed, " +
-       fmtg(r.small_p_expected, "%.1f") + " expected, p " + fmtg(r.small_p_excess_p, "%.3g") +
-       "\n";
+       fmtg(r.small_p_expected, "%.1f") + " expected, p " + fmtg(r.small_p_excess_p, "%.3g") + "\n";
   for (const auto& w : r.worst) {
     if (w.p >= r.alpha_per_test) break;
     s += "    (" + std::to_string(w.x) + ", " + std::to_string(w.y) + ") " + w.channel + ": " +

@@ -51,8 +51,8 @@ void resample(StageData& d, Fault fault) {
     std::vector<RasterVertex<float>> rv(size_t(row) * (h.nv + 1));
     for (size_t i = 0; i < rv.size(); ++i) {
       const size_t v = h.vertex_offset + i;
-      rv[i] = make_raster_vertex(cam, Vec3<float>(float(d.P[v * 3]), float(d.P[v * 3 + 1]),
-                                                  float(d.P[v * 3 + 2])));
+      rv[i] = make_raster_vertex(
+          cam, Vec3<float>(float(d.P[v * 3]), float(d.P[v * 3 + 1]), float(d.P[v * 3 + 2])));
     }
     const bool sides_one = h.flags & kGridSidesOne, flip = h.flags & kGridFlipNormal;
     for (int j = 0; j < h.nv; ++j)
@@ -86,8 +86,8 @@ void resample(StageData& d, Fault fault) {
                 const uint64_t key = visibility_key(z, id);
                 const size_t si = size_t((py * info.width + px) * spp + s);
                 SampleDumpRecord& r = d.samples[si];
-                const bool better = !has[si] || (fault == Fault::kReversedDepth ? key > r.key
-                                                                                : key < r.key);
+                const bool better =
+                    !has[si] || (fault == Fault::kReversedDepth ? key > r.key : key < r.key);
                 if (!better) continue;
                 has[si] = 1;
                 r.key = key;

@@ -26,7 +26,8 @@ std::string slurp(const std::string& path) {
 TEST(ReportHtml, SelfContained) {
   const std::string dir = ::testing::TempDir() + "/report_html_sc";
   ASSERT_EQ(run(std::string(REYES_BIN) + " verify " + REYES_FIXTURES_DIR +
-                "/sphere.rib --resolution 96x96 --spp 4 -q --report " + dir + " > /dev/null 2>&1"), 0);
+                "/sphere.rib --resolution 96x96 --spp 4 -q --report " + dir + " > /dev/null 2>&1"),
+            0);
   const std::string html = slurp(dir + "/report.html");
   ASSERT_FALSE(html.empty());
   EXPECT_EQ(html.find("http://"), std::string::npos);
@@ -40,17 +41,21 @@ TEST(ReportHtml, RendersInHeadlessChromium) {
   if (run("command -v chromium > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "chromium is not on PATH (scripts/test installs Debian's chromium)";
   const std::string dir = ::testing::TempDir() + "/report_html_chromium";
-  ASSERT_EQ(run(std::string(REYES_BIN) + " verify " + REYES_FIXTURES_DIR +
-                "/teapot.rib --resolution 128x128 --spp 4 -q --report " + dir + " > /dev/null 2>&1"), 0);
+  ASSERT_EQ(
+      run(std::string(REYES_BIN) + " verify " + REYES_FIXTURES_DIR +
+          "/teapot.rib --resolution 128x128 --spp 4 -q --report " + dir + " > /dev/null 2>&1"),
+      0);
   const std::string html = std::filesystem::absolute(dir + "/report.html").string();
   const std::string shot = dir + "/screenshot.png", log = dir + "/chromium.log";
   const std::string profile = dir + "/profile";
   std::filesystem::create_directories(profile);
   const std::string flags =
       "--headless --no-sandbox --disable-gpu --disable-background-networking "
-      "--disable-component-update --disable-sync --no-first-run --user-data-dir=" + profile;
-  const int rc = run("timeout 120 chromium " + flags + " --enable-logging=stderr --v=0 --screenshot=" +
-                     shot + " --window-size=1200,900 file://" + html + " > " + log + " 2>&1");
+      "--disable-component-update --disable-sync --no-first-run --user-data-dir=" +
+      profile;
+  const int rc =
+      run("timeout 120 chromium " + flags + " --enable-logging=stderr --v=0 --screenshot=" + shot +
+          " --window-size=1200,900 file://" + html + " > " + log + " 2>&1");
   ASSERT_EQ(rc, 0) << slurp(log);
   // Console errors appear as "CONSOLE(...)" / "Uncaught" lines with --enable-logging.
   const std::string text = slurp(log);
@@ -77,7 +82,8 @@ TEST(ReportHtml, RendersInHeadlessChromium) {
   // --dump-dom: the DOM really holds the report (headings, embedded images).
   const std::string dom = dir + "/dom.html";
   ASSERT_EQ(run("timeout 120 chromium " + flags + " --dump-dom file://" + html + " > " + dom +
-                " 2>/dev/null"), 0);
+                " 2>/dev/null"),
+            0);
   const std::string d = slurp(dom);
   EXPECT_NE(d.find("oracle (cpu)"), std::string::npos);
   EXPECT_NE(d.find("<img"), std::string::npos);

@@ -5,9 +5,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace {
 
@@ -52,10 +51,13 @@ TEST(Verify, FailsAgainstAWrongReference) {
   // A reference rendered at other settings (different spp, so different samples) is fine
   // for flat_patch (exact coverage); then plant a brighter copy via a different colour: use
   // a different scene's image of the same size as the "reference".
-  ASSERT_EQ(run(bin + " render " + std::string(REYES_FIXTURES_DIR) + "/shared_edge.rib --resolution 64x64 --spp 4 -q -o " + ref + "/flat_patch.exr"), 0);
+  ASSERT_EQ(run(bin + " render " + std::string(REYES_FIXTURES_DIR) +
+                "/shared_edge.rib --resolution 64x64 --spp 4 -q -o " + ref + "/flat_patch.exr"),
+            0);
   const std::string dir = ::testing::TempDir() + "/verify_wrongref";
-  const int rc = run(bin + " verify " + scene + " --resolution 64x64 --spp 4 -q --no-drift --ref-dir " + ref +
-                     " --report " + dir + " > /dev/null 2>&1");
+  const int rc =
+      run(bin + " verify " + scene + " --resolution 64x64 --spp 4 -q --no-drift --ref-dir " + ref +
+          " --report " + dir + " > /dev/null 2>&1");
   EXPECT_EQ(rc, 2);
   std::ifstream in(dir + "/report.json");
   nlohmann::json j;
@@ -64,9 +66,12 @@ TEST(Verify, FailsAgainstAWrongReference) {
   for (const auto& c : j["checks"]) image_failed |= c["kind"] == "image" && c["verdict"] == "fail";
   EXPECT_TRUE(image_failed);
   // And with a matching reference it passes.
-  ASSERT_EQ(run(bin + " render " + scene + " --resolution 64x64 --spp 4 -q -o " + ref + "/flat_patch.exr"), 0);
-  EXPECT_EQ(run(bin + " verify " + scene + " --resolution 64x64 --spp 4 -q --no-drift --ref-dir " + ref +
-                " --report " + dir + " > /dev/null 2>&1"), 0);
+  ASSERT_EQ(run(bin + " render " + scene + " --resolution 64x64 --spp 4 -q -o " + ref +
+                "/flat_patch.exr"),
+            0);
+  EXPECT_EQ(run(bin + " verify " + scene + " --resolution 64x64 --spp 4 -q --no-drift --ref-dir " +
+                ref + " --report " + dir + " > /dev/null 2>&1"),
+            0);
 }
 
 #ifndef REYES_HAVE_GPU

@@ -1,9 +1,9 @@
 // Bezier evaluation and de Casteljau splitting against analytic answers.
+#include "reyes/core/bezier.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
-
-#include "reyes/core/bezier.h"
 
 namespace reyes {
 namespace {
@@ -63,8 +63,8 @@ TEST(Bezier, DeCasteljauHalvesReproduceTheParent) {
         double s = t(rng), w = t(rng);
         Vec3d a = evaluate_patch(lo, s, w).P, b = evaluate_patch(hi, s, w).P;
         Vec3d pa = in_u ? evaluate_patch(p, s * 0.5, w).P : evaluate_patch(p, s, w * 0.5).P;
-        Vec3d pb = in_u ? evaluate_patch(p, 0.5 + s * 0.5, w).P
-                        : evaluate_patch(p, s, 0.5 + w * 0.5).P;
+        Vec3d pb =
+            in_u ? evaluate_patch(p, 0.5 + s * 0.5, w).P : evaluate_patch(p, s, 0.5 + w * 0.5).P;
         EXPECT_NEAR(length(a - pa), 0.0, 1e-12);
         EXPECT_NEAR(length(b - pb), 0.0, 1e-12);
       }

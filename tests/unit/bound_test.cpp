@@ -62,8 +62,7 @@ TEST(Bound, CrossingTheNearPlaneEyeSplitsThenDrops) {
     for (int c = 0; c < 4; ++c) p.at(r, c) = Vec3d(c - 1.5, -1, r - 1.0);  // z from -1 to 2
   BoundAction a = decide_bound(p, 0, 0, params).action;
   EXPECT_TRUE(a == BoundAction::kEyeSplitU || a == BoundAction::kEyeSplitV);
-  EXPECT_EQ(decide_bound(p, 0, params.eye_split_limit, params).action,
-            BoundAction::kEyeSplitDrop);
+  EXPECT_EQ(decide_bound(p, 0, params.eye_split_limit, params).action, BoundAction::kEyeSplitDrop);
 }
 
 TEST(Bound, DiceRateFollowsShadingRate) {

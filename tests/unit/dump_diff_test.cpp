@@ -1,11 +1,11 @@
 // dump-diff: ULP distances, identical dumps, explained split divergences, exit statuses.
+#include "reyes/compare/dump_diff.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <string>
-
-#include "reyes/compare/dump_diff.h"
 
 namespace reyes {
 namespace {
@@ -16,7 +16,9 @@ TEST(DumpDiff, UlpDistance) {
   EXPECT_EQ(ulp_distance(1.0, std::nextafter(1.0, 2.0), false), 1);
   EXPECT_EQ(ulp_distance(0.0, -0.0, true), 0);
   // Across zero: the smallest denormals on both sides are 2 ulps apart.
-  EXPECT_EQ(ulp_distance(double(std::nextafter(0.0f, 1.0f)), double(std::nextafter(0.0f, -1.0f)), true), 2);
+  EXPECT_EQ(
+      ulp_distance(double(std::nextafter(0.0f, 1.0f)), double(std::nextafter(0.0f, -1.0f)), true),
+      2);
 }
 
 StageData tiny() {
@@ -75,9 +77,12 @@ TEST(DumpDiff, CommandExitStatuses) {
   EXPECT_EQ(WEXITSTATUS(rc), 3);
   const std::string d = ::testing::TempDir() + "/dd_flat";
   const std::string render = bin + " render " + REYES_FIXTURES_DIR +
-                             "/flat_patch.rib --resolution 64x64 --spp 1 -q -o " + d + ".exr --dump " + d;
+                             "/flat_patch.rib --resolution 64x64 --spp 1 -q -o " + d +
+                             ".exr --dump " + d;
   ASSERT_EQ(std::system(render.c_str()), 0);
-  rc = std::system((bin + " dump-diff " + d + " " + d + " -q --json " + d + ".json --map " + d + "_map.exr").c_str());
+  rc = std::system(
+      (bin + " dump-diff " + d + " " + d + " -q --json " + d + ".json --map " + d + "_map.exr")
+          .c_str());
   EXPECT_EQ(WEXITSTATUS(rc), 0);
   rc = std::system((bin + " oracle " + d + " -q").c_str());
   EXPECT_EQ(WEXITSTATUS(rc), 0);

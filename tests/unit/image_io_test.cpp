@@ -165,9 +165,9 @@ TEST(ImageIo, FailedWriteLeavesExistingFileUntouched) {
 TEST(ImageIo, FailedRenameRemovesTheTemporaryFile) {
   fs::path d = test_dir("rename_fails");
   fs::create_directories(d / "occupied.exr" / "child");  // a non-empty directory: rename fails
-  EXPECT_THROW(reyes::write_exr((d / "occupied.exr").string(),
-                                random_image(2, 2, {"R", "G", "B"}, 8)),
-               ImageError);
+  EXPECT_THROW(
+      reyes::write_exr((d / "occupied.exr").string(), random_image(2, 2, {"R", "G", "B"}, 8)),
+      ImageError);
   EXPECT_EQ(count_files(d), 1);
   EXPECT_TRUE(fs::is_directory(d / "occupied.exr" / "child"));
 }
@@ -201,7 +201,8 @@ TEST(ImageIo, MissingNonExrAndTruncatedFilesAreClearErrors) {
   std::string bytes = slurp(good);
   for (double fraction : {0.5, 0.9, 0.02}) {
     std::string cut = (d / ("cut" + std::to_string(int(fraction * 100)) + ".exr")).string();
-    std::ofstream(cut, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size() * fraction));
+    std::ofstream(cut, std::ios::binary)
+        .write(bytes.data(), std::streamsize(bytes.size() * fraction));
     try {
       reyes::read_exr(cut);
       FAIL() << "truncated file " << cut << " read without error";
@@ -230,12 +231,12 @@ TEST(ImageIo, PngPreviewIsSrgbEncodedAndClamped) {
   ASSERT_NE(px, nullptr);
   EXPECT_EQ(w, 4);
   EXPECT_EQ(h, 1);
-  EXPECT_EQ(px[0], 0);          // NaN -> 0
-  EXPECT_EQ(px[3 * 1], 188);    // sRGB(0.5) = 0.7354
+  EXPECT_EQ(px[0], 0);        // NaN -> 0
+  EXPECT_EQ(px[3 * 1], 188);  // sRGB(0.5) = 0.7354
   EXPECT_EQ(px[3 * 2], 255);
-  EXPECT_EQ(px[3 * 3], 255);    // clamped
+  EXPECT_EQ(px[3 * 3], 255);      // clamped
   EXPECT_EQ(px[3 * 2 + 1], 137);  // sRGB(0.25) = 0.5371
-  EXPECT_EQ(px[2], 0);          // negative -> 0
+  EXPECT_EQ(px[2], 0);            // negative -> 0
   stbi_image_free(px);
 
   reyes::write_png_preview(path, im, 2.0f);  // gain, overwriting

@@ -1,4 +1,6 @@
 // Image error metrics, the idiff-style verdict, the heatmap and `reyes diff`'s exit statuses.
+#include "reyes/compare/image_metrics.h"
+
 #include <gtest/gtest.h>
 
 #include <CLI/CLI.hpp>
@@ -13,7 +15,6 @@
 
 #include "reyes/compare/commands.h"
 #include "reyes/compare/heatmap.h"
-#include "reyes/compare/image_metrics.h"
 #include "reyes/compare/welch_test.h"
 #include "reyes/io/image.h"
 
@@ -314,9 +315,9 @@ TEST(DiffCommand, ExitStatuses) {
   EXPECT_EQ(run_diff({f, r, "--quiet"}), 2);
   EXPECT_EQ(run_diff({f, r, "--quiet", "--fail", "0.2", "--warn", "0.2"}), 0);
   EXPECT_EQ(run_diff({f, r, "--quiet", "--failpercent", "5", "--warnpercent", "5"}), 0);
-  EXPECT_EQ(run_diff({f, r, "--quiet", "--failpercent", "5", "--warnpercent", "5",
-                      "--hardfail", "0.05"}),
-            2);
+  EXPECT_EQ(
+      run_diff({f, r, "--quiet", "--failpercent", "5", "--warnpercent", "5", "--hardfail", "0.05"}),
+      2);
   EXPECT_EQ(run_diff({f, r, "--quiet", "--channels", "R,B,A"}), 0);
   EXPECT_EQ(run_diff({small, r, "--quiet"}), 3);
   EXPECT_EQ(run_diff({rgb, r, "--quiet"}), 3);
@@ -337,8 +338,8 @@ TEST(DiffCommand, WritesDifferenceHeatmapAndJson) {
   std::string f = write_image("fail2.exr", fail);
   fs::path out = diff_dir() / "d.exr", heat = diff_dir() / "d.png", js = diff_dir() / "d.json";
   testing::internal::CaptureStdout();
-  int status = run_diff({f, r, "--out", out.string(), "--heatmap", heat.string(), "--json",
-                         js.string()});
+  int status =
+      run_diff({f, r, "--out", out.string(), "--heatmap", heat.string(), "--json", js.string()});
   std::string text = testing::internal::GetCapturedStdout();
   EXPECT_EQ(status, 2);
   EXPECT_NE(text.find("FAIL"), std::string::npos) << text;

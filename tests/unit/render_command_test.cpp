@@ -19,9 +19,10 @@ namespace {
 class RenderCommand : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("reyes_render_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ =
+        fs::temp_directory_path() /
+        ("reyes_render_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+         "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -43,9 +44,8 @@ class RenderCommand : public ::testing::Test {
 };
 
 TEST_F(RenderCommand, WritesA512RgbaZExrOfTheTeapot) {
-  ASSERT_EQ(reyes("render " + teapot() + " -o " + path("t.exr") + " --png " + path("t.png") +
-                  " -q"),
-            0)
+  ASSERT_EQ(
+      reyes("render " + teapot() + " -o " + path("t.exr") + " --png " + path("t.png") + " -q"), 0)
       << read("err.txt");
   Image img = read_exr(path("t.exr"));
   EXPECT_EQ(img.width, 512);
@@ -59,12 +59,12 @@ TEST_F(RenderCommand, WritesA512RgbaZExrOfTheTeapot) {
 }
 
 TEST_F(RenderCommand, ThreadCountDoesNotChangeAPixel) {
-  ASSERT_EQ(reyes("render " + teapot() + " --resolution 160x120 -o " + path("a.exr") +
-                  " --threads 1 -q"),
-            0);
-  ASSERT_EQ(reyes("render " + teapot() + " --resolution 160x120 -o " + path("b.exr") +
-                  " --threads 2 -q"),
-            0);
+  ASSERT_EQ(
+      reyes("render " + teapot() + " --resolution 160x120 -o " + path("a.exr") + " --threads 1 -q"),
+      0);
+  ASSERT_EQ(
+      reyes("render " + teapot() + " --resolution 160x120 -o " + path("b.exr") + " --threads 2 -q"),
+      0);
   Image a = read_exr(path("a.exr")), b = read_exr(path("b.exr"));
   ASSERT_EQ(a.data.size(), b.data.size());
   EXPECT_EQ(a.data, b.data);
@@ -110,9 +110,9 @@ TEST_F(RenderCommand, RejectsBadOptionsClearly) {
 TEST_F(RenderCommand, HelpExplainsEveryOption) {
   ASSERT_EQ(reyes("render --help"), 0);
   std::string help = read("out.txt");
-  for (const char* opt : {"--output", "--png", "--backend", "--threads", "--precision",
-                          "--resolution", "--spp", "--shading-rate", "--raster", "--seed",
-                          "--dump", "--stats", "--quiet", "--moments"})
+  for (const char* opt :
+       {"--output", "--png", "--backend", "--threads", "--precision", "--resolution", "--spp",
+        "--shading-rate", "--raster", "--seed", "--dump", "--stats", "--quiet", "--moments"})
     EXPECT_NE(help.find(opt), std::string::npos) << opt;
   ASSERT_EQ(reyes("--help"), 0);
   EXPECT_NE(read("out.txt").find("render"), std::string::npos);
@@ -125,8 +125,8 @@ TEST_F(RenderCommand, DumpAndStatsDoNotChangeTheImage) {
                   " --dump " + path("dump") + " --stats " + path("stats.json") + " -q"),
             0);
   EXPECT_EQ(read_exr(path("plain.exr")).data, read_exr(path("dumped.exr")).data);
-  for (const char* f : {"info.json", "leaves.rdump", "grids.rdump", "shaded.rdump",
-                        "samples.rdump"})
+  for (const char* f :
+       {"info.json", "leaves.rdump", "grids.rdump", "shaded.rdump", "samples.rdump"})
     EXPECT_TRUE(fs::exists(dir_ / "dump" / f)) << f;
   EXPECT_NE(read("stats.json").find("micropolygons"), std::string::npos);
 }

@@ -1,8 +1,9 @@
 // RIB parser: tokenizer, structure, options, transforms, basis conversion, errors and fixtures.
+#include "reyes/scene/rib_parser.h"
+
 #include <gtest/gtest.h>
 
 #include <cctype>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,7 +12,6 @@
 #include <string>
 
 #include "reyes/core/bezier.h"
-#include "reyes/scene/rib_parser.h"
 
 using reyes::BezierPatch;
 using reyes::Primitive;
@@ -26,7 +26,9 @@ Scene parse(const std::string& text, const RibParseOptions& options = {}) {
   return reyes::parse_rib_string(text, "test.rib", options);
 }
 
-std::string fixture(const std::string& name) { return std::string(REYES_FIXTURES_DIR) + "/" + name; }
+std::string fixture(const std::string& name) {
+  return std::string(REYES_FIXTURES_DIR) + "/" + name;
+}
 
 // Parses `text` expecting a RibError at line:column whose message contains `needle`.
 void expect_error(const std::string& text, int line, int column, const std::string& needle,
@@ -103,7 +105,8 @@ TEST(RibParser, TeapotParses) {
   EXPECT_EQ(s.options.camera.yres, 512);
   EXPECT_EQ(s.options.camera.projection, reyes::Projection::kPerspective);
   EXPECT_FLOAT_EQ(s.options.fov, 36);
-  EXPECT_NEAR(s.options.camera.inv_tan_half_fov, 1 / std::tan(18 * 3.14159265358979323846 / 180), 1e-12);
+  EXPECT_NEAR(s.options.camera.inv_tan_half_fov, 1 / std::tan(18 * 3.14159265358979323846 / 180),
+              1e-12);
   EXPECT_EQ(s.options.camera.screen_left, -1);
   EXPECT_EQ(s.options.camera.screen_top, 1);
   ASSERT_EQ(s.lights.size(), 2u);
@@ -123,9 +126,22 @@ TEST(RibParser, TeapotParses) {
   EXPECT_EQ(s.primitives[0].source_line, 16u);  // line 15 is "# rim"
   EXPECT_EQ(s.source_path, fixture("teapot.rib"));
   // The first control point (1.4, 0, 2.4) times the row-vector camera matrix of the file.
-  const double M[16] = {-0.840432355, -0.243686424, -0.484035519, 0, 0.541916467, -0.377921631,
-                        -0.750667559, 0, 0, 0.893192122, -0.449675253, 0, 0.210108089,
-                        -1.05556855, 11.7132852, 1};
+  const double M[16] = {-0.840432355,
+                        -0.243686424,
+                        -0.484035519,
+                        0,
+                        0.541916467,
+                        -0.377921631,
+                        -0.750667559,
+                        0,
+                        0,
+                        0.893192122,
+                        -0.449675253,
+                        0,
+                        0.210108089,
+                        -1.05556855,
+                        11.7132852,
+                        1};
   double p[4] = {1.4, 0, 2.4, 1}, q[3];
   for (int j = 0; j < 3; ++j) q[j] = p[0] * M[j] + p[1] * M[4 + j] + p[2] * M[8 + j] + M[12 + j];
   expect_near(s.primitives[0].patch.p[0], Vec3<double>(q[0], q[1], q[2]));
@@ -195,10 +211,14 @@ TEST(RibParser, SphereIsWatertightAndFacesOutwards) {
   // Every non-degenerate boundary curve appears in exactly two patches with identical points.
   auto edge = [](const BezierPatch<double>& p, int e, int i) {
     switch (e) {
-      case 0: return p.at(0, i);
-      case 1: return p.at(3, i);
-      case 2: return p.at(i, 0);
-      default: return p.at(i, 3);
+      case 0:
+        return p.at(0, i);
+      case 1:
+        return p.at(3, i);
+      case 2:
+        return p.at(i, 0);
+      default:
+        return p.at(i, 3);
     }
   };
   Vec3<double> centre(0, 0, 5);
@@ -233,7 +253,8 @@ TEST(RibParser, EyeSplitFixtureCrossesTheEyePlane) {
   Scene s = reyes::parse_rib_file(fixture("eye_split.rib"));
   ASSERT_EQ(s.primitives.size(), 1u);
   double zmin = 1e9, zmax = -1e9;
-  for (const auto& cp : s.primitives[0].patch.p) zmin = std::min(zmin, cp.z), zmax = std::max(zmax, cp.z);
+  for (const auto& cp : s.primitives[0].patch.p)
+    zmin = std::min(zmin, cp.z), zmax = std::max(zmax, cp.z);
   EXPECT_LT(zmin, 0);
   EXPECT_GT(zmax, 0);
 }
@@ -267,7 +288,9 @@ TEST(RibParser, BinaryRibIsRejected) {
   expect_error("Format\x01 10 10 1\n", 1, 7, "non-printable");
 }
 
-TEST(RibParser, MalformedNumber) { expect_error("Format 1.2.3 10 1\n", 1, 8, "malformed"); }
+TEST(RibParser, MalformedNumber) {
+  expect_error("Format 1.2.3 10 1\n", 1, 8, "malformed");
+}
 
 TEST(RibParser, UnterminatedString) {
   expect_error("Format 10 10 1\nDisplay \"abc\n", 2, 9, "unterminated string");
@@ -294,7 +317,8 @@ TEST(RibParser, TypeMismatches) {
 TEST(RibParser, NonFiniteNumbersAreErrors) {
   expect_error("WorldBegin\nTranslate nan 0 0\n", 2, 11, "Translate: invalid number 'nan'");
   expect_error("WorldBegin\nScale 1 -inf 1\n", 2, 9, "Scale: invalid number '-inf'");
-  expect_error("WorldBegin\nTranslate 1e999 0 0\n", 2, 11, "Translate: number 1e999 is out of range");
+  expect_error("WorldBegin\nTranslate 1e999 0 0\n", 2, 11,
+               "Translate: number 1e999 is out of range");
   expect_error("Format 10 10 Infinity\n", 1, 14, "Format: invalid number");
   expect_error("WorldBegin\nPatch \"bilinear\" \"P\" [0 0 0 1 0 0 0 NaN 0 1 1 0]\n", 2, 37,
                "Patch: invalid number 'NaN'");
@@ -305,7 +329,8 @@ TEST(RibParser, NonFiniteNumbersAreErrors) {
 
 TEST(RibParser, UnbalancedBlocks) {
   expect_error("WorldBegin\nAttributeEnd\nWorldEnd\n", 2, 1, "unbalanced AttributeEnd");
-  expect_error("WorldBegin\nAttributeBegin\nTransformEnd\n", 3, 1, "innermost open block is AttributeBegin");
+  expect_error("WorldBegin\nAttributeBegin\nTransformEnd\n", 3, 1,
+               "innermost open block is AttributeBegin");
   expect_error("WorldEnd\n", 1, 1, "unbalanced WorldEnd");
   expect_error("FrameEnd\n", 1, 1, "unbalanced FrameEnd");
   expect_error("FrameBegin 1\nWorldBegin\nFrameEnd\n", 3, 1, "expected WorldEnd");
@@ -394,10 +419,11 @@ TEST(RibParser, TransformAndConcatTransformMatrices) {
   // ConcatTransform premultiplies: CTM = M * CTM, so M acts first.
   Scene s = parse(
       "WorldBegin\n"
-      "Transform [0 1 0 0  -1 0 0 0  0 0 1 0  10 20 30 1]\n"  // rotate x->y, then translate
+      "Transform [0 1 0 0  -1 0 0 0  0 0 1 0  10 20 30 1]\n"    // rotate x->y, then translate
       "ConcatTransform [2 0 0 0  0 2 0 0  0 0 2 0  1 0 0 1]\n"  // scale 2, then +x 1
       "Patch \"bilinear\" \"P\" [1 0 0  0 0 0  0 0 1  1 1 1]\n"
-      "Identity\n" + kUnitBilinear + "WorldEnd\n");
+      "Identity\n" +
+      kUnitBilinear + "WorldEnd\n");
   ASSERT_EQ(s.primitives.size(), 2u);
   // (1,0,0) -> (3,0,0) -> (0,3,0) -> (10,23,30)
   expect_near(s.primitives[0].patch.at(0, 0), Vec3<double>(10, 23, 30));
@@ -407,21 +433,23 @@ TEST(RibParser, TransformAndConcatTransformMatrices) {
 }
 
 TEST(RibParser, CoordinateSystems) {
-  Scene s = parse("Translate 0 0 5\nWorldBegin\nTranslate 1 0 0\nCoordinateSystem \"a\"\n"
-                  "Identity\nCoordSysTransform \"a\"\n" + kUnitBilinear +
-                  "CoordSysTransform \"camera\"\n" + kUnitBilinear + "WorldEnd\n");
+  Scene s = parse(
+      "Translate 0 0 5\nWorldBegin\nTranslate 1 0 0\nCoordinateSystem \"a\"\n"
+      "Identity\nCoordSysTransform \"a\"\n" +
+      kUnitBilinear + "CoordSysTransform \"camera\"\n" + kUnitBilinear + "WorldEnd\n");
   ASSERT_EQ(s.primitives.size(), 2u);
   expect_near(s.primitives[0].patch.p[0], Vec3<double>(1, 0, 5));
   expect_near(s.primitives[1].patch.p[0], Vec3<double>(0, 0, 0));
 }
 
 TEST(RibParser, OrientationAndHandedness) {
-  Scene s = parse("WorldBegin\n" + kUnitBilinear +             // outside, det > 0
+  Scene s = parse("WorldBegin\n" + kUnitBilinear +                    // outside, det > 0
                   "AttributeBegin\nScale -1 1 1\n" + kUnitBilinear +  // det < 0
-                  "ReverseOrientation\n" + kUnitBilinear + "AttributeEnd\n"
-                  "Orientation \"inside\"\n" + kUnitBilinear +
-                  "Orientation \"lh\"\n" + kUnitBilinear +
-                  "Orientation \"rh\"\n" + kUnitBilinear + "WorldEnd\n");
+                  "ReverseOrientation\n" + kUnitBilinear +
+                  "AttributeEnd\n"
+                  "Orientation \"inside\"\n" +
+                  kUnitBilinear + "Orientation \"lh\"\n" + kUnitBilinear + "Orientation \"rh\"\n" +
+                  kUnitBilinear + "WorldEnd\n");
   ASSERT_EQ(s.primitives.size(), 6u);
   EXPECT_FALSE(s.primitives[0].flip_normal);
   EXPECT_TRUE(s.primitives[1].flip_normal);
@@ -513,11 +541,13 @@ TEST(RibParser, BSplineMeshCellsShareEdgesExactly) {
   for (int j = 0; j < 3; ++j)
     for (int i = 0; i < 2; ++i)
       for (int r = 0; r < 4; ++r)
-        EXPECT_TRUE(s.primitives[j * 3 + i].patch.at(r, 3) == s.primitives[j * 3 + i + 1].patch.at(r, 0));
+        EXPECT_TRUE(s.primitives[j * 3 + i].patch.at(r, 3) ==
+                    s.primitives[j * 3 + i + 1].patch.at(r, 0));
   for (int j = 0; j < 2; ++j)
     for (int i = 0; i < 3; ++i)
       for (int c = 0; c < 4; ++c)
-        EXPECT_TRUE(s.primitives[j * 3 + i].patch.at(3, c) == s.primitives[(j + 1) * 3 + i].patch.at(0, c));
+        EXPECT_TRUE(s.primitives[j * 3 + i].patch.at(3, c) ==
+                    s.primitives[(j + 1) * 3 + i].patch.at(0, c));
 }
 
 TEST(RibParser, SinglePatchUsesTheCurrentBasis) {
@@ -564,9 +594,13 @@ TEST(RibParser, PatchMeshWrapCounts) {
     return parse("WorldBegin\n" + basis + "\nPatchMesh " + mesh + pts + "]\nWorldEnd\n")
         .primitives.size();
   };
-  EXPECT_EQ(count("Basis \"b-spline\" 1 \"b-spline\" 1", "\"bicubic\" 5 \"periodic\" 4 \"nonperiodic\"", 20), 5u);
-  EXPECT_EQ(count("Basis \"b-spline\" 1 \"b-spline\" 1", "\"bicubic\" 5 \"periodic\" 4 \"periodic\"", 20), 20u);
-  EXPECT_EQ(count("", "\"bicubic\" 6 \"periodic\" 4 \"nonperiodic\"", 24), 2u);   // bezier step 3
+  EXPECT_EQ(count("Basis \"b-spline\" 1 \"b-spline\" 1",
+                  "\"bicubic\" 5 \"periodic\" 4 \"nonperiodic\"", 20),
+            5u);
+  EXPECT_EQ(
+      count("Basis \"b-spline\" 1 \"b-spline\" 1", "\"bicubic\" 5 \"periodic\" 4 \"periodic\"", 20),
+      20u);
+  EXPECT_EQ(count("", "\"bicubic\" 6 \"periodic\" 4 \"nonperiodic\"", 24), 2u);  // bezier step 3
   EXPECT_EQ(count("", "\"bicubic\" 7 \"nonperiodic\" 10 \"nonperiodic\"", 70), 6u);
   EXPECT_EQ(count("", "\"bilinear\" 4 \"periodic\" 3 \"nonperiodic\"", 12), 8u);
   EXPECT_EQ(count("", "\"bilinear\" 4 \"nonperiodic\" 3 \"periodic\"", 12), 9u);
@@ -576,15 +610,19 @@ TEST(RibParser, PatchMeshWrapCounts) {
     for (int i = 0; i < 5; ++i)
       pts += std::to_string(std::cos(i * 1.2566370614359172)) + " " +
              std::to_string(std::sin(i * 1.2566370614359172)) + " " + std::to_string(j) + " ";
-  Scene s = parse("WorldBegin\nBasis \"b-spline\" 1 \"b-spline\" 1\nPatchMesh \"bicubic\" 5 "
-                  "\"periodic\" 4 \"nonperiodic\" \"P\" [" + pts + "]\nWorldEnd\n");
+  Scene s = parse(
+      "WorldBegin\nBasis \"b-spline\" 1 \"b-spline\" 1\nPatchMesh \"bicubic\" 5 "
+      "\"periodic\" 4 \"nonperiodic\" \"P\" [" +
+      pts + "]\nWorldEnd\n");
   ASSERT_EQ(s.primitives.size(), 5u);
-  for (int r = 0; r < 4; ++r) EXPECT_TRUE(s.primitives[4].patch.at(r, 3) == s.primitives[0].patch.at(r, 0));
+  for (int r = 0; r < 4; ++r)
+    EXPECT_TRUE(s.primitives[4].patch.at(r, 3) == s.primitives[0].patch.at(r, 0));
 }
 
 TEST(RibParser, RationalPatchesWarn) {
-  Scene s = parse("WorldBegin\nPatch \"bilinear\" \"Pw\" [0 0 0 1  2 0 0 2  0 1 0 1  1 1 0 1]\n"
-                  "WorldEnd\n");
+  Scene s = parse(
+      "WorldBegin\nPatch \"bilinear\" \"Pw\" [0 0 0 1  2 0 0 2  0 1 0 1  1 1 0 1]\n"
+      "WorldEnd\n");
   ASSERT_EQ(s.primitives.size(), 1u);
   EXPECT_EQ(s.primitives[0].patch.at(0, 3).x, 1);
   ASSERT_EQ(s.warnings.size(), 1u);
@@ -605,16 +643,17 @@ TEST(RibParser, WrongArrayLengths) {
 }
 
 TEST(RibParser, WrongPatchMeshCounts) {
-  expect_error("WorldBegin\nPatchMesh \"bicubic\" 4 \"nonperiodic\" 4 \"nonperiodic\" \"P\" [0 0 0]\n",
-               2, 57, "needs 48 numbers (16 points x 3), got 3");
-  expect_error("WorldBegin\nPatchMesh \"bicubic\" 3 \"nonperiodic\" 4 \"nonperiodic\" \"P\" []\n", 2, 21,
-               "needs 4 + k*3 points in u, got 3");
-  expect_error("WorldBegin\nPatchMesh \"bicubic\" 4 \"periodic\" 4 \"nonperiodic\" \"P\" []\n", 2, 21,
-               "multiple of 3");
-  expect_error("WorldBegin\nPatchMesh \"bilinear\" 2 \"nonperiodic\" 1 \"nonperiodic\" \"P\" []\n", 2,
-               38, "at least 2 points in v");
-  expect_error("WorldBegin\nPatchMesh \"bicubic\" 4 \"wrapped\" 4 \"nonperiodic\" \"P\" []\n", 2, 23,
-               "unknown wrap mode");
+  expect_error(
+      "WorldBegin\nPatchMesh \"bicubic\" 4 \"nonperiodic\" 4 \"nonperiodic\" \"P\" [0 0 0]\n", 2,
+      57, "needs 48 numbers (16 points x 3), got 3");
+  expect_error("WorldBegin\nPatchMesh \"bicubic\" 3 \"nonperiodic\" 4 \"nonperiodic\" \"P\" []\n",
+               2, 21, "needs 4 + k*3 points in u, got 3");
+  expect_error("WorldBegin\nPatchMesh \"bicubic\" 4 \"periodic\" 4 \"nonperiodic\" \"P\" []\n", 2,
+               21, "multiple of 3");
+  expect_error("WorldBegin\nPatchMesh \"bilinear\" 2 \"nonperiodic\" 1 \"nonperiodic\" \"P\" []\n",
+               2, 38, "at least 2 points in v");
+  expect_error("WorldBegin\nPatchMesh \"bicubic\" 4 \"wrapped\" 4 \"nonperiodic\" \"P\" []\n", 2,
+               23, "unknown wrap mode");
 }
 
 TEST(RibParser, OptionValueErrors) {
@@ -656,9 +695,10 @@ TEST(RibParser, UnknownRequestWarnsAndSkipsItsArguments) {
 }
 
 TEST(RibParser, UnsupportedGeometryGivesOneWarningPerKind) {
-  Scene s = parse("WorldBegin\nSphere 1 -1 1 360\nDisk 0 1 360\nSphere 1 -1 1 360\n"
-                  "Sphere 2 -2 2 360 \"uniform float foo\" [1]\nDisk 0 2 360\n" +
-                  kUnitBilinear + "WorldEnd\n");
+  Scene s = parse(
+      "WorldBegin\nSphere 1 -1 1 360\nDisk 0 1 360\nSphere 1 -1 1 360\n"
+      "Sphere 2 -2 2 360 \"uniform float foo\" [1]\nDisk 0 2 360\n" +
+      kUnitBilinear + "WorldEnd\n");
   EXPECT_EQ(s.primitives.size(), 1u);
   ASSERT_EQ(s.warnings.size(), 2u);
   EXPECT_EQ(s.warnings[0], "test.rib: warning: skipped 3 Sphere primitive(s): not supported yet");
@@ -666,9 +706,10 @@ TEST(RibParser, UnsupportedGeometryGivesOneWarningPerKind) {
 }
 
 TEST(RibParser, UnknownParametersWarnOncePerRequestAndName) {
-  Scene s = parse("WorldBegin\nSurface \"plastic\" \"Kd\" [1] \"foo\" [1]\n"
-                  "Surface \"plastic\" \"uniform float foo\" [2] \"bar\" \"x\"\n"
-                  "Surface \"matte\" \"float Kd\" [0.25]\nWorldEnd\n");
+  Scene s = parse(
+      "WorldBegin\nSurface \"plastic\" \"Kd\" [1] \"foo\" [1]\n"
+      "Surface \"plastic\" \"uniform float foo\" [2] \"bar\" \"x\"\n"
+      "Surface \"matte\" \"float Kd\" [0.25]\nWorldEnd\n");
   ASSERT_EQ(s.warnings.size(), 2u);
   EXPECT_TRUE(contains(s.warnings[0], "test.rib:2:28: warning: Surface: unknown parameter \"foo\""))
       << s.warnings[0];
@@ -676,11 +717,13 @@ TEST(RibParser, UnknownParametersWarnOncePerRequestAndName) {
 }
 
 TEST(RibParser, NoticesAndIgnoredAttributes) {
-  Scene s = parse("WorldBegin\nLightSource \"ambientlight\" 1\nIlluminate 1 0\nIlluminate 1 1\n"
-                  "Attribute \"displacementbound\" \"sphere\" [0.5]\n"
-                  "Attribute \"identifier\" \"name\" \"x\"\nAttribute \"identifier\" \"name\" \"y\"\n"
-                  "GeometricApproximation \"flatness\" 0.5\nOpacity [0.5 0.5 0.5]\nOpacity 1 1 1\n"
-                  "Opacity [0.2 0.2 0.2]\n" + kUnitBilinear + "WorldEnd\n");
+  Scene s = parse(
+      "WorldBegin\nLightSource \"ambientlight\" 1\nIlluminate 1 0\nIlluminate 1 1\n"
+      "Attribute \"displacementbound\" \"sphere\" [0.5]\n"
+      "Attribute \"identifier\" \"name\" \"x\"\nAttribute \"identifier\" \"name\" \"y\"\n"
+      "GeometricApproximation \"flatness\" 0.5\nOpacity [0.5 0.5 0.5]\nOpacity 1 1 1\n"
+      "Opacity [0.2 0.2 0.2]\n" +
+      kUnitBilinear + "WorldEnd\n");
   ASSERT_EQ(s.warnings.size(), 4u);
   EXPECT_TRUE(contains(s.warnings[0], "Illuminate"));
   EXPECT_TRUE(contains(s.warnings[1], "identifier"));
@@ -724,8 +767,9 @@ TEST(RibParser, Options) {
   EXPECT_EQ(o.bucket_size[1], 8);
   EXPECT_FLOAT_EQ(o.fov, 45);
 
-  Scene d = parse("PixelFilter \"sinc\" 4 4\nOption \"searchpath\" \"shader\" \"x\"\n"
-                  "Option \"searchpath\" \"texture\" \"x\"\nHider \"raytrace\"\n");
+  Scene d = parse(
+      "PixelFilter \"sinc\" 4 4\nOption \"searchpath\" \"shader\" \"x\"\n"
+      "Option \"searchpath\" \"texture\" \"x\"\nHider \"raytrace\"\n");
   EXPECT_EQ(d.options.filter.type, reyes::FilterType::kGaussian);
   EXPECT_FLOAT_EQ(d.options.filter.xwidth, 2);
   EXPECT_EQ(d.warnings.size(), 3u);
@@ -833,15 +877,15 @@ class ReadArchive : public ::testing::Test {
 };
 
 TEST_F(ReadArchive, NestedArchivesResolveRelativeToTheIncludingFile) {
-  std::string main = write("main.rib", "WorldBegin\nReadArchive \"sub/a.rib\"\n" + kUnitBilinear +
-                                           "WorldEnd\n");
+  std::string main =
+      write("main.rib", "WorldBegin\nReadArchive \"sub/a.rib\"\n" + kUnitBilinear + "WorldEnd\n");
   write("sub/a.rib", "Color [0 1 0]\nReadArchive \"b.rib\"\n" + kUnitBilinear);
   write("sub/b.rib", "# b\nTranslate 0 0 1\n");
   Scene s = reyes::parse_rib_file(main);
   EXPECT_TRUE(s.warnings.empty());
   ASSERT_EQ(s.primitives.size(), 2u);
   EXPECT_EQ(s.primitives[0].patch.p[0].z, 1);  // the archive's Translate applies
-  EXPECT_EQ(s.primitives[0].source_line, 3u);   // line 3 of sub/a.rib
+  EXPECT_EQ(s.primitives[0].source_line, 3u);  // line 3 of sub/a.rib
   EXPECT_FLOAT_EQ(s.materials[s.primitives[1].material].Cs[0], 0);
 }
 

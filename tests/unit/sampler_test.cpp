@@ -1,11 +1,11 @@
 // The counter-based hash and the samplers: uniformity (chi-square), stratification, and the
 // three time/lens strategies.
+#include "reyes/core/sampler.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
-
-#include "reyes/core/sampler.h"
 
 namespace reyes {
 namespace {

@@ -1,12 +1,12 @@
 // The distributions behind the statistical comparison, and welch_compare on synthetic moment
 // images drawn from known normal distributions.
+#include "reyes/compare/welch_test.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <random>
-
-#include "reyes/compare/welch_test.h"
 
 using reyes::Image;
 using reyes::WelchOptions;

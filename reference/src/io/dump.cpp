@@ -4,9 +4,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <vector>
-
 #include <nlohmann/json.hpp>
+#include <vector>
 
 namespace reyes {
 
@@ -78,9 +77,8 @@ void write_stage(const std::filesystem::path& dir, DumpStage stage, uint32_t sca
     if (!out) throw DumpError(tmp.string() + ": write failed (disk full?)");
   }
   std::filesystem::rename(tmp, path);
-  files[stage_file(stage)] = {{"records", records},
-                              {"payload_bytes", h.payload_bytes},
-                              {"checksum", h.checksum}};
+  files[stage_file(stage)] = {
+      {"records", records}, {"payload_bytes", h.payload_bytes}, {"checksum", h.checksum}};
 }
 
 template <typename S>
@@ -91,7 +89,9 @@ void put_vertex(Payload& p, const StageData& d, size_t v) {
   p.put(d.v[v]);
 }
 
-size_t vertex_count(const GridHeader& g) { return size_t(g.nu + 1) * size_t(g.nv + 1); }
+size_t vertex_count(const GridHeader& g) {
+  return size_t(g.nu + 1) * size_t(g.nv + 1);
+}
 
 nlohmann::json info_json(const FrameInfo& i) {
   nlohmann::json j;
@@ -100,19 +100,22 @@ nlohmann::json info_json(const FrameInfo& i) {
   j["scene"] = i.scene;
   j["width"] = i.width;
   j["height"] = i.height;
-  j["sampler"] = {{"strata_x", i.sampler.strata_x}, {"strata_y", i.sampler.strata_y},
-                  {"seed", i.sampler.seed},         {"jitter", i.sampler.jitter},
-                  {"time_lens", int(i.sampler.time_lens)}, {"repeat_tile", i.sampler.repeat_tile}};
+  j["sampler"] = {{"strata_x", i.sampler.strata_x},
+                  {"strata_y", i.sampler.strata_y},
+                  {"seed", i.sampler.seed},
+                  {"jitter", i.sampler.jitter},
+                  {"time_lens", int(i.sampler.time_lens)},
+                  {"repeat_tile", i.sampler.repeat_tile}};
   j["rasterizer"] = i.rasterizer == Rasterizer::kNearest ? "nearest" : "bbox";
   const CameraT<double>& c = i.camera;
-  j["camera"] = {{"xres", c.xres},
-                 {"yres", c.yres},
-                 {"projection", c.projection == Projection::kPerspective ? "perspective"
-                                                                          : "orthographic"},
-                 {"inv_tan_half_fov", c.inv_tan_half_fov},
-                 {"screen", {c.screen_left, c.screen_right, c.screen_bottom, c.screen_top}},
-                 {"near", c.near_clip},
-                 {"far", c.far_clip}};
+  j["camera"] = {
+      {"xres", c.xres},
+      {"yres", c.yres},
+      {"projection", c.projection == Projection::kPerspective ? "perspective" : "orthographic"},
+      {"inv_tan_half_fov", c.inv_tan_half_fov},
+      {"screen", {c.screen_left, c.screen_right, c.screen_bottom, c.screen_top}},
+      {"near", c.near_clip},
+      {"far", c.far_clip}};
   j["shading_rate"] = i.shading_rate;
   j["grid_size"] = i.grid_size;
   j["eye_split_limit"] = i.eye_split_limit;
@@ -254,8 +257,8 @@ void write_dump(const std::string& dir_name, const StageData& d, int scalar_byte
         put_vertex<double>(grids, d, g.vertex_offset + k);
     }
   }
-  write_stage(dir, DumpStage::kGrids, uint32_t(scalar_bytes), d.grids.size(),
-              grids.bytes().data(), grids.bytes().size(), files);
+  write_stage(dir, DumpStage::kGrids, uint32_t(scalar_bytes), d.grids.size(), grids.bytes().data(),
+              grids.bytes().size(), files);
 
   Payload shaded;
   for (size_t gi = 0; gi < d.grids.size(); ++gi) {
@@ -271,8 +274,8 @@ void write_dump(const std::string& dir_name, const StageData& d, int scalar_byte
   write_stage(dir, DumpStage::kShaded, uint32_t(scalar_bytes), d.grids.size(),
               shaded.bytes().data(), shaded.bytes().size(), files);
 
-  write_stage(dir, DumpStage::kSamples, uint32_t(scalar_bytes), d.samples.size(),
-              d.samples.data(), d.samples.size() * sizeof(SampleDumpRecord), files);
+  write_stage(dir, DumpStage::kSamples, uint32_t(scalar_bytes), d.samples.size(), d.samples.data(),
+              d.samples.size() * sizeof(SampleDumpRecord), files);
 
   nlohmann::json info = info_json(d.info);
   info["format"] = "reyes-dump";

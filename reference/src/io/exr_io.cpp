@@ -3,8 +3,7 @@
 // Writes go to a uniquely named temporary file beside the destination and are renamed over it
 // only once OpenEXR has written every scanline, so a failed write leaves neither a partial file
 // nor a damaged previous image.
-#include "reyes/io/image.h"
-
+#include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
@@ -12,8 +11,6 @@
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfTestFile.h>
-#include <Imath/half.h>
-
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -26,6 +23,8 @@
 #include <exception>
 #include <random>
 #include <set>
+
+#include "reyes/io/image.h"
 
 namespace reyes {
 namespace io_detail {
@@ -62,7 +61,9 @@ void commit_temp(const std::string& temp, const std::string& path) {
   }
 }
 
-void remove_temp(const std::string& temp) noexcept { std::remove(temp.c_str()); }
+void remove_temp(const std::string& temp) noexcept {
+  std::remove(temp.c_str());
+}
 
 }  // namespace io_detail
 
@@ -143,8 +144,8 @@ void write_exr(const std::string& path, const Image& image, ExrPixelType pixel_t
         half_planes.emplace_back(npix);
         auto& plane = half_planes.back();
         for (size_t i = 0; i < npix; ++i) plane[i] = half(image.data[i * nc + c]);
-        fb.insert(name, Imf::Slice(Imf::HALF, reinterpret_cast<char*>(plane.data()),
-                                   sizeof(half), sizeof(half) * size_t(w)));
+        fb.insert(name, Imf::Slice(Imf::HALF, reinterpret_cast<char*>(plane.data()), sizeof(half),
+                                   sizeof(half) * size_t(w)));
       } else {
         header.channels().insert(name, Imf::Channel(Imf::FLOAT));
         char* base = reinterpret_cast<char*>(const_cast<float*>(image.data.data() + c));
@@ -199,8 +200,8 @@ Image read_exr(const std::string& path) {
     const int64_t w64 = int64_t(dw.max.x) - dw.min.x + 1;
     const int64_t h64 = int64_t(dw.max.y) - dw.min.y + 1;
     if (w64 <= 0 || h64 <= 0 || w64 > (1 << 20) || h64 > (1 << 20))
-      throw ImageError("cannot read '" + path + "': bad data window " + std::to_string(w64) +
-                       "x" + std::to_string(h64));
+      throw ImageError("cannot read '" + path + "': bad data window " + std::to_string(w64) + "x" +
+                       std::to_string(h64));
 
     std::vector<std::string> names;
     for (auto it = header.channels().begin(); it != header.channels().end(); ++it) {

@@ -1,11 +1,11 @@
 // 8-bit PNG output through stb_image_write (previews and false-colour maps), written atomically.
-#include "reyes/io/image.h"
-
 #include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+
+#include "reyes/io/image.h"
 
 // Static linkage: the stb functions stay private to this file, so another translation unit that
 // also instantiates stb_image_write cannot clash with it.
@@ -53,8 +53,7 @@ void write_to_fd(void* context, void* data, int size) {
   }
 }
 
-void write_png_atomic(const std::string& path, int width, int height,
-                      const unsigned char* rgb) {
+void write_png_atomic(const std::string& path, int width, int height, const unsigned char* rgb) {
   int fd = -1;
   std::string temp = io_detail::create_temp_beside(path, &fd);
   FdSink sink{fd};
@@ -90,8 +89,7 @@ void write_png_preview(const std::string& path, const Image& image, float gain) 
                      std::to_string(nc));
   int ci[3] = {image.channel_index("R"), image.channel_index("G"), image.channel_index("B")};
   if (ci[0] < 0 && ci[1] < 0 && ci[2] < 0) {
-    if (nc != 1)
-      throw ImageError("cannot write '" + path + "': image has no R, G or B channel");
+    if (nc != 1) throw ImageError("cannot write '" + path + "': image has no R, G or B channel");
     ci[0] = ci[1] = ci[2] = 0;  // a single-channel image previews as grey
   }
   std::vector<unsigned char> rgb(npix * 3);
@@ -103,12 +101,11 @@ void write_png_preview(const std::string& path, const Image& image, float gain) 
 
 void write_png_rgb(const std::string& path, int width, int height,
                    const std::vector<unsigned char>& rgb) {
-  if (width <= 0 || height <= 0)
-    throw ImageError("cannot write '" + path + "': image is empty");
+  if (width <= 0 || height <= 0) throw ImageError("cannot write '" + path + "': image is empty");
   if (rgb.size() != size_t(width) * size_t(height) * 3)
     throw ImageError("cannot write '" + path + "': " + std::to_string(rgb.size()) +
-                     " bytes given for a " + std::to_string(width) + "x" +
-                     std::to_string(height) + " RGB image");
+                     " bytes given for a " + std::to_string(width) + "x" + std::to_string(height) +
+                     " RGB image");
   write_png_atomic(path, width, height, rgb.data());
 }
 

@@ -1,8 +1,8 @@
 // Filter: reconstructs pixels from the resolved samples with the scene's PixelFilter.
+#include <tbb/parallel_for.h>
+
 #include <cfloat>
 #include <cmath>
-
-#include <tbb/parallel_for.h>
 
 #include "reyes/core/pixel_filter.h"
 #include "reyes/pipeline/filter.h"
@@ -10,7 +10,9 @@
 namespace reyes {
 
 // The formula lives in reyes/core/pixel_filter.h, shared with the GPU's filter kernel.
-float filter_weight(const PixelFilter& f, float x, float y) { return pixel_filter_weight(f, x, y); }
+float filter_weight(const PixelFilter& f, float x, float y) {
+  return pixel_filter_weight(f, x, y);
+}
 
 std::vector<int32_t> sample_table(int W, int H, const SamplerParams& sampler) {
   const int spp = sampler.spp();

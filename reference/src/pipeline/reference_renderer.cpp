@@ -2,12 +2,11 @@
 #include "reyes/pipeline/reference_renderer.h"
 
 #include <sys/resource.h>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
 
 #include <chrono>
 #include <cmath>
-
-#include <tbb/global_control.h>
-#include <tbb/info.h>
 
 #include "reyes/pipeline/filter.h"
 #include "stages.h"

@@ -1,10 +1,10 @@
 // Sample: visibility by the minimum packed (depth, id) key over every micropolygon, then a
 // second pass that writes colours where a micropolygon holds the winning key. Both passes are
 // order-independent, so the result is the same for any thread count.
-#include <atomic>
-
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+
+#include <atomic>
 
 #include "reyes/core/dice.h"
 #include "stages.h"
@@ -15,9 +15,8 @@ namespace {
 
 void atomic_min_u64(uint64_t* target, uint64_t value) {
   uint64_t current = __atomic_load_n(target, __ATOMIC_RELAXED);
-  while (value < current &&
-         !__atomic_compare_exchange_n(target, &current, value, true, __ATOMIC_RELAXED,
-                                      __ATOMIC_RELAXED)) {
+  while (value < current && !__atomic_compare_exchange_n(target, &current, value, true,
+                                                         __ATOMIC_RELAXED, __ATOMIC_RELAXED)) {
   }
 }
 
@@ -66,45 +65,44 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Gr
     const uint32_t lh = grids.leaf_hash[k];
     uint64_t& my_tested = tested.local();
     uint64_t& my_outside = outside.local();
-    for_each_micropolygon(camera, grids, k, scratch.local(),
-                          [&](uint32_t mp, const RasterVertex<T>* c, const int*, bool sides_one,
-                              bool flip) {
-                            if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) {
-                              ++my_outside;
-                              return;
-                            }
-                            const uint32_t id = micropolygon_id(lh, mp);
-                            auto visit = [&](uint32_t sample, T z, const T*) {
-                              atomic_min_u64(keys + sample, visibility_key(float(z), id));
-                            };
-                            my_tested += rasterize_micropolygon(target, c, sides_one, flip, visit);
-                          });
+    for_each_micropolygon(
+        camera, grids, k, scratch.local(),
+        [&](uint32_t mp, const RasterVertex<T>* c, const int*, bool sides_one, bool flip) {
+          if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) {
+            ++my_outside;
+            return;
+          }
+          const uint32_t id = micropolygon_id(lh, mp);
+          auto visit = [&](uint32_t sample, T z, const T*) {
+            atomic_min_u64(keys + sample, visibility_key(float(z), id));
+          };
+          my_tested += rasterize_micropolygon(target, c, sides_one, flip, visit);
+        });
   });
 
   // Pass 2: colours (and winners) from the micropolygon that holds each sample's key.
   tbb::parallel_for(size_t(0), grids.headers.size(), [&](size_t k) {
     const uint32_t lh = grids.leaf_hash[k];
     const size_t voff = grids.headers[k].vertex_offset;
-    for_each_micropolygon(
-        camera, grids, k, scratch.local(),
-        [&](uint32_t mp, const RasterVertex<T>* c, const int* corner_index, bool sides_one,
-            bool flip) {
-          const uint32_t id = micropolygon_id(lh, mp);
-          auto visit = [&](uint32_t sample, T z, const T* w) {
-            if (keys[sample] != visibility_key(float(z), id)) return;
-            Vec3<T> color;
-            for (int q = 0; q < 4; ++q)
-              color += grids.Ci[voff + size_t(corner_index[q])] * w[q];
-            buffers.color[size_t(sample) * 3 + 0] = float(color.x);
-            buffers.color[size_t(sample) * 3 + 1] = float(color.y);
-            buffers.color[size_t(sample) * 3 + 2] = float(color.z);
-            if (keep_winners) {
-              buffers.winner_grid[sample] = uint32_t(k);
-              buffers.winner_mp[sample] = mp;
-            }
-          };
-          rasterize_micropolygon(target, c, sides_one, flip, visit);
-        });
+    for_each_micropolygon(camera, grids, k, scratch.local(),
+                          [&](uint32_t mp, const RasterVertex<T>* c, const int* corner_index,
+                              bool sides_one, bool flip) {
+                            const uint32_t id = micropolygon_id(lh, mp);
+                            auto visit = [&](uint32_t sample, T z, const T* w) {
+                              if (keys[sample] != visibility_key(float(z), id)) return;
+                              Vec3<T> color;
+                              for (int q = 0; q < 4; ++q)
+                                color += grids.Ci[voff + size_t(corner_index[q])] * w[q];
+                              buffers.color[size_t(sample) * 3 + 0] = float(color.x);
+                              buffers.color[size_t(sample) * 3 + 1] = float(color.y);
+                              buffers.color[size_t(sample) * 3 + 2] = float(color.z);
+                              if (keep_winners) {
+                                buffers.winner_grid[sample] = uint32_t(k);
+                                buffers.winner_mp[sample] = mp;
+                              }
+                            };
+                            rasterize_micropolygon(target, c, sides_one, flip, visit);
+                          });
   });
 
   for (uint64_t t : tested) stats.samples_tested += t;
@@ -115,8 +113,8 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Gr
   stats.samples_covered = covered;
 }
 
-template void sample_grids<float>(const RasterTarget&, const CameraT<float>&,
-                                  const GridSet<float>&, bool, SampleBuffers&, RenderStats&);
+template void sample_grids<float>(const RasterTarget&, const CameraT<float>&, const GridSet<float>&,
+                                  bool, SampleBuffers&, RenderStats&);
 template void sample_grids<double>(const RasterTarget&, const CameraT<double>&,
                                    const GridSet<double>&, bool, SampleBuffers&, RenderStats&);
 

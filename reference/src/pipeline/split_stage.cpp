@@ -1,10 +1,10 @@
 // Bound and Split: recursive de Casteljau halving until a patch can be diced within the grid
 // size, or is culled, or is dropped after too many eye splits.
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-
-#include <tbb/parallel_for.h>
 
 #include "stages.h"
 

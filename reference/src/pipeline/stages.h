@@ -22,8 +22,8 @@ struct DicedLeaf {
 
 template <typename T>
 struct SplitResult {
-  std::vector<LeafRecord> leaves;     // canonical order
-  std::vector<DicedLeaf<T>> diced;    // parallel to the leaves whose outcome is kDiced
+  std::vector<LeafRecord> leaves;   // canonical order
+  std::vector<DicedLeaf<T>> diced;  // parallel to the leaves whose outcome is kDiced
   std::vector<uint32_t> diced_leaf_index;
 };
 
@@ -53,8 +53,8 @@ void cull_backfacing_grids(const CameraT<T>& camera, GridSet<T>& grids,
                            std::vector<LeafRecord>& leaves, RenderStats& stats);
 
 struct SampleBuffers {
-  std::vector<uint64_t> keys;      // visibility keys
-  std::vector<float> color;        // 3 per sample
+  std::vector<uint64_t> keys;                    // visibility keys
+  std::vector<float> color;                      // 3 per sample
   std::vector<uint32_t> winner_grid, winner_mp;  // when keeping stage data
 };
 

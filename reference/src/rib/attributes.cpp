@@ -53,10 +53,18 @@ void reverse_orientation(Parser& p, const Request& r) {
   ArgReader(r).finish();
   Orientation& o = p.attributes.orientation;
   switch (o) {
-    case Orientation::kOutside: o = Orientation::kInside; break;
-    case Orientation::kInside: o = Orientation::kOutside; break;
-    case Orientation::kLeftHanded: o = Orientation::kRightHanded; break;
-    case Orientation::kRightHanded: o = Orientation::kLeftHanded; break;
+    case Orientation::kOutside:
+      o = Orientation::kInside;
+      break;
+    case Orientation::kInside:
+      o = Orientation::kOutside;
+      break;
+    case Orientation::kLeftHanded:
+      o = Orientation::kRightHanded;
+      break;
+    case Orientation::kRightHanded:
+      o = Orientation::kLeftHanded;
+      break;
   }
 }
 
@@ -68,9 +76,10 @@ Basis read_basis(const Request& r, ArgReader& a, const char* what) {
     Basis b;
     int step;
     if (!basis_by_name(name, b, step))
-      fail_at(r, *v, "unknown basis \"" + name +
-                         "\": expected \"bezier\", \"b-spline\", \"catmull-rom\", \"hermite\", "
-                         "\"power\" or an array of 16 numbers");
+      fail_at(r, *v,
+              "unknown basis \"" + name +
+                  "\": expected \"bezier\", \"b-spline\", \"catmull-rom\", \"hermite\", "
+                  "\"power\" or an array of 16 numbers");
     return b;
   }
   std::vector<double> m = a.numbers(16, what);

@@ -23,13 +23,12 @@ std::vector<Vec3<double>> read_points(Parser& p, const Request& r, const std::ve
   const Param& prm = P ? *P : *Pw;
   size_t per_point = P ? 3 : 4;
   const Value& v = prm.value;
-  if (!v.is_numeric())
-    fail_at(r, v, "\"" + prm.name + "\" expects numbers, got " + v.describe());
+  if (!v.is_numeric()) fail_at(r, v, "\"" + prm.name + "\" expects numbers, got " + v.describe());
   if (v.numbers.size() != count * per_point)
-    fail_at(r, v, "\"" + prm.name + "\" for " + what + " needs " +
-                      std::to_string(count * per_point) + " numbers (" + std::to_string(count) +
-                      " points x " + std::to_string(per_point) + "), got " +
-                      std::to_string(v.numbers.size()));
+    fail_at(r, v,
+            "\"" + prm.name + "\" for " + what + " needs " + std::to_string(count * per_point) +
+                " numbers (" + std::to_string(count) + " points x " + std::to_string(per_point) +
+                "), got " + std::to_string(v.numbers.size()));
   std::vector<Vec3<double>> pts(count);
   bool rational = false;
   for (size_t i = 0; i < count; ++i) {
@@ -66,8 +65,8 @@ void patch(Parser& p, const Request& r) {
   BezierPatch<double> bezier;
   if (bicubic) {
     const Attributes& at = p.attributes;
-    bezier = convert_to_bezier(pts.data(), bezier_conversion(at.ubasis),
-                               bezier_conversion(at.vbasis));
+    bezier =
+        convert_to_bezier(pts.data(), bezier_conversion(at.ubasis), bezier_conversion(at.vbasis));
   } else {
     bezier = bilinear_to_bezier(pts.data());
   }
@@ -83,28 +82,31 @@ bool read_wrap(const Request& r, ArgReader& a, const char* what) {
 }
 
 // Patches along one direction of a mesh of n points, or fails saying what was expected.
-int patch_count(const Request& r, const Value& at, PatchType type, int n, bool periodic,
-                int step, const char* dir) {
+int patch_count(const Request& r, const Value& at, PatchType type, int n, bool periodic, int step,
+                const char* dir) {
   std::string d = dir;
   if (type == PatchType::kBilinear) {
     int min = periodic ? 3 : 2;
     if (n < min)
-      fail_at(r, at, "a " + std::string(periodic ? "periodic" : "nonperiodic") +
-                         " bilinear mesh needs at least " + std::to_string(min) + " points in " +
-                         d + ", got " + std::to_string(n));
+      fail_at(r, at,
+              "a " + std::string(periodic ? "periodic" : "nonperiodic") +
+                  " bilinear mesh needs at least " + std::to_string(min) + " points in " + d +
+                  ", got " + std::to_string(n));
     return periodic ? n : n - 1;
   }
   if (periodic) {
     if (n < 3 || n % step != 0)
-      fail_at(r, at, "a periodic bicubic mesh with " + d + " step " + std::to_string(step) +
-                         " needs a multiple of " + std::to_string(step) +
-                         " points (at least 3) in " + d + ", got " + std::to_string(n));
+      fail_at(r, at,
+              "a periodic bicubic mesh with " + d + " step " + std::to_string(step) +
+                  " needs a multiple of " + std::to_string(step) + " points (at least 3) in " + d +
+                  ", got " + std::to_string(n));
     return n / step;
   }
   if (n < 4 || (n - 4) % step != 0)
-    fail_at(r, at, "a nonperiodic bicubic mesh with " + d + " step " + std::to_string(step) +
-                       " needs 4 + k*" + std::to_string(step) + " points in " + d + ", got " +
-                       std::to_string(n));
+    fail_at(r, at,
+            "a nonperiodic bicubic mesh with " + d + " step " + std::to_string(step) +
+                " needs 4 + k*" + std::to_string(step) + " points in " + d + ", got " +
+                std::to_string(n));
   return (n - 4) / step + 1;
 }
 
@@ -150,11 +152,26 @@ void patch_mesh(Parser& p, const Request& r) {
   }
 }
 
-const char* const kUnsupportedGeometry[] = {
-    "Sphere", "Cylinder", "Cone", "Disk", "Torus", "Paraboloid", "Hyperboloid", "NuPatch",
-    "TrimCurve", "SubdivisionMesh", "HierarchicalSubdivisionMesh", "Polygon", "GeneralPolygon",
-    "PointsPolygons", "PointsGeneralPolygons", "Curves", "Points", "Blobby", "Procedural",
-    "Geometry"};
+const char* const kUnsupportedGeometry[] = {"Sphere",
+                                            "Cylinder",
+                                            "Cone",
+                                            "Disk",
+                                            "Torus",
+                                            "Paraboloid",
+                                            "Hyperboloid",
+                                            "NuPatch",
+                                            "TrimCurve",
+                                            "SubdivisionMesh",
+                                            "HierarchicalSubdivisionMesh",
+                                            "Polygon",
+                                            "GeneralPolygon",
+                                            "PointsPolygons",
+                                            "PointsGeneralPolygons",
+                                            "Curves",
+                                            "Points",
+                                            "Blobby",
+                                            "Procedural",
+                                            "Geometry"};
 
 }  // namespace
 

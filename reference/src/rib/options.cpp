@@ -75,8 +75,7 @@ void projection(Parser& p, const Request& r) {
     for (const Param& prm : params) {
       if (prm.name != "fov") continue;
       double fov = param_number(r, prm);
-      if (!(fov > 0 && fov < 180))
-        fail_at(r, prm.value, "\"fov\" must be in (0, 180) degrees");
+      if (!(fov > 0 && fov < 180)) fail_at(r, prm.value, "\"fov\" must be in (0, 180) degrees");
       o.fov = static_cast<float>(fov);
     }
   } else if (name == "orthographic") {
@@ -89,8 +88,9 @@ void projection(Parser& p, const Request& r) {
   // Projection marks the camera coordinate system: transforms given before it would be
   // screen-space transforms, which this subset does not support.
   if (p.ctm != glm::dmat4(1.0))
-    p.warn(r, "transforms before Projection (screen-space transforms) are not supported; "
-              "they are discarded");
+    p.warn(r,
+           "transforms before Projection (screen-space transforms) are not supported; "
+           "they are discarded");
   p.ctm = glm::dmat4(1.0);
 }
 

@@ -17,34 +17,80 @@ namespace {
 
 const char* block_begin_name(BlockKind k) {
   switch (k) {
-    case BlockKind::kFrame: return "FrameBegin";
-    case BlockKind::kWorld: return "WorldBegin";
-    case BlockKind::kAttribute: return "AttributeBegin";
-    case BlockKind::kTransform: return "TransformBegin";
+    case BlockKind::kFrame:
+      return "FrameBegin";
+    case BlockKind::kWorld:
+      return "WorldBegin";
+    case BlockKind::kAttribute:
+      return "AttributeBegin";
+    case BlockKind::kTransform:
+      return "TransformBegin";
   }
   return "?";
 }
 
 const char* block_end_name(BlockKind k) {
   switch (k) {
-    case BlockKind::kFrame: return "FrameEnd";
-    case BlockKind::kWorld: return "WorldEnd";
-    case BlockKind::kAttribute: return "AttributeEnd";
-    case BlockKind::kTransform: return "TransformEnd";
+    case BlockKind::kFrame:
+      return "FrameEnd";
+    case BlockKind::kWorld:
+      return "WorldEnd";
+    case BlockKind::kAttribute:
+      return "AttributeEnd";
+    case BlockKind::kTransform:
+      return "TransformEnd";
   }
   return "?";
 }
 
 // RenderMan requests this subset knows but does not implement: warned about and skipped.
-const char* const kUnsupportedRequests[] = {
-    "Shutter", "DepthOfField", "CropWindow", "Quantize", "Imager", "Atmosphere", "Interior",
-    "Exterior", "Displacement", "Deformation", "TextureCoordinates", "Matte",
-    "ShadingInterpolation", "MotionBegin", "MotionEnd", "SolidBegin", "SolidEnd", "ObjectBegin",
-    "ObjectEnd", "ObjectInstance", "AreaLightSource", "RelativeDetail", "Detail", "DetailRange",
-    "Perspective", "Skew", "MakeTexture", "MakeShadow", "MakeBump", "MakeLatLongEnvironment",
-    "MakeCubeFaceEnvironment", "ColorSamples", "Bound", "PixelVariance", "ErrorHandler",
-    "ArchiveBegin", "ArchiveEnd", "Resource", "ResourceBegin", "ResourceEnd", "IfBegin",
-    "IfEnd", "Else", "ElseIf", "Camera", "DisplayChannel", "System"};
+const char* const kUnsupportedRequests[] = {"Shutter",
+                                            "DepthOfField",
+                                            "CropWindow",
+                                            "Quantize",
+                                            "Imager",
+                                            "Atmosphere",
+                                            "Interior",
+                                            "Exterior",
+                                            "Displacement",
+                                            "Deformation",
+                                            "TextureCoordinates",
+                                            "Matte",
+                                            "ShadingInterpolation",
+                                            "MotionBegin",
+                                            "MotionEnd",
+                                            "SolidBegin",
+                                            "SolidEnd",
+                                            "ObjectBegin",
+                                            "ObjectEnd",
+                                            "ObjectInstance",
+                                            "AreaLightSource",
+                                            "RelativeDetail",
+                                            "Detail",
+                                            "DetailRange",
+                                            "Perspective",
+                                            "Skew",
+                                            "MakeTexture",
+                                            "MakeShadow",
+                                            "MakeBump",
+                                            "MakeLatLongEnvironment",
+                                            "MakeCubeFaceEnvironment",
+                                            "ColorSamples",
+                                            "Bound",
+                                            "PixelVariance",
+                                            "ErrorHandler",
+                                            "ArchiveBegin",
+                                            "ArchiveEnd",
+                                            "Resource",
+                                            "ResourceBegin",
+                                            "ResourceEnd",
+                                            "IfBegin",
+                                            "IfEnd",
+                                            "Else",
+                                            "ElseIf",
+                                            "Camera",
+                                            "DisplayChannel",
+                                            "System"};
 
 bool is_numeric_spelling(const std::string& s) {
   size_t i = (!s.empty() && (s[0] == '+' || s[0] == '-')) ? 1 : 0;
@@ -108,8 +154,7 @@ void Parser::check_params(const Request& r, const std::vector<Param>& params,
     bool found = false;
     for (const char* k : known) found = found || p.name == k;
     if (!found && first_time("param " + r.name + "\n" + p.name))
-      warn_at(r.file, p.line, p.column,
-              r.name + ": unknown parameter \"" + p.name + "\" ignored");
+      warn_at(r.file, p.line, p.column, r.name + ": unknown parameter \"" + p.name + "\" ignored");
   }
 }
 
@@ -151,9 +196,10 @@ void Parser::pop_block(const Request& r, BlockKind kind) {
                    block_begin_name(kind));
   const Block& top = blocks_.back();
   if (top.kind != kind)
-    fail_at(r, std::string("unbalanced ") + block_end_name(kind) + ": the innermost open block is " +
-                   block_begin_name(top.kind) + " at " + top.file + ":" + std::to_string(top.line) +
-                   " (expected " + block_end_name(top.kind) + ")");
+    fail_at(r, std::string("unbalanced ") + block_end_name(kind) +
+                   ": the innermost open block is " + block_begin_name(top.kind) + " at " +
+                   top.file + ":" + std::to_string(top.line) + " (expected " +
+                   block_end_name(top.kind) + ")");
   if (kind != BlockKind::kTransform) attributes = top.attributes;
   ctm = top.ctm;
   if (kind == BlockKind::kAttribute || kind == BlockKind::kTransform) --transform_depth_;
@@ -163,7 +209,8 @@ void Parser::pop_block(const Request& r, BlockKind kind) {
 void Parser::push_archive(const Request& r, const std::string& name) {
   std::filesystem::path p(name);
   std::string path = name;
-  if (p.is_relative() && current_dir() != ".") path = (std::filesystem::path(current_dir()) / p).string();
+  if (p.is_relative() && current_dir() != ".")
+    path = (std::filesystem::path(current_dir()) / p).string();
   if (static_cast<int>(sources_.size()) > options.max_nesting)
     fail_at(r, "ReadArchive nesting deeper than the limit of " +
                    std::to_string(options.max_nesting) + " (recursive archive?)");
@@ -215,8 +262,7 @@ void Parser::read_arguments(Tokenizer& tk, Request& r) {
         Value::Kind kind = el.type == TokenType::kNumber ? Value::kNumber : Value::kString;
         if (typed && kind != v.kind)
           throw_rib_error(tk.file(), el.line, el.column,
-                          r.name + ": array mixes numbers and strings (got " + describe(el) +
-                              ")");
+                          r.name + ": array mixes numbers and strings (got " + describe(el) + ")");
         typed = true;
         v.kind = kind;
         if (kind == Value::kNumber) {
@@ -241,8 +287,7 @@ bool Parser::read_request(Request& r) {
       continue;
     }
     if (t.type != TokenType::kWord)
-      throw_rib_error(tk.file(), t.line, t.column,
-                      "expected a request name, got " + describe(t));
+      throw_rib_error(tk.file(), t.line, t.column, "expected a request name, got " + describe(t));
     Token word = tk.next();
     r.name = std::move(word.text);
     r.file = tk.file();
@@ -273,8 +318,8 @@ void Parser::run(std::string text, const std::string& name, const std::string& b
                         block_end_name(b.kind) + " before the end of " + name);
   }
   for (const auto& [kind, count] : skipped_)
-    warn_at(name, 0, 0, "skipped " + std::to_string(count) + " " + kind +
-                            " primitive(s): not supported yet");
+    warn_at(name, 0, 0,
+            "skipped " + std::to_string(count) + " " + kind + " primitive(s): not supported yet");
   update_camera(scene.options);
 }
 
@@ -309,10 +354,18 @@ void Parser::add_patch(const Request& r, const BezierPatch<double>& object_patch
   }
   bool negative = glm::determinant(glm::dmat3(m)) < 0;
   switch (attributes.orientation) {
-    case Orientation::kOutside: prim.flip_normal = negative; break;
-    case Orientation::kInside: prim.flip_normal = !negative; break;
-    case Orientation::kLeftHanded: prim.flip_normal = false; break;
-    case Orientation::kRightHanded: prim.flip_normal = true; break;
+    case Orientation::kOutside:
+      prim.flip_normal = negative;
+      break;
+    case Orientation::kInside:
+      prim.flip_normal = !negative;
+      break;
+    case Orientation::kLeftHanded:
+      prim.flip_normal = false;
+      break;
+    case Orientation::kRightHanded:
+      prim.flip_normal = true;
+      break;
   }
   prim.u_range[0] = u0, prim.u_range[1] = u1, prim.v_range[0] = v0, prim.v_range[1] = v1;
   prim.material = material_index();

@@ -94,7 +94,7 @@ class Parser {
   Attributes attributes;
   glm::dmat4 ctm{1.0};  // object -> world inside the world; the camera transform before it
   std::map<std::string, glm::dmat4> coordinate_systems;  // CoordinateSystem, as object->world
-  bool in_world = false;      // between WorldBegin and WorldEnd
+  bool in_world = false;                                 // between WorldBegin and WorldEnd
   bool world_done = false;    // a WorldEnd was seen: later worlds are ignored
   bool ignore_world = false;  // inside a second world
   glm::dmat4 camera_{1.0};    // world -> camera, fixed at WorldBegin

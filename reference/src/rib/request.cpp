@@ -30,20 +30,26 @@ void fail_at(const Request& r, int line, int column, const std::string& what) {
 void fail_at(const Request& r, const Value& v, const std::string& what) {
   fail_at(r, v.line, v.column, what);
 }
-void fail_at(const Request& r, const std::string& what) { fail_at(r, r.line, r.column, what); }
+void fail_at(const Request& r, const std::string& what) {
+  fail_at(r, r.line, r.column, what);
+}
 
 std::vector<double> param_numbers(const Request& r, const Param& p, size_t count) {
   const Value& v = p.value;
   if (!v.is_numeric())
-    fail_at(r, v, "parameter \"" + p.name + "\" expects " + std::to_string(count) + " number" +
-                      (count == 1 ? "" : "s") + ", got " + v.describe());
+    fail_at(r, v,
+            "parameter \"" + p.name + "\" expects " + std::to_string(count) + " number" +
+                (count == 1 ? "" : "s") + ", got " + v.describe());
   if (v.numbers.size() != count)
-    fail_at(r, v, "parameter \"" + p.name + "\" expects " + std::to_string(count) + " number" +
-                      (count == 1 ? "" : "s") + ", got " + std::to_string(v.numbers.size()));
+    fail_at(r, v,
+            "parameter \"" + p.name + "\" expects " + std::to_string(count) + " number" +
+                (count == 1 ? "" : "s") + ", got " + std::to_string(v.numbers.size()));
   return v.numbers;
 }
 
-double param_number(const Request& r, const Param& p) { return param_numbers(r, p, 1)[0]; }
+double param_number(const Request& r, const Param& p) {
+  return param_numbers(r, p, 1)[0];
+}
 
 std::string param_string(const Request& r, const Param& p) {
   const Value& v = p.value;
@@ -94,16 +100,16 @@ std::vector<double> ArgReader::numbers(size_t n, const char* what) {
     if (!first.is_numeric())
       fail_at(r_, first, "expected " + expected + ", got " + first.describe());
     if (first.numbers.size() != n)
-      fail_at(r_, first, "expected " + expected + ", got an array of " +
-                             std::to_string(first.numbers.size()));
+      fail_at(r_, first,
+              "expected " + expected + ", got an array of " + std::to_string(first.numbers.size()));
     ++i_;
     return first.numbers;
   }
   std::vector<double> out;
   while (out.size() < n) {
     if (at_end())
-      fail_at(r_, "missing arguments: expected " + expected + ", got " +
-                      std::to_string(out.size()));
+      fail_at(r_,
+              "missing arguments: expected " + expected + ", got " + std::to_string(out.size()));
     const Value& v = r_.args[i_];
     if (v.is_array || !v.is_numeric())
       fail_at(r_, v, "expected " + expected + ", got " + v.describe());
@@ -138,8 +144,7 @@ std::vector<Param> ArgReader::params() {
 }
 
 void ArgReader::finish() {
-  if (!at_end())
-    fail_at(r_, r_.args[i_], "unexpected extra argument: " + r_.args[i_].describe());
+  if (!at_end()) fail_at(r_, r_.args[i_], "unexpected extra argument: " + r_.args[i_].describe());
 }
 
 }  // namespace reyes::rib

@@ -21,12 +21,18 @@ void throw_rib_error(const std::string& file, int line, int column, const std::s
 
 std::string describe(const Token& t) {
   switch (t.type) {
-    case TokenType::kWord: return "request '" + t.text + "'";
-    case TokenType::kString: return "string \"" + t.text + "\"";
-    case TokenType::kNumber: return "number " + t.text;
-    case TokenType::kArrayBegin: return "'['";
-    case TokenType::kArrayEnd: return "']'";
-    case TokenType::kEnd: break;
+    case TokenType::kWord:
+      return "request '" + t.text + "'";
+    case TokenType::kString:
+      return "string \"" + t.text + "\"";
+    case TokenType::kNumber:
+      return "number " + t.text;
+    case TokenType::kArrayBegin:
+      return "'['";
+    case TokenType::kArrayEnd:
+      return "']'";
+    case TokenType::kEnd:
+      break;
   }
   return "end of file";
 }
@@ -132,17 +138,35 @@ Token Tokenizer::scan_string() {
       advance();
       continue;
     }
-    advance();  // the backslash
+    advance();                           // the backslash
     if (pos_ >= text_.size()) continue;  // reported as unterminated above
     char e = text_[pos_];
     switch (e) {
-      case 'n': t.text += '\n'; break;
-      case 't': t.text += '\t'; break;
-      case 'r': t.text += '\r'; break;
-      case 'b': t.text += '\b'; break;
-      case 'f': t.text += '\f'; break;
-      case '\n': break;  // line continuation
-      case '0': case '1': case '2': case '3': case '4': case '5': case '6': case '7': {
+      case 'n':
+        t.text += '\n';
+        break;
+      case 't':
+        t.text += '\t';
+        break;
+      case 'r':
+        t.text += '\r';
+        break;
+      case 'b':
+        t.text += '\b';
+        break;
+      case 'f':
+        t.text += '\f';
+        break;
+      case '\n':
+        break;  // line continuation
+      case '0':
+      case '1':
+      case '2':
+      case '3':
+      case '4':
+      case '5':
+      case '6':
+      case '7': {
         int value = 0, digits = 0;
         while (digits < 3 && pos_ < text_.size() && text_[pos_] >= '0' && text_[pos_] <= '7') {
           value = value * 8 + (text_[pos_] - '0');
@@ -152,7 +176,9 @@ Token Tokenizer::scan_string() {
         t.text += static_cast<char>(value);
         continue;
       }
-      default: t.text += e; break;  // \" \\ and any other escaped character stand for themselves
+      default:
+        t.text += e;
+        break;  // \" \\ and any other escaped character stand for themselves
     }
     advance();
   }

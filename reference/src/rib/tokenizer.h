@@ -10,7 +10,7 @@ enum class TokenType { kWord, kString, kNumber, kArrayBegin, kArrayEnd, kEnd };
 
 struct Token {
   TokenType type = TokenType::kEnd;
-  std::string text;  // the word, the string's contents (escapes resolved) or the number's spelling
+  std::string text;   // the word, the string's contents (escapes resolved) or the number's spelling
   double number = 0;  // kNumber only; may be NaN or +-Inf (spelled nan/inf, or an overflow)
   int line = 0, column = 0;
 };

@@ -8,10 +8,9 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "reyes/io/image.h"
 #include "reyes/pipeline/stage_data.h"
@@ -23,10 +22,10 @@ enum class DumpDiffStatus : int { kEqual = 0, kExplained = 1, kFail = 2 };
 const char* dump_diff_status_name(DumpDiffStatus s);
 
 struct DumpDiffOptions {
-  double color_tolerance = 1e-4;     // absolute, per channel (Ci and sample colours)
-  int64_t max_ulps = 4;              // grid P and N, in the dumps' precision
-  int64_t max_depth_ulps = 4;        // sample depth (always float)
-  double threshold_relative = 1e-5;  // "within float error" of a split threshold
+  double color_tolerance = 1e-4;           // absolute, per channel (Ci and sample colours)
+  int64_t max_ulps = 4;                    // grid P and N, in the dumps' precision
+  int64_t max_depth_ulps = 4;              // sample depth (always float)
+  double threshold_relative = 1e-5;        // "within float error" of a split threshold
   double mixed_precision_relative = 1e-3;  // float vs double: largest relative P/N error allowed
   size_t max_examples = 20;
 };
@@ -43,7 +42,7 @@ struct LeafRegion {
 
 struct LeafStageDiff {
   uint64_t leaves_a = 0, leaves_b = 0, matched = 0, only_a = 0, only_b = 0;
-  uint64_t outcome_mismatch = 0;  // matched key, different outcome
+  uint64_t outcome_mismatch = 0;    // matched key, different outcome
   uint64_t metric_differences = 0;  // matched, metric_u/metric_v bits differ (informational)
   std::vector<LeafRegion> regions;
   uint64_t regions_explained = 0, regions_failed = 0;

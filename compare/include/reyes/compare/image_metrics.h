@@ -4,10 +4,9 @@
 
 #include <cstdint>
 #include <limits>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "reyes/io/image.h"
 
@@ -58,7 +57,7 @@ struct DiffResult {
   // Over every compared (pixel, channel) value where both images are finite.
   double mean_abs_error = 0, rmse = 0;
   double psnr = std::numeric_limits<double>::infinity();  // peak 1, values clamped to [0,1]
-  double rel_mse = 0;      // mean((t-r)^2 / (r^2 + 1e-2))
+  double rel_mse = 0;                                     // mean((t-r)^2 / (r^2 + 1e-2))
   bool identical = false;  // every compared value equal (bitwise-equal non-finite values too)
 
   double max_abs_error = 0;  // its place (-1 when no finite value)

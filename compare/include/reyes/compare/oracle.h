@@ -17,10 +17,9 @@
 
 #include <array>
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "reyes/io/image.h"
 #include "reyes/pipeline/stage_data.h"
@@ -41,15 +40,15 @@ const char* oracle_category_name(OracleCategory c);
 
 // Per-sample flags stored beside the category.
 enum OracleSampleFlags : uint8_t {
-  kOracleEdgeBand = 0x10,        // within the edge band of an involved triangle
-  kOracleRuleViolation = 0x20,   // the exact fill rule contradicts the rasterizer
+  kOracleEdgeBand = 0x10,       // within the edge band of an involved triangle
+  kOracleRuleViolation = 0x20,  // the exact fill rule contradicts the rasterizer
 };
 
 struct OracleOptions {
-  double depth_tolerance = 1e-5;  // relative: |z_r - z_e| <= tol * max(z_r, z_e)
-  int64_t edge_band_units = 2;    // fixed-point units (1/256 px)
+  double depth_tolerance = 1e-5;       // relative: |z_r - z_e| <= tol * max(z_r, z_e)
+  int64_t edge_band_units = 2;         // fixed-point units (1/256 px)
   bool keep_sample_categories = true;  // fill OracleResult::sample_flags (maps need it)
-  size_t max_examples = 20;       // per category
+  size_t max_examples = 20;            // per category
 };
 
 struct OracleExample {
@@ -57,10 +56,10 @@ struct OracleExample {
   int px, py, s;
   OracleCategory category;
   bool edge_band, rule_violation;
-  uint32_t raster_grid, raster_mp;       // ~0u when empty
+  uint32_t raster_grid, raster_mp;  // ~0u when empty
   uint32_t embree_grid, embree_mp, embree_tri;
   float raster_depth, embree_depth;
-  double edge_distance_units;            // to the nearest edge of an involved triangle
+  double edge_distance_units;  // to the nearest edge of an involved triangle
 };
 
 struct OracleResult {
@@ -69,9 +68,9 @@ struct OracleResult {
   int width = 0, height = 0, spp = 0;
   uint64_t samples = 0;
   uint64_t triangles = 0, micropolygons = 0;
-  uint64_t skipped_guard_band = 0;      // micropolygons
-  uint64_t culled_backfacing = 0;       // triangles (Sides 1)
-  uint64_t degenerate = 0;              // zero-area triangles
+  uint64_t skipped_guard_band = 0;  // micropolygons
+  uint64_t culled_backfacing = 0;   // triangles (Sides 1)
+  uint64_t degenerate = 0;          // zero-area triangles
   int motion_keys = 1;
   // Per category: all samples, those in the edge band, and edge-band fill-rule violations.
   std::array<uint64_t, kOracleCategoryCount> count{}, edge_band{}, rule_violations{};

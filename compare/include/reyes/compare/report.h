@@ -3,10 +3,9 @@
 // base64 PNG data URIs, no network, no JavaScript). See docs/verification.md.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace reyes {
 
@@ -21,15 +20,15 @@ struct ReportImage {
 };
 
 struct ReportCheck {
-  std::string name;     // e.g. "oracle (cpu)"
-  std::string kind;     // render | oracle | dump_diff | image | drift | physical
+  std::string name;  // e.g. "oracle (cpu)"
+  std::string kind;  // render | oracle | dump_diff | image | drift | physical
   Verdict verdict = Verdict::kPass;
-  std::string summary;  // one line
+  std::string summary;                                       // one line
   std::vector<std::pair<std::string, std::string>> metrics;  // the table, in order
   std::vector<ReportImage> images;
   std::vector<std::string> commands;  // reproduce / regenerate
-  std::string details;  // preformatted text (summary tables)
-  nlohmann::json json;  // machine-readable details
+  std::string details;                // preformatted text (summary tables)
+  nlohmann::json json;                // machine-readable details
 };
 
 struct Report {
@@ -42,7 +41,7 @@ std::string base64_encode(const std::vector<unsigned char>& bytes);
 std::vector<unsigned char> encode_png(const ReportImage& image);  // PNG file bytes
 
 nlohmann::json report_to_json(const Report& report);
-std::string report_to_html(const Report& report);  // failures first
+std::string report_to_html(const Report& report);                 // failures first
 void write_report(const std::string& dir, const Report& report);  // report.json + report.html
 
 }  // namespace reyes

@@ -17,9 +17,9 @@ struct VerifyOptions {
   std::string scene_path;
   std::vector<std::string> backends = {"cpu"};  // "cpu", "gpu"
   std::string report_dir = "out/verify";
-  std::string ref_dir;  // default: <scene dir>/ref
-  bool drift = true;    // float-vs-double drift of the reference
-  bool physical = true; // the physical (tessellated-surface) check, informational
+  std::string ref_dir;   // default: <scene dir>/ref
+  bool drift = true;     // float-vs-double drift of the reference
+  bool physical = true;  // the physical (tessellated-surface) check, informational
   int tessellation = 32;
   std::string overrides;  // the render options as typed, for the reproduce commands
   bool quiet = false;

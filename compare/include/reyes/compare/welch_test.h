@@ -5,10 +5,9 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "reyes/compare/image_metrics.h"  // DiffVerdict
 #include "reyes/io/image.h"
@@ -24,8 +23,12 @@ inline const std::vector<std::string>& default_moment_colours() {
   static const std::vector<std::string> kRGB = {"R", "G", "B"};
   return kRGB;
 }
-inline std::string moment_sum_name(const std::string& c) { return c + ".sum"; }
-inline std::string moment_sumsq_name(const std::string& c) { return c + ".sumsq"; }
+inline std::string moment_sum_name(const std::string& c) {
+  return c + ".sum";
+}
+inline std::string moment_sumsq_name(const std::string& c) {
+  return c + ".sumsq";
+}
 constexpr const char* kMomentCountName = "count";
 
 // "R.sum", "R.sumsq", "G.sum", ..., "count".
@@ -93,8 +96,8 @@ struct WelchOptions {
 
 struct WelchPixel {
   int x = 0, y = 0;
-  double p = 1;           // the pixel's Sidak-corrected p over its channels
-  std::string channel;    // the channel with the smallest p
+  double p = 1;         // the pixel's Sidak-corrected p over its channels
+  std::string channel;  // the channel with the smallest p
   double mean_a = 0, mean_b = 0, t = 0, df = 0;
 };
 
@@ -110,15 +113,15 @@ struct WelchResult {
   int64_t constant_pixels = 0;  // both images constant and equal there: not tested, pass
   int64_t skipped_pixels = 0;   // fewer than 2 samples in an image: not tested
   double alpha = 0.01, alpha_per_test = 0;
-  int64_t failing_pixels = 0;   // tested pixels with p < alpha_per_test
-  double pass_fraction = 1;     // (tested - failing) / tested
+  int64_t failing_pixels = 0;  // tested pixels with p < alpha_per_test
+  double pass_fraction = 1;    // (tested - failing) / tested
   double min_p = 1;
-  std::vector<WelchPixel> worst;  // smallest p first
+  std::vector<WelchPixel> worst;   // smallest p first
   std::vector<double> mean_shift;  // per channel: mean over tested pixels of mean_a - mean_b
 
   std::vector<int64_t> histogram;  // of the tested pixels' p, bins over [0, 1]
   double chi_square = 0, chi_square_dof = 0, uniformity_p = 1;  // histogram vs uniform
-  int64_t small_p_count = 0;   // p in the first bin
+  int64_t small_p_count = 0;                                    // p in the first bin
   double small_p_expected = 0;
   double small_p_excess_p = 1;  // binomial P(X >= small_p_count) under the null
 

@@ -35,8 +35,8 @@ REYES_HDI void bernstein3_derivative(T t, T dw[4]) {
 }
 
 template <typename T>
-REYES_HDI Vec3<T> weighted4(const Vec3<T>& a, const Vec3<T>& b, const Vec3<T>& c,
-                            const Vec3<T>& d, const T w[4]) {
+REYES_HDI Vec3<T> weighted4(const Vec3<T>& a, const Vec3<T>& b, const Vec3<T>& c, const Vec3<T>& d,
+                            const T w[4]) {
   return Vec3<T>(a.x * w[0] + b.x * w[1] + c.x * w[2] + d.x * w[3],
                  a.y * w[0] + b.y * w[1] + c.y * w[2] + d.y * w[3],
                  a.z * w[0] + b.z * w[1] + c.z * w[2] + d.z * w[3]);

@@ -45,9 +45,9 @@ REYES_HDI bool edge_owned(FixedPoint2 a, FixedPoint2 b) {
 // A triangle ready for coverage tests: vertices ordered so the area is positive.
 struct EdgeTriangle {
   FixedPoint2 v[3];
-  int64_t area;      // twice the area, > 0
-  int order[3];      // which input vertex each of v[] is
-  int64_t bias[3];   // 0 if edge i (opposite vertex i) is owned, else 1
+  int64_t area;     // twice the area, > 0
+  int order[3];     // which input vertex each of v[] is
+  int64_t bias[3];  // 0 if edge i (opposite vertex i) is owned, else 1
   int64_t min_x, min_y, max_x, max_y;
 };
 
@@ -94,8 +94,7 @@ REYES_HDI bool triangle_covers(const EdgeTriangle& t, int64_t px, int64_t py, in
 // Interpolates a per-vertex scalar (inputs in the caller's original vertex order).
 template <typename T>
 REYES_HDI T interpolate(const EdgeTriangle& t, const int64_t e[3], const T value[3]) {
-  return (T(e[0]) * value[t.order[0]] + T(e[1]) * value[t.order[1]] +
-          T(e[2]) * value[t.order[2]]) /
+  return (T(e[0]) * value[t.order[0]] + T(e[1]) * value[t.order[1]] + T(e[2]) * value[t.order[2]]) /
          T(t.area);
 }
 

@@ -28,6 +28,8 @@ REYES_HDI uint32_t hash5(uint32_t a, uint32_t b, uint32_t c, uint32_t d, uint32_
 }
 
 // Uniform in [0, 1) with 24 bits: exactly representable in float.
-REYES_HDI float unit_float(uint32_t h) { return float(h >> 8) * (1.0f / 16777216.0f); }
+REYES_HDI float unit_float(uint32_t h) {
+  return float(h >> 8) * (1.0f / 16777216.0f);
+}
 
 }  // namespace reyes

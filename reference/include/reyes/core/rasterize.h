@@ -74,8 +74,7 @@ REYES_HD uint32_t rasterize_micropolygon(const RasterTarget& target,
       idx[2] = tmp;
     }
     EdgeTriangle t;
-    if (!setup_triangle(corner[idx[0]].p, corner[idx[1]].p, corner[idx[2]].p, cull_backfacing,
-                        t))
+    if (!setup_triangle(corner[idx[0]].p, corner[idx[1]].p, corner[idx[2]].p, cull_backfacing, t))
       continue;
     int64_t px0 = floor_div_subpixel(t.min_x), px1 = floor_div_subpixel(t.max_x);
     int64_t py0 = floor_div_subpixel(t.min_y), py1 = floor_div_subpixel(t.max_y);

@@ -11,9 +11,9 @@ namespace reyes {
 
 enum class LeafOutcome : uint8_t {
   kDiced = 0,
-  kCulledFrustum = 1,   // outside the screen (with filter padding) or the near/far range
-  kCulledBackface = 2,  // Sides 1 and every micropolygon of its grid faces away
-  kEyeSplitDropped = 3, // still crossed the near plane after the eyesplits limit
+  kCulledFrustum = 1,    // outside the screen (with filter padding) or the near/far range
+  kCulledBackface = 2,   // Sides 1 and every micropolygon of its grid faces away
+  kEyeSplitDropped = 3,  // still crossed the near plane after the eyesplits limit
 };
 
 // A patch on its way through Bound/Split: a dyadic piece [u0,u1]x[v0,v1] of primitive prim_id.
@@ -32,9 +32,9 @@ struct LeafRecord {
   float u0, u1, v0, v1;
   uint16_t depth;
   uint8_t eye_splits;
-  uint8_t outcome;     // LeafOutcome
-  uint16_t nu, nv;     // dice rate (micropolygons along u and v); 0 when not diced
-  uint16_t forced;     // 1 when diced at the split-depth limit with a clamped rate
+  uint8_t outcome;  // LeafOutcome
+  uint16_t nu, nv;  // dice rate (micropolygons along u and v); 0 when not diced
+  uint16_t forced;  // 1 when diced at the split-depth limit with a clamped rate
   uint16_t reserved;
   float metric_u, metric_v;  // projected control-polygon length / sqrt(shading rate)
 };
@@ -82,6 +82,8 @@ REYES_HDI uint64_t visibility_key(float depth, uint32_t id) {
   return (uint64_t(float_bits(depth)) << 32) | uint64_t(id);
 }
 constexpr uint64_t kEmptyKey = ~uint64_t(0);
-REYES_HDI float key_depth(uint64_t key) { return bits_float(uint32_t(key >> 32)); }
+REYES_HDI float key_depth(uint64_t key) {
+  return bits_float(uint32_t(key >> 32));
+}
 
 }  // namespace reyes

@@ -11,9 +11,9 @@ namespace reyes {
 
 // How time and lens positions vary between pixels (the paper's three strategies).
 enum class TimeLensStrategy : int32_t {
-  kCoherent = 0,     // sample index s has the same (time, lens) in every pixel
-  kRandom = 1,       // independent per pixel and sample
-  kRepetitive = 2,   // a random pattern repeated over k x k pixel tiles
+  kCoherent = 0,    // sample index s has the same (time, lens) in every pixel
+  kRandom = 1,      // independent per pixel and sample
+  kRepetitive = 2,  // a random pattern repeated over k x k pixel tiles
 };
 
 struct SamplerParams {
@@ -31,7 +31,13 @@ struct SampleRecord {
   float time, lens_u, lens_v;
 };
 
-enum SampleDimension : uint32_t { kDimX = 0, kDimY = 1, kDimTime = 2, kDimLensU = 3, kDimLensV = 4 };
+enum SampleDimension : uint32_t {
+  kDimX = 0,
+  kDimY = 1,
+  kDimTime = 2,
+  kDimLensU = 3,
+  kDimLensV = 4
+};
 
 // Position of sample s of pixel (px, py) in fixed point (1/256 px): stratified, jittered.
 REYES_HDI void sample_position(const SamplerParams& p, int px, int py, int s, int32_t& x,

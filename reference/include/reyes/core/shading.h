@@ -15,9 +15,9 @@ enum class SurfaceType : int32_t {
   kMatte = 1,
   kPlastic = 2,
   kMetal = 3,
-  kShowNormal = 4,  // debug: N mapped to [0,1]^3
-  kShowUV = 5,      // debug: (u, v, 0) of the primitive's parameter space
-  kShowGrid = 6,    // debug: a flat colour per grid (hash of the grid id)
+  kShowNormal = 4,        // debug: N mapped to [0,1]^3
+  kShowUV = 5,            // debug: (u, v, 0) of the primitive's parameter space
+  kShowGrid = 6,          // debug: a flat colour per grid (hash of the grid id)
   kShowMicropolygon = 7,  // debug: a colour per micropolygon (hash of its id)
   kDefault = 8,  // RenderMan's defaultsurface: Cs * (0.2 + 0.8 * facing ratio), needs no light
 };
@@ -66,7 +66,7 @@ REYES_HD Vec3<T> shade_vertex(const Material& m, const Light* lights, int light_
                               Vec3<T> N, const ShadingPoint& sp) {
   const Vec3<T> up(T(0), T(0), T(-1));
   Vec3<T> Nn = normalize_or(N, up);
-  Vec3<T> V = normalize_or(-P, up);  // towards the eye
+  Vec3<T> V = normalize_or(-P, up);           // towards the eye
   Vec3<T> Nf = dot(Nn, V) < T(0) ? -Nn : Nn;  // faceforward
   Vec3<T> Cs = vec3_of<T>(m.Cs), Os = vec3_of<T>(m.Os);
   switch (m.surface) {

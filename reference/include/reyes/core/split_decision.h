@@ -16,8 +16,8 @@ struct SplitParams {
   T micropolygon_side = T(1);  // sqrt(shading rate), in pixels
   int grid_size = 256;         // most micropolygons per grid
   int eye_split_limit = 10;
-  int max_depth = 48;          // total splits; past it the patch is diced at a clamped rate
-  T cull_padding = T(2);       // pixels added around the screen: filter radius and a margin
+  int max_depth = 48;     // total splits; past it the patch is diced at a clamped rate
+  T cull_padding = T(2);  // pixels added around the screen: filter radius and a margin
 };
 
 enum class BoundAction : int32_t {

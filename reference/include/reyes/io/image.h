@@ -17,7 +17,9 @@ struct Image {
 
   Image() = default;
   Image(int w, int h, std::vector<std::string> names)
-      : width(w), height(h), channels(std::move(names)),
+      : width(w),
+        height(h),
+        channels(std::move(names)),
         data(size_t(w) * size_t(h) * channels.size(), 0.0f) {}
 
   int channel_count() const { return int(channels.size()); }

@@ -15,8 +15,8 @@ float filter_weight(const PixelFilter& filter, float x, float y);
 struct ResolvedSamples {
   int width = 0, height = 0;
   SamplerParams sampler;
-  std::vector<float> color;     // 3 per sample (0 when uncovered)
-  std::vector<float> depth;     // camera z (or +inf when uncovered)
+  std::vector<float> color;  // 3 per sample (0 when uncovered)
+  std::vector<float> depth;  // camera z (or +inf when uncovered)
   std::vector<unsigned char> covered;
   std::vector<int32_t> sample_xy;  // fixed-point positions, 2 per sample (see sample_table)
 };

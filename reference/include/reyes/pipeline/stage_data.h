@@ -13,7 +13,7 @@
 namespace reyes {
 
 struct GridHeader {
-  uint32_t leaf_index;     // into StageData::leaves
+  uint32_t leaf_index;  // into StageData::leaves
   uint32_t prim_id;
   uint16_t nu, nv;         // micropolygons; (nu+1)*(nv+1) vertices, row-major along u
   uint32_t vertex_offset;  // first vertex in the vertex arrays
@@ -24,17 +24,17 @@ enum GridFlags : uint32_t { kGridSidesOne = 1u, kGridFlipNormal = 2u };
 
 // One sample of the final sample buffer.
 struct SampleDumpRecord {
-  uint64_t key;      // visibility key (kEmptyKey when uncovered)
-  uint32_t grid;     // canonical grid index of the winner (~0u when uncovered)
-  uint32_t mp;       // micropolygon index in that grid, j * nu + i
+  uint64_t key;   // visibility key (kEmptyKey when uncovered)
+  uint32_t grid;  // canonical grid index of the winner (~0u when uncovered)
+  uint32_t mp;    // micropolygon index in that grid, j * nu + i
   float color[3];
   uint32_t reserved = 0;  // explicit padding, so records (and dump files) are deterministic
 };
 
 // Everything needed to interpret the records: how samples were placed, how P projects.
 struct FrameInfo {
-  std::string backend = "cpu";     // "cpu" or "gpu"
-  std::string precision = "float"; // scalar type of P and N: "float" or "double"
+  std::string backend = "cpu";      // "cpu" or "gpu"
+  std::string precision = "float";  // scalar type of P and N: "float" or "double"
   std::string scene;
   int width = 0, height = 0;
   SamplerParams sampler;
@@ -50,9 +50,9 @@ struct StageData {
   std::vector<GridHeader> grids;   // one per diced leaf, in leaf order
   // Per vertex, indexed by GridHeader::vertex_offset. Values are exactly the renderer's
   // (float values widen to double exactly).
-  std::vector<double> P, N;        // camera space, 3 per vertex
-  std::vector<float> u, v;         // primitive parameters
-  std::vector<float> Ci, Oi;       // shaded colour and opacity, 3 per vertex
+  std::vector<double> P, N;               // camera space, 3 per vertex
+  std::vector<float> u, v;                // primitive parameters
+  std::vector<float> Ci, Oi;              // shaded colour and opacity, 3 per vertex
   std::vector<SampleDumpRecord> samples;  // width * height * spp, pixel-major
 };
 

@@ -27,19 +27,19 @@ struct RenderOptions {
   float pixel_aspect = 1;
   float frame_aspect = 0;  // FrameAspectRatio; 0 = from the resolution
   bool screen_window_set = false;
-  double screen_window[4] = {-1, 1, -1, 1};  // left right bottom top
+  double screen_window[4] = {-1, 1, -1, 1};           // left right bottom top
   Projection projection = Projection::kOrthographic;  // the RenderMan default
   float fov = 90;                                     // degrees, Projection "perspective" "fov"
   double near_clip = 1e-3, far_clip = 1e30;           // Clipping (see README for the default)
-  int pixel_samples_x = 2, pixel_samples_y = 2;  // PixelSamples (RenderMan default 2 2)
-  float shading_rate = 1;                         // ShadingRate: micropolygon area in pixels
+  int pixel_samples_x = 2, pixel_samples_y = 2;       // PixelSamples (RenderMan default 2 2)
+  float shading_rate = 1;                             // ShadingRate: micropolygon area in pixels
   PixelFilter filter;
   float exposure_gain = 1, exposure_gamma = 1;
-  bool jitter = true;              // Hider "hidden" "jitter"
-  int grid_size = 256;             // Option "limits" "gridsize": micropolygons per grid
-  int eye_splits = 10;             // Option "limits" "eyesplits"
-  int bucket_size[2] = {16, 16};   // Option "limits" "bucketsize" (accepted; whole-frame sampler)
-  std::string display_name;        // Display: the default output file
+  bool jitter = true;             // Hider "hidden" "jitter"
+  int grid_size = 256;            // Option "limits" "gridsize": micropolygons per grid
+  int eye_splits = 10;            // Option "limits" "eyesplits"
+  int bucket_size[2] = {16, 16};  // Option "limits" "bucketsize" (accepted; whole-frame sampler)
+  std::string display_name;       // Display: the default output file
   std::string display_type, display_mode;
 };
 
@@ -49,10 +49,10 @@ struct Primitive {
   // Parameter range this patch covers in the patch it came from (PatchMesh pieces keep the
   // range of their mesh cell so `showuv` and texture-like shading are continuous).
   float u_range[2] = {0, 1}, v_range[2] = {0, 1};
-  int32_t material = 0;     // index into Scene::materials
-  int32_t sides = 2;        // Sides 1 or 2
-  bool flip_normal = false; // Orientation/handedness: true when N = -(dPdu x dPdv) faces out
-  uint32_t source_line = 0; // RIB line of the Patch/PatchMesh request, for messages
+  int32_t material = 0;      // index into Scene::materials
+  int32_t sides = 2;         // Sides 1 or 2
+  bool flip_normal = false;  // Orientation/handedness: true when N = -(dPdu x dPdv) faces out
+  uint32_t source_line = 0;  // RIB line of the Patch/PatchMesh request, for messages
 };
 
 // Derives the camera (screen window, field of view, clipping) from the RIB options, following
@@ -85,7 +85,7 @@ struct Scene {
   std::vector<Material> materials;  // materials[0] always exists (the default surface)
   std::vector<Light> lights;        // camera space
   std::vector<Primitive> primitives;
-  std::string source_path;          // the RIB file it was read from
+  std::string source_path;            // the RIB file it was read from
   std::vector<std::string> warnings;  // one line per warning (already printed when parsed)
 };
 
