@@ -93,8 +93,12 @@ Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bo
       for (int s = 0; s < spp; ++s) {
         size_t si = (size_t(y) * W + x) * spp + s;
         if (rs.covered[si] && rs.depth[si] < zmin) zmin = rs.depth[si];
+        if (!moments) continue;
         for (int c = 0; c < 3; ++c) {
-          double v = rs.color[si * 3 + c];
+          // Moments of the exposed sample values: the quantity the image shows.
+          float e = rs.color[si * 3 + c] * gain;
+          if (gamma != 1.0f) e = e > 0 ? std::pow(e, 1.0f / gamma) : 0.0f;
+          const double v = e;
           sum[c] += v;
           sumsq[c] += v * v;
         }
