@@ -36,8 +36,9 @@ struct Series {
   double median() const {
     std::vector<double> v = ms;
     std::sort(v.begin(), v.end());
-    return v.empty() ? 0 : (v.size() % 2 ? v[v.size() / 2]
-                                         : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+    return v.empty()
+               ? 0
+               : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
   }
   double min() const { return ms.empty() ? 0 : *std::min_element(ms.begin(), ms.end()); }
   double max() const { return ms.empty() ? 0 : *std::max_element(ms.begin(), ms.end()); }
@@ -119,9 +120,9 @@ int run_bench(const BenchArgs& a) {
     }
   }
 #else
-  if (a.backend == "gpu") {
-    std::cerr << "reyes bench: this build has no GPU backend\n";
-    return 2;
+  if (want_gpu) {
+    std::cerr << "reyes bench: --backend " << a.backend << ": this build has no GPU backend\n";
+    if (a.backend == "gpu") return 2;
   }
 #endif
   if (want_cpu) {
@@ -188,7 +189,8 @@ int run_bench(const BenchArgs& a) {
   for (const Series& s : series) {
     if (s.name == "cpu") continue;
     std::printf("%s stages (median ms):", s.name.c_str());
-    for (const auto& kv : s.stage_ms) std::printf(" %s %.3f", kv.first.c_str(), median_of(kv.second));
+    for (const auto& kv : s.stage_ms)
+      std::printf(" %s %.3f", kv.first.c_str(), median_of(kv.second));
     std::printf("\n%s counters:", s.name.c_str());
     for (const auto& kv : s.counters)
       std::printf(" %s=%llu", kv.first.c_str(), (unsigned long long)kv.second);
@@ -238,7 +240,8 @@ Command add_bench_command(CLI::App& parent) {
   app->add_option("--warmup", args->warmup, "Untimed GPU frames first")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
-  app->add_option("--cpu-frames", args->cpu_frames, "Timed CPU reference frames (after one warm-up)")
+  app->add_option("--cpu-frames", args->cpu_frames,
+                  "Timed CPU reference frames (after one warm-up)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   app->add_option("--json", args->json_file, "Write the results as JSON");

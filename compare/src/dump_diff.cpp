@@ -396,8 +396,11 @@ DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiff
   if (g.missing_grids || g.dice_rate_mismatch || g.p_over || g.n_over || g.uv_differ ||
       g.color_over)
     g.status = DumpDiffStatus::kFail;
-  else if (g.p_differ || g.n_differ || g.color_differ)
+  else if (g.p_differ || g.n_differ || (g.mixed_precision && g.color_differ))
     g.status = DumpDiffStatus::kExplained;
+  // Geometry that differs at all is surfaced (explained when within max_ulps); colours within
+  // color_tolerance at the same precision are equal: CUDA's and the host's libm differ by ULPs
+  // in powf/expf, which is what the tolerance is for. The counts above still report them.
 
   // ---- samples
   SampleStageDiff& s = r.samples;
@@ -434,6 +437,7 @@ DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiff
       const bool hx = x.key != kEmptyKey, hy = y.key != kEmptyKey;
       SampleDiffCategory cat = SampleDiffCategory::kEqual;
       bool fail = false;
+      bool beyond_limit = false;  // depth past max_depth_ulps or colour past the tolerance
       if (!hx && !hy) continue;
       // Explanation: the winners' grids differ within tolerance or their leaves diverged
       // explainably. 0: grids identical (so the difference is unexplained).
@@ -462,6 +466,7 @@ DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiff
             ++s.depth_differ;
             cat = SampleDiffCategory::kDepth;
             if (u > opt.max_depth_ulps) {
+              beyond_limit = true;
               ++s.depth_over;
               fail = !explained_by_geometry && !g.mixed_precision;
             }
@@ -476,6 +481,7 @@ DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiff
             s.max_color_abs = std::max(s.max_color_abs, ce);
             if (cat == SampleDiffCategory::kEqual) cat = SampleDiffCategory::kColor;
             if (!(ce <= opt.color_tolerance)) {
+              beyond_limit = true;
               ++s.color_over;
               fail = fail || !(g.mixed_precision && state == 1);
             }
@@ -483,7 +489,13 @@ DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiff
         }
       }
       if (cat == SampleDiffCategory::kEqual) continue;
-      (fail ? s.failed : s.explained)++;
+      // Same winner and depth, colour within tolerance: equal by the pass rule.
+      const bool tolerated =
+          !fail && cat == SampleDiffCategory::kColor && !g.mixed_precision && !beyond_limit;
+      if (tolerated)
+        ++s.within_tolerance;
+      else
+        (fail ? s.failed : s.explained)++;
       const size_t p = i / size_t(r.spp);
       if (r.map_count[p] < 65535) r.map_count[p]++;
       if (fail && r.map_failed[p] < 65535) r.map_failed[p]++;

@@ -172,6 +172,7 @@ nlohmann::json dump_diff_to_json(const DumpDiffResult& r) {
                   {"color_beyond_tolerance", s.color_over},
                   {"max_color_abs", s.max_color_abs},
                   {"explained", s.explained},
+                  {"within_tolerance", s.within_tolerance},
                   {"failed", s.failed},
                   {"examples", s.examples}};
   return j;

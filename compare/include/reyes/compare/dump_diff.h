@@ -82,6 +82,9 @@ struct SampleStageDiff {
   int64_t max_depth_ulps = 0;
   double max_color_abs = 0;
   uint64_t explained = 0, failed = 0;  // over the differing samples
+  // Same winner and depth, colour within the tolerance: counts as equal (the pass rule of
+  // DESIGN.md section 5), reported for information.
+  uint64_t within_tolerance = 0;
   std::vector<std::string> examples;
   DumpDiffStatus status = DumpDiffStatus::kEqual;
 };

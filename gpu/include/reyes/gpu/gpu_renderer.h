@@ -24,7 +24,7 @@ struct GpuSettings {
 };
 
 struct GpuFrameTimings {
-  double frame_ms = 0;                    // patches in to resolved image, upload excluded
+  double frame_ms = 0;                     // patches in to resolved image, upload excluded
   std::map<std::string, double> stage_ms;  // per kernel / phase, CUDA events
   // Per-procedure counters and queue high-water marks (e.g. "split.popped",
   // "queue.dice.high_water", "attempts"): what `reyes bench` reports.

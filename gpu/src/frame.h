@@ -1,0 +1,140 @@
+// Internal interface between the host side (gpu_renderer.cpp: scene conversion, StageData
+// assembly) and the CUDA side (device_buffers.cu and the kernels). Plain data only: no CUDA
+// types, so both compilers read it.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "reyes/core/rasterize.h"
+#include "reyes/core/records.h"
+#include "reyes/core/shading.h"
+#include "reyes/core/split_decision.h"
+#include "reyes/gpu/gpu_renderer.h"
+#include "reyes/scene/scene.h"
+
+namespace reyes::gpu::detail {
+
+// What the device needs to know about one primitive besides its control points.
+struct PrimInfo {
+  float u_range[2], v_range[2];
+  int32_t material;
+  uint32_t flags;  // GridFlags: kGridSidesOne, kGridFlipNormal
+};
+
+// The frame's parameters, identical for every procedure.
+struct FrameParams {
+  SplitParams<float> split;
+  CameraT<float> camera;
+  RasterTarget target;
+  PixelFilter filter;
+  float exposure_gain, exposure_gamma;
+  int filter_rx, filter_ry;
+  int filter_tx, filter_ty;  // half extent of the filter table in 1/256 px (as the reference)
+  int light_count;
+  int moments;       // add the moment channels
+  int keep_winners;  // record (grid slot, mp) per sample in the resolve pass
+};
+
+struct HostScene {
+  FrameParams params;
+  std::vector<BezierPatch<float>> patches;
+  std::vector<PrimInfo> prims;
+  std::vector<Material> materials;
+  std::vector<Light> lights;
+  // filter_weight at every fixed-point offset from a pixel centre, (2 tx + 1) x (2 ty + 1):
+  // the reference's own table (filter_stage.cpp), so both filters use the same weights.
+  std::vector<float> filter_table;
+};
+
+// A grid as the device stores it (one per diced leaf, in pool-slot order).
+struct GridRecord {
+  uint32_t leaf_index;  // into the device leaf array (arrival order)
+  uint32_t prim_id;
+  uint16_t nu, nv;
+  uint32_t vertex_offset;
+  uint32_t flags;  // GridFlags
+  uint32_t leaf_hash;
+  uint32_t culled;  // 1: Sides 1 and every micropolygon faces away (not sampled)
+};
+
+// Per-frame device counters (also the stats of the frame). Indices into a uint64 array.
+enum Counter : int {
+  kBoundTests = 0,
+  kSplits,
+  kEyeSplits,
+  kCulledFrustum,
+  kCulledBackface,
+  kEyeSplitDropped,
+  kForcedDice,
+  kGrids,          // sampled grids (backface-culled ones excluded)
+  kVertices,       // of sampled grids
+  kMicropolygons,  // of sampled grids
+  kOutsideGuardBand,
+  kSamplesTested,
+  kSamplesCovered,
+  kMaxSplitDepth,
+  kLeaves,       // leaf records appended
+  kGridSlots,    // grid pool slots used (culled ones included)
+  kVertexSlots,  // grid pool vertices used
+  kSplitPushed,  // split queue: items pushed (roots included)
+  kDicePushed,
+  kSamplePushed,
+  kSplitHighWater,  // most items waiting in the queue at once
+  kDiceHighWater,
+  kSampleHighWater,
+  kSplitPopped,  // items taken by Bound+Split workers
+  kDicePopped,
+  kSamplePopped,
+  kIdleSpins,  // megakernel: loop turns that found no work
+  kOverflow,   // bit 0 split queue, 1 dice queue, 2 sample queue, 3 grid pool, 4 vertices, 5 leaves
+  kSplitLevels,  // multipass: launches of the split level kernel
+  kCounterCount
+};
+
+struct Capacities {
+  uint32_t split_items = 1u << 15;
+  uint32_t dice_items = 1u << 15;
+  uint32_t grids = 1u << 15;  // grid pool slots (the sample queue holds slot numbers)
+  uint32_t vertices = 1u << 22;
+  uint32_t leaves = 1u << 16;
+};
+
+struct FrameRequest {
+  const HostScene* scene = nullptr;
+  Schedule schedule = Schedule::kMegakernel;
+  bool keep_stage_data = false;
+  int device = 0;
+  uint32_t initial_capacity = 0;  // 0: keep the context's capacities
+};
+
+struct FrameResult {
+  std::vector<float> image;  // width * height * channels (R G B A Z [+7 moments])
+  int channels = 5;
+  uint64_t counters[kCounterCount] = {};
+  double frame_ms = 0;
+  std::map<std::string, double> stage_ms;
+  int attempts = 1;       // 1 + reruns after an overflow
+  Capacities capacities;  // those of the successful attempt
+  int workers = 0;        // megakernel: resident blocks * warps per block
+  int blocks = 0;
+  // Copied back when keep_stage_data.
+  std::vector<LeafRecord> leaves;
+  std::vector<GridRecord> grids;
+  std::vector<float> P, N, u, v, Ci;  // 3 per vertex for P, N, Ci
+  std::vector<uint64_t> keys;
+  std::vector<float> color;  // 3 per sample
+  std::vector<uint32_t> winner_slot, winner_mp;
+};
+
+// Renders one frame on the device (device_buffers.cu). Throws std::runtime_error on CUDA errors.
+FrameResult run_frame(const FrameRequest& request);
+
+bool probe_device(std::string* reason, std::string* name);
+
+// Device-to-device copy bandwidth in GB/s (bytes read + bytes written), `bytes` per copy.
+double measure_copy_bandwidth(size_t bytes, int repeats);
+
+}  // namespace reyes::gpu::detail

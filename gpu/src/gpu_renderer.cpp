@@ -1,0 +1,293 @@
+// Host side of the GPU renderer: turns a Scene into device-ready plain data, runs the frame
+// (device_buffers.cu) and assembles the FrameOutput exactly as render_reference does (image
+// channels, RenderStats, StageData in canonical order with winners remapped).
+#include "reyes/gpu/gpu_renderer.h"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "frame.h"
+#include "reyes/pipeline/filter.h"
+
+namespace reyes::gpu {
+
+namespace {
+
+using detail::Counter;
+
+// Same parameters as reyes::detail::split_params_for<float> (reference split_stage.cpp).
+SplitParams<float> split_params(const RenderOptions& options) {
+  SplitParams<float> p;
+  p.camera = options.camera.as<float>();
+  p.micropolygon_side = float(std::sqrt(double(options.shading_rate)));
+  p.grid_size = options.grid_size;
+  p.eye_split_limit = options.eye_splits;
+  float radius = std::max(options.filter.xwidth, options.filter.ywidth) * 0.5f;
+  p.cull_padding = float(radius + 1.0f);
+  return p;
+}
+
+detail::HostScene host_scene(const Scene& scene, const RenderSettings& settings) {
+  detail::HostScene hs;
+  const RenderOptions& o = scene.options;
+  detail::FrameParams& p = hs.params;
+  p.split = split_params(o);
+  p.camera = o.camera.as<float>();
+  p.target.width = o.camera.xres;
+  p.target.height = o.camera.yres;
+  p.target.sampler = sampler_for(scene, settings);
+  p.target.near_clip = float(o.camera.near_clip);
+  p.target.far_clip = float(std::fmin(o.camera.far_clip, 3.0e38));
+  p.target.rasterizer = settings.rasterizer;
+  p.filter = o.filter;
+  // As filter_samples() (reference/src/pipeline/filter_stage.cpp): a table of filter_weight at
+  // every whole fixed-point offset from the pixel centre.
+  const PixelFilter& flt = o.filter;
+  p.filter_tx = int(std::floor(flt.xwidth * 0.5f * kSubpixel));
+  p.filter_ty = int(std::floor(flt.ywidth * 0.5f * kSubpixel));
+  p.filter_rx = (p.filter_tx + kSubpixel / 2) / kSubpixel;
+  p.filter_ry = (p.filter_ty + kSubpixel / 2) / kSubpixel;
+  const int table_w = 2 * p.filter_tx + 1;
+  hs.filter_table.resize(size_t(table_w) * size_t(2 * p.filter_ty + 1));
+  for (int iy = -p.filter_ty; iy <= p.filter_ty; ++iy)
+    for (int ix = -p.filter_tx; ix <= p.filter_tx; ++ix)
+      hs.filter_table[size_t(iy + p.filter_ty) * table_w + size_t(ix + p.filter_tx)] =
+          filter_weight(flt, float(ix) / float(kSubpixel), float(iy) / float(kSubpixel));
+  p.exposure_gain = o.exposure_gain;
+  p.exposure_gamma = o.exposure_gamma;
+  p.light_count = int(scene.lights.size());
+  p.moments = settings.moments ? 1 : 0;
+  p.keep_winners = settings.keep_stage_data ? 1 : 0;
+  hs.patches.reserve(scene.primitives.size());
+  hs.prims.reserve(scene.primitives.size());
+  for (const Primitive& prim : scene.primitives) {
+    hs.patches.push_back(convert_patch<float>(prim.patch));
+    detail::PrimInfo info;
+    info.u_range[0] = prim.u_range[0], info.u_range[1] = prim.u_range[1];
+    info.v_range[0] = prim.v_range[0], info.v_range[1] = prim.v_range[1];
+    info.material = prim.material;
+    info.flags = (prim.sides == 1 ? kGridSidesOne : 0u) | (prim.flip_normal ? kGridFlipNormal : 0u);
+    hs.prims.push_back(info);
+  }
+  hs.materials = scene.materials;
+  if (hs.materials.empty()) hs.materials.push_back(Material{});
+  hs.lights = scene.lights;
+  return hs;
+}
+
+uint64_t peak_rss_bytes() {
+  struct rusage ru {};
+  getrusage(RUSAGE_SELF, &ru);
+  return uint64_t(ru.ru_maxrss) * 1024;
+}
+
+std::vector<std::string> channel_names(bool moments) {
+  std::vector<std::string> names = {"R", "G", "B", "A", "Z"};
+  if (moments) {
+    for (const char* c : {"R", "G", "B"}) {
+      names.push_back(std::string(c) + ".sum");
+      names.push_back(std::string(c) + ".sumsq");
+    }
+    names.push_back("count");
+  }
+  return names;
+}
+
+void fill_stats(const detail::FrameResult& r, size_t prims, RenderStats& s) {
+  const uint64_t* c = r.counters;
+  s.patches_in = prims;
+  s.bound_tests = c[detail::kBoundTests];
+  s.splits = c[detail::kSplits];
+  s.eye_splits = c[detail::kEyeSplits];
+  s.culled_frustum = c[detail::kCulledFrustum];
+  s.culled_backface = c[detail::kCulledBackface];
+  s.eye_split_dropped = c[detail::kEyeSplitDropped];
+  s.forced_dice = c[detail::kForcedDice];
+  s.grids = c[detail::kGrids];
+  s.vertices = c[detail::kVertices];
+  s.micropolygons = c[detail::kMicropolygons];
+  s.micropolygons_outside_guard_band = c[detail::kOutsideGuardBand];
+  s.samples_tested = c[detail::kSamplesTested];
+  s.samples_covered = c[detail::kSamplesCovered];
+  s.max_split_depth = uint32_t(c[detail::kMaxSplitDepth]);
+}
+
+void fill_counters(const detail::FrameResult& r, std::map<std::string, uint64_t>& m) {
+  const uint64_t* c = r.counters;
+  m["split.popped"] = c[detail::kSplitPopped];
+  m["split.pushed"] = c[detail::kSplitPushed];
+  m["dice.popped"] = c[detail::kDicePopped];
+  m["dice.pushed"] = c[detail::kDicePushed];
+  m["sample.popped"] = c[detail::kSamplePopped];
+  m["sample.pushed"] = c[detail::kSamplePushed];
+  m["queue.split.high_water"] = c[detail::kSplitHighWater];
+  m["queue.dice.high_water"] = c[detail::kDiceHighWater];
+  m["queue.sample.high_water"] = c[detail::kSampleHighWater];
+  m["queue.split.capacity"] = r.capacities.split_items;
+  m["queue.dice.capacity"] = r.capacities.dice_items;
+  m["pool.grids.capacity"] = r.capacities.grids;
+  m["pool.vertices.capacity"] = r.capacities.vertices;
+  m["leaves.capacity"] = r.capacities.leaves;
+  m["megakernel.idle_turns"] = c[detail::kIdleSpins];
+  m["megakernel.blocks"] = uint64_t(r.blocks);
+  m["megakernel.workers"] = uint64_t(r.workers);
+  m["multipass.split_levels"] = c[detail::kSplitLevels];
+  m["attempts"] = uint64_t(r.attempts);
+}
+
+// StageData in the reference's canonical order: leaves by leaf_less, grids in leaf order,
+// winners remapped from pool slots to canonical grid indices.
+void fill_stage_data(const Scene& scene, const RenderSettings& settings, detail::FrameResult& r,
+                     StageData& sd) {
+  FrameInfo& info = sd.info;
+  info.backend = "gpu";
+  info.precision = "float";
+  info.scene = scene.source_path;
+  info.width = scene.options.camera.xres;
+  info.height = scene.options.camera.yres;
+  info.sampler = sampler_for(scene, settings);
+  info.rasterizer = settings.rasterizer;
+  info.camera = scene.options.camera;
+  info.shading_rate = scene.options.shading_rate;
+  info.grid_size = scene.options.grid_size;
+  info.eye_split_limit = scene.options.eye_splits;
+
+  const size_t nl = r.leaves.size();
+  std::vector<uint32_t> order(nl);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(),
+            [&](uint32_t a, uint32_t b) { return leaf_less(r.leaves[a], r.leaves[b]); });
+  std::vector<uint32_t> canon_leaf(nl);
+  sd.leaves.resize(nl);
+  for (size_t k = 0; k < nl; ++k) {
+    canon_leaf[order[k]] = uint32_t(k);
+    sd.leaves[k] = r.leaves[order[k]];
+  }
+  // Sampled grids (backface-culled ones are leaves only, as in the reference).
+  std::vector<uint32_t> slots;
+  for (uint32_t s = 0; s < r.grids.size(); ++s)
+    if (!r.grids[s].culled) slots.push_back(s);
+  std::sort(slots.begin(), slots.end(), [&](uint32_t a, uint32_t b) {
+    return canon_leaf[r.grids[a].leaf_index] < canon_leaf[r.grids[b].leaf_index];
+  });
+  std::vector<uint32_t> canon_grid(r.grids.size(), ~0u);
+  size_t total_vertices = 0;
+  for (uint32_t s : slots) total_vertices += size_t(r.grids[s].nu + 1) * (r.grids[s].nv + 1);
+  sd.grids.resize(slots.size());
+  sd.P.resize(total_vertices * 3);
+  sd.N.resize(total_vertices * 3);
+  sd.Ci.resize(total_vertices * 3);
+  sd.Oi.assign(total_vertices * 3, 1.0f);
+  sd.u.resize(total_vertices);
+  sd.v.resize(total_vertices);
+  uint32_t offset = 0;
+  for (size_t k = 0; k < slots.size(); ++k) {
+    const detail::GridRecord& g = r.grids[slots[k]];
+    canon_grid[slots[k]] = uint32_t(k);
+    GridHeader& h = sd.grids[k];
+    h.leaf_index = canon_leaf[g.leaf_index];
+    h.prim_id = g.prim_id;
+    h.nu = g.nu;
+    h.nv = g.nv;
+    h.vertex_offset = offset;
+    h.flags = g.flags;
+    const size_t count = size_t(g.nu + 1) * (g.nv + 1);
+    for (size_t i = 0; i < count; ++i) {
+      const size_t src = g.vertex_offset + i, dst = offset + i;
+      for (int c = 0; c < 3; ++c) {
+        sd.P[dst * 3 + c] = double(r.P[src * 3 + c]);
+        sd.N[dst * 3 + c] = double(r.N[src * 3 + c]);
+        sd.Ci[dst * 3 + c] = r.Ci[src * 3 + c];
+      }
+      sd.u[dst] = r.u[src];
+      sd.v[dst] = r.v[src];
+    }
+    offset += uint32_t(count);
+  }
+  const size_t ns = r.keys.size();
+  sd.samples.resize(ns);
+  for (size_t i = 0; i < ns; ++i) {
+    SampleDumpRecord& rec = sd.samples[i];
+    rec.key = r.keys[i];
+    if (rec.key == kEmptyKey) {
+      rec.grid = ~0u;
+      rec.mp = ~0u;
+      rec.color[0] = rec.color[1] = rec.color[2] = 0.0f;
+    } else {
+      const uint32_t slot = r.winner_slot[i];
+      rec.grid = slot < canon_grid.size() ? canon_grid[slot] : ~0u;
+      rec.mp = r.winner_mp[i];
+      for (int c = 0; c < 3; ++c) rec.color[c] = r.color[i * 3 + c];
+    }
+  }
+}
+
+}  // namespace
+
+bool device_available(std::string* reason) {
+  std::string name;
+  return detail::probe_device(reason, &name);
+}
+
+std::string device_name() {
+  std::string name, reason;
+  if (!detail::probe_device(&reason, &name)) return "none (" + reason + ")";
+  return name;
+}
+
+double measure_device_bandwidth_gbs(size_t bytes, int repeats) {
+  return detail::measure_copy_bandwidth(bytes, repeats);
+}
+
+bool verification_build() {
+#ifdef REYES_GPU_VERIFICATION_BUILD
+  return true;
+#else
+  return false;
+#endif
+}
+
+FrameOutput render_gpu(const Scene& scene, const RenderSettings& settings,
+                       const GpuSettings& gpu_settings, GpuFrameTimings* timings) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (settings.progress) settings.progress("gpu frame", 0);
+  detail::HostScene hs = host_scene(scene, settings);
+  detail::FrameRequest req;
+  req.scene = &hs;
+  req.schedule = gpu_settings.schedule;
+  req.keep_stage_data = settings.keep_stage_data;
+  req.device = gpu_settings.device;
+  req.initial_capacity = gpu_settings.initial_capacity;
+  detail::FrameResult r = detail::run_frame(req);
+
+  FrameOutput out;
+  const int W = scene.options.camera.xres, H = scene.options.camera.yres;
+  out.image = Image(W, H, channel_names(settings.moments));
+  out.image.data = std::move(r.image);
+  fill_stats(r, scene.primitives.size(), out.stats);
+  out.stats.samples_total =
+      uint64_t(W) * uint64_t(H) * uint64_t(sampler_for(scene, settings).spp());
+  for (const auto& kv : r.stage_ms) out.stats.stage_ms["gpu_" + kv.first] = kv.second;
+  out.stats.stage_ms["gpu_frame"] = r.frame_ms;
+  if (settings.keep_stage_data) fill_stage_data(scene, settings, r, out.stages);
+  out.stats.total_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  out.stats.peak_rss_bytes = peak_rss_bytes();
+  out.image.metadata["reyes:backend"] = "gpu";
+  out.image.metadata["reyes:precision"] = "float";
+  out.image.metadata["reyes:gpu_schedule"] =
+      gpu_settings.schedule == Schedule::kMegakernel ? "megakernel" : "multipass";
+  if (timings) {
+    timings->frame_ms = r.frame_ms;
+    timings->stage_ms = r.stage_ms;
+    fill_counters(r, timings->counters);
+  }
+  if (settings.progress) settings.progress("done", 1.0);
+  return out;
+}
+
+}  // namespace reyes::gpu

@@ -1,0 +1,155 @@
+// The kernel-per-stage baseline (Patney and Owens style, what the paper improves on): one
+// launch per split level, breadth first over a level array, with the level's size read back
+// by the host between launches; then one launch dicing and shading every leaf; then one
+// launch sampling every grid. Same procedures as the megakernel, so the same image.
+#include "megakernel.h"
+#include "procedures.cuh"
+
+namespace reyes::gpu::detail {
+
+namespace {
+
+constexpr int kThreads = 256;
+
+__global__ void seed_roots(DeviceFrame f) {
+  const unsigned p = blockIdx.x * blockDim.x + threadIdx.x;
+  if (p < f.prim_count) f.split_items[p] = root_item(f, p);
+}
+
+// One split level: a thread per item. The loop runs whole warps so the warp helpers see
+// every lane.
+__global__ void __launch_bounds__(kThreads) split_level(DeviceFrame f, const PatchItem<float>* in,
+                                                        unsigned in_count, PatchItem<float>* out,
+                                                        unsigned* out_count) {
+  const unsigned stride = gridDim.x * blockDim.x;
+  for (unsigned base = blockIdx.x * blockDim.x; base < in_count; base += stride) {
+    const unsigned idx = base + threadIdx.x;
+    const bool active = idx < in_count;
+    SplitOutcome o;
+    clear_outcome(o);
+    unsigned depth = 0;
+    PatchItem<float> item;
+    if (active) {
+      item = in[idx];
+      depth = item.depth;
+      bound_split_item(f, item, o);
+    }
+    count_split_batch(f, active, o, depth);
+    unsigned total_children, total_dice;
+    unsigned child_off = warp_exclusive_scan(unsigned(o.children), total_children);
+    unsigned dice_off = warp_exclusive_scan(o.dice ? 1u : 0u, total_dice);
+    unsigned child_base = 0, dice_base = 0;
+    if (lane_id() == 0) {
+      if (total_children) child_base = atomicAdd(out_count, total_children);
+      if (total_dice) dice_base = atomicAdd(&f.q->tail[kDiceQueue], total_dice);
+    }
+    child_base = __shfl_sync(~0u, child_base, 0);
+    dice_base = __shfl_sync(~0u, dice_base, 0);
+    if (o.children) {
+      const unsigned s0 = child_base + child_off, s1 = s0 + 1;
+      const bool ok0 = s0 < f.cap.split_items, ok1 = s1 < f.cap.split_items;
+      if (!ok0 || !ok1) set_overflow(f, kOverflowSplit);
+      emit_children(item, o, ok0 ? out + s0 : nullptr, ok1 ? out + s1 : nullptr);
+    }
+    if (o.dice) {
+      unsigned slot = dice_base + dice_off;
+      if (slot >= f.cap.dice_items)
+        set_overflow(f, kOverflowDice);
+      else
+        emit_dice(item, o, f.dice_items + slot);
+    }
+  }
+}
+
+// Dice + Shade: a warp per leaf.
+__global__ void __launch_bounds__(kThreads) dice_all(DeviceFrame f, unsigned count) {
+  const unsigned warps = gridDim.x * blockDim.x / 32;
+  for (unsigned w = (blockIdx.x * blockDim.x + threadIdx.x) / 32; w < count; w += warps)
+    dice_shade_grid(f, f.dice_items[w]);
+}
+
+// Sample: a warp per grid.
+__global__ void __launch_bounds__(kThreads) sample_all(DeviceFrame f, unsigned count) {
+  const unsigned warps = gridDim.x * blockDim.x / 32;
+  for (unsigned w = (blockIdx.x * blockDim.x + threadIdx.x) / 32; w < count; w += warps) {
+    const GridRecord g = f.grids[w];
+    if (!g.culled) sample_grid(f, g);
+  }
+}
+
+int blocks_for(const void* kernel, int device) {
+  int per_sm = 0, sms = 0;
+  REYES_CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(&per_sm, kernel, kThreads, 0));
+  REYES_CUDA_CHECK(cudaDeviceGetAttribute(&sms, cudaDevAttrMultiProcessorCount, device));
+  return per_sm * sms;
+}
+
+unsigned read_u32(const unsigned* p, cudaStream_t stream) {
+  unsigned v = 0;
+  REYES_CUDA_CHECK(cudaMemcpyAsync(&v, p, sizeof(v), cudaMemcpyDeviceToHost, stream));
+  REYES_CUDA_CHECK(cudaStreamSynchronize(stream));
+  return v;
+}
+
+}  // namespace
+
+int run_multipass(const DeviceFrame& f, int device, cudaStream_t stream, float* split_ms,
+                  float* dice_ms, float* sample_ms) {
+  cudaEvent_t e0, e1, e2, e3;
+  REYES_CUDA_CHECK(cudaEventCreate(&e0));
+  REYES_CUDA_CHECK(cudaEventCreate(&e1));
+  REYES_CUDA_CHECK(cudaEventCreate(&e2));
+  REYES_CUDA_CHECK(cudaEventCreate(&e3));
+  REYES_CUDA_CHECK(cudaEventRecord(e0, stream));
+  seed_roots<<<(f.prim_count + kThreads - 1) / kThreads, kThreads, 0, stream>>>(f);
+  REYES_CUDA_CHECK(cudaGetLastError());
+  const int split_blocks = blocks_for(reinterpret_cast<const void*>(split_level), device);
+  PatchItem<float>* in = f.split_items;
+  PatchItem<float>* out = f.split_items_next;
+  unsigned count = f.prim_count;
+  int levels = 0;
+  unsigned long long overflow = 0;
+  while (count > 0) {
+    unsigned* next = &f.q->level_count[levels & 1];
+    REYES_CUDA_CHECK(cudaMemsetAsync(next, 0, sizeof(unsigned), stream));
+    unsigned want = (count + kThreads - 1) / kThreads;
+    unsigned blocks = want < unsigned(split_blocks) ? want : unsigned(split_blocks);
+    split_level<<<blocks, kThreads, 0, stream>>>(f, in, count, out, next);
+    REYES_CUDA_CHECK(cudaGetLastError());
+    ++levels;
+    count = read_u32(next, stream);
+    REYES_CUDA_CHECK(cudaMemcpyAsync(&overflow, &f.counters[kOverflow], sizeof(overflow),
+                                     cudaMemcpyDeviceToHost, stream));
+    REYES_CUDA_CHECK(cudaStreamSynchronize(stream));
+    if (overflow) break;
+    if (count > f.cap.split_items) break;  // flagged already
+    PatchItem<float>* t = in;
+    in = out;
+    out = t;
+  }
+  REYES_CUDA_CHECK(cudaEventRecord(e1, stream));
+  if (!overflow) {
+    unsigned dice_count = read_u32(&f.q->tail[kDiceQueue], stream);
+    if (dice_count > f.cap.dice_items) dice_count = f.cap.dice_items;
+    const int dice_blocks = blocks_for(reinterpret_cast<const void*>(dice_all), device);
+    if (dice_count) dice_all<<<dice_blocks, kThreads, 0, stream>>>(f, dice_count);
+    REYES_CUDA_CHECK(cudaGetLastError());
+    REYES_CUDA_CHECK(cudaEventRecord(e2, stream));
+    unsigned grid_count = read_u32(&f.q->grid_count, stream);
+    if (grid_count > f.cap.grids) grid_count = f.cap.grids;
+    const int sample_blocks = blocks_for(reinterpret_cast<const void*>(sample_all), device);
+    if (grid_count) sample_all<<<sample_blocks, kThreads, 0, stream>>>(f, grid_count);
+    REYES_CUDA_CHECK(cudaGetLastError());
+  } else {
+    REYES_CUDA_CHECK(cudaEventRecord(e2, stream));
+  }
+  REYES_CUDA_CHECK(cudaEventRecord(e3, stream));
+  REYES_CUDA_CHECK(cudaEventSynchronize(e3));
+  REYES_CUDA_CHECK(cudaEventElapsedTime(split_ms, e0, e1));
+  REYES_CUDA_CHECK(cudaEventElapsedTime(dice_ms, e1, e2));
+  REYES_CUDA_CHECK(cudaEventElapsedTime(sample_ms, e2, e3));
+  for (cudaEvent_t e : {e0, e1, e2, e3}) cudaEventDestroy(e);
+  return levels;
+}
+
+}  // namespace reyes::gpu::detail
