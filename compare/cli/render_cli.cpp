@@ -103,7 +103,7 @@ void attach_progress(RenderSettings& settings, bool quiet) {
 }
 
 FrameOutput render_with_backend(const Scene& scene, const RenderSettings& settings,
-                                const RenderCliOptions& o, double* gpu_frame_ms) {
+                                const RenderCliOptions& o, GpuRunReport* gpu_report) {
   if (o.backend == "cpu") return render_reference(scene, settings);
 #ifdef REYES_HAVE_GPU
   std::string reason;
@@ -114,10 +114,15 @@ FrameOutput render_with_backend(const Scene& scene, const RenderSettings& settin
       o.gpu_schedule == "multipass" ? gpu::Schedule::kMultipass : gpu::Schedule::kMegakernel;
   gpu::GpuFrameTimings timings;
   FrameOutput out = gpu::render_gpu(scene, settings, gs, &timings);
-  if (gpu_frame_ms) *gpu_frame_ms = timings.frame_ms;
+  if (gpu_report) {
+    gpu_report->device = gpu::device_name();
+    gpu_report->frame_ms = timings.frame_ms;
+    gpu_report->stage_ms = timings.stage_ms;
+    gpu_report->counters = timings.counters;
+  }
   return out;
 #else
-  (void)gpu_frame_ms;
+  (void)gpu_report;
   throw std::runtime_error(
       "--backend gpu: this build has no GPU backend (configure with nvcc available, "
       "REYES_ENABLE_CUDA=ON)");

@@ -2,6 +2,8 @@
 // render settings and the backend, with one parser and one meaning everywhere.
 #pragma once
 
+#include <cstdint>
+#include <map>
 #include <string>
 
 #include "reyes/pipeline/reference_renderer.h"
@@ -38,10 +40,19 @@ RenderSettings render_settings_from(const RenderCliOptions& o);
 // Picks strata for N samples per pixel: the most square factorisation.
 void strata_for_spp(int spp, int& strata_x, int& strata_y);
 
+// What a GPU frame reports beyond FrameOutput (CUDA-event times, per-procedure counters and
+// queue high-water marks), for --stats.
+struct GpuRunReport {
+  std::string device;
+  double frame_ms = 0;
+  std::map<std::string, double> stage_ms;
+  std::map<std::string, uint64_t> counters;
+};
+
 // Renders with o.backend ("cpu" or "gpu"); throws std::runtime_error with a clear message when
-// the GPU backend is not built or no device is present. `gpu_frame_ms` gets the GPU frame time.
+// the GPU backend is not built or no device is present. `gpu_report` is filled for the GPU.
 FrameOutput render_with_backend(const Scene& scene, const RenderSettings& settings,
-                                const RenderCliOptions& o, double* gpu_frame_ms = nullptr);
+                                const RenderCliOptions& o, GpuRunReport* gpu_report = nullptr);
 
 // Writes "stage ... 42%" progress lines to stderr (nothing when quiet).
 void attach_progress(RenderSettings& settings, bool quiet);

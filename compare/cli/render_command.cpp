@@ -56,9 +56,9 @@ int run_render(const RenderArgs& a) {
   const std::string output = a.output.empty() ? default_output(scene, a.scene) : a.output;
 
   FrameOutput frame;
-  double gpu_ms = 0;
+  GpuRunReport gpu;
   try {
-    frame = render_with_backend(scene, settings, a.render, &gpu_ms);
+    frame = render_with_backend(scene, settings, a.render, &gpu);
   } catch (const std::exception& e) {
     std::cerr << "reyes render: " << e.what() << "\n";
     return 2;
@@ -84,7 +84,13 @@ int run_render(const RenderArgs& a) {
       j["scene"] = a.scene;
       j["backend"] = a.render.backend;
       j["resolution"] = {scene.options.xres, scene.options.yres};
-      if (a.render.backend == "gpu") j["gpu_frame_ms"] = gpu_ms;
+      if (a.render.backend == "gpu") {
+        j["gpu"] = {{"device", gpu.device},
+                    {"schedule", a.render.gpu_schedule},
+                    {"frame_ms", gpu.frame_ms},
+                    {"stage_ms", gpu.stage_ms},
+                    {"counters", gpu.counters}};
+      }
       std::ofstream out(a.stats_file);
       out << j.dump(2) << "\n";
       if (!out) throw std::runtime_error(a.stats_file + ": cannot write stats");

@@ -99,6 +99,13 @@ struct Case {
   Rasterizer rasterizer;
 };
 
+// Prints the case by name: the default prints its bytes (pointers), which would make CTest's
+// test names change from run to run.
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.fixture << (c.resolution[0] ? " " : "") << c.resolution
+      << (c.rasterizer == Rasterizer::kNearest ? " nearest" : " bbox");
+}
+
 class GpuVsReference : public ::testing::TestWithParam<Case> {};
 
 TEST_P(GpuVsReference, StagesAndImageMatch) {

@@ -476,6 +476,12 @@ struct MeshCase {
   int step, nu, nv, expected_u, expected_v;
 };
 
+// Prints the case by name (the default prints its bytes, pointers included, which would make
+// CTest's test names change from run to run).
+void PrintTo(const MeshCase& c, std::ostream* os) {
+  *os << (c.basis_name ? c.basis_name : "explicit matrix") << " step " << c.step;
+}
+
 class BasisConversion : public ::testing::TestWithParam<MeshCase> {};
 
 TEST_P(BasisConversion, PatchMeshMatchesDirectEvaluation) {
