@@ -61,15 +61,7 @@ double floor_bytes(const RenderStats& s, int width, int height, int channels) {
 
 int run_bench(const BenchArgs& a) {
   Scene scene;
-  try {
-    scene = load_scene(a.scene, a.render);
-  } catch (const RibError& e) {
-    std::cerr << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "reyes bench: " << e.what() << "\n";
-    return 2;
-  }
+  if (!load_scene_or_report(a.scene, a.render, "bench", scene)) return 2;
   RenderSettings settings = render_settings_from(a.render);
   const int W = scene.options.xres, H = scene.options.yres;
   const int spp = scene.options.pixel_samples_x * scene.options.pixel_samples_y;

@@ -80,6 +80,19 @@ Scene load_scene(const std::string& path, const RenderCliOptions& o) {
   return scene;
 }
 
+bool load_scene_or_report(const std::string& path, const RenderCliOptions& o, const char* command,
+                          Scene& scene) {
+  try {
+    scene = load_scene(path, o);
+    return true;
+  } catch (const RibError& e) {
+    std::cerr << e.what() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "reyes " << command << ": " << e.what() << "\n";
+  }
+  return false;
+}
+
 RenderSettings render_settings_from(const RenderCliOptions& o) {
   RenderSettings s;
   s.precision = o.precision == "double" ? Precision::kDouble : Precision::kFloat;

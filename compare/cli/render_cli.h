@@ -35,6 +35,10 @@ void add_render_cli_options(CLI::App* app, RenderCliOptions& o, bool with_backen
 // Parses the scene (RibError on bad input) and applies the overrides.
 Scene load_scene(const std::string& path, const RenderCliOptions& o);
 void apply_overrides(Scene& scene, const RenderCliOptions& o);
+// load_scene for a subcommand: prints the error (RIB errors as file:line:column, others
+// prefixed "reyes COMMAND:") and returns false instead of throwing.
+bool load_scene_or_report(const std::string& path, const RenderCliOptions& o, const char* command,
+                          Scene& scene);
 RenderSettings render_settings_from(const RenderCliOptions& o);
 
 // Picks strata for N samples per pixel: the most square factorisation.

@@ -40,15 +40,7 @@ size_t count_non_finite(const Image& image) {
 
 int run_render(const RenderArgs& a) {
   Scene scene;
-  try {
-    scene = load_scene(a.scene, a.render);
-  } catch (const RibError& e) {
-    std::cerr << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "reyes render: " << e.what() << "\n";
-    return 2;
-  }
+  if (!load_scene_or_report(a.scene, a.render, "render", scene)) return 2;
   RenderSettings settings = render_settings_from(a.render);
   settings.moments = a.moments;
   settings.keep_stage_data = !a.dump_dir.empty();

@@ -33,12 +33,7 @@ std::string overrides_text(const RenderCliOptions& o) {
 
 int run_verify_command(const VerifyArgs& a) {
   Scene scene;
-  try {
-    scene = load_scene(a.scene, a.render);
-  } catch (const std::exception& e) {
-    std::cerr << "reyes verify: " << e.what() << "\n";
-    return 2;
-  }
+  if (!load_scene_or_report(a.scene, a.render, "verify", scene)) return 2;
   VerifyOptions opt;
   opt.scene_path = a.scene;
   opt.backends = a.backend == "both" ? std::vector<std::string>{"cpu", "gpu"}
