@@ -6,6 +6,7 @@
 
 #include "reyes/core/pixel_filter.h"
 #include "reyes/pipeline/filter.h"
+#include "reyes/pipeline/frame_setup.h"
 
 namespace reyes {
 
@@ -28,14 +29,7 @@ std::vector<int32_t> sample_table(int W, int H, const SamplerParams& sampler) {
 }
 
 Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bool moments) {
-  std::vector<std::string> names = {"R", "G", "B", "A", "Z"};
-  if (moments) {
-    for (const char* c : {"R", "G", "B"}) {
-      names.push_back(std::string(c) + ".sum");
-      names.push_back(std::string(c) + ".sumsq");
-    }
-    names.push_back("count");
-  }
+  std::vector<std::string> names = image_channel_names(moments);
   const int W = rs.width, H = rs.height, spp = rs.sampler.spp();
   Image image(W, H, names);
 

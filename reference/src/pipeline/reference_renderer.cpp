@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "reyes/pipeline/filter.h"
+#include "reyes/pipeline/frame_setup.h"
 #include "stages.h"
 
 namespace reyes {
@@ -31,29 +32,12 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-uint64_t peak_rss_bytes() {
-  struct rusage ru {};
-  getrusage(RUSAGE_SELF, &ru);
-  return uint64_t(ru.ru_maxrss) * 1024;
-}
-
 template <typename T>
 void copy_stage_data(const Scene& scene, const RenderSettings& settings,
                      const std::vector<LeafRecord>& leaves, const detail::GridSet<T>& grids,
                      const detail::SampleBuffers& buffers, FrameOutput& out) {
   StageData& sd = out.stages;
-  FrameInfo& info = sd.info;
-  info.backend = "cpu";
-  info.precision = sizeof(T) == 4 ? "float" : "double";
-  info.scene = scene.source_path;
-  info.width = scene.options.camera.xres;
-  info.height = scene.options.camera.yres;
-  info.sampler = sampler_for(scene, settings);
-  info.rasterizer = settings.rasterizer;
-  info.camera = scene.options.camera;
-  info.shading_rate = scene.options.shading_rate;
-  info.grid_size = scene.options.grid_size;
-  info.eye_split_limit = scene.options.eye_splits;
+  sd.info = frame_info_for(scene, settings, "cpu", sizeof(T) == 4 ? "float" : "double");
   sd.leaves = leaves;
   sd.grids = grids.headers;
   const size_t nv = grids.P.size();
@@ -94,7 +78,7 @@ FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
   progress("bound/split", 0);
   auto t0 = Clock::now();
   detail::SplitResult<T> split =
-      detail::bound_and_split(scene, detail::split_params_for<T>(options), stats);
+      detail::bound_and_split(scene, split_params_for<T>(options), stats);
   stats.stage_ms["bound_split"] = ms_since(t0);
 
   progress("dice", 0.1);

@@ -10,18 +10,6 @@
 
 namespace reyes::detail {
 
-template <typename T>
-SplitParams<T> split_params_for(const RenderOptions& options) {
-  SplitParams<T> p;
-  p.camera = options.camera.as<T>();
-  p.micropolygon_side = T(std::sqrt(double(options.shading_rate)));
-  p.grid_size = options.grid_size;
-  p.eye_split_limit = options.eye_splits;
-  float radius = std::max(options.filter.xwidth, options.filter.ywidth) * 0.5f;
-  p.cull_padding = T(radius + 1.0f);
-  return p;
-}
-
 namespace {
 
 template <typename T>
@@ -153,8 +141,6 @@ SplitResult<T> bound_and_split(const Scene& scene, const SplitParams<T>& params,
   return result;
 }
 
-template SplitParams<float> split_params_for<float>(const RenderOptions&);
-template SplitParams<double> split_params_for<double>(const RenderOptions&);
 template SplitResult<float> bound_and_split<float>(const Scene&, const SplitParams<float>&,
                                                    RenderStats&);
 template SplitResult<double> bound_and_split<double>(const Scene&, const SplitParams<double>&,

@@ -10,9 +10,6 @@
 
 namespace reyes::detail {
 
-template <typename T>
-SplitParams<T> split_params_for(const RenderOptions& options);
-
 // A leaf that will be diced, with its control points.
 template <typename T>
 struct DicedLeaf {

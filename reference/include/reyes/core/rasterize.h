@@ -38,6 +38,27 @@ REYES_HDI int64_t floor_div_subpixel(int64_t v) {
   return v >= 0 ? v / kSubpixel : -((-v + kSubpixel - 1) / kSubpixel);
 }
 
+// The corners (0..3) of triangle `tri` (0: 0-1-2, 1: 0-2-3) of a micropolygon, in the winding
+// the rasterizer sets it up with.
+REYES_HDI void triangle_corners(int tri, bool flip, int idx[3]) {
+  idx[0] = 0;
+  idx[1] = tri == 0 ? 1 : 2;
+  idx[2] = tri == 0 ? 2 : 3;
+  if (flip) {
+    int tmp = idx[1];
+    idx[1] = idx[2];
+    idx[2] = tmp;
+  }
+}
+
+// Weights over the micropolygon's four corners of a covered sample (e[] from triangle_covers).
+template <typename T>
+REYES_HDI void corner_weights(const EdgeTriangle& t, const int64_t e[3], const int idx[3], T w[4]) {
+  w[0] = w[1] = w[2] = w[3] = T(0);
+  const T inv_area = T(1) / T(t.area);
+  for (int k = 0; k < 3; ++k) w[idx[t.order[k]]] = T(e[k]) * inv_area;
+}
+
 // Corners of micropolygon (i, j): 0 = (i, j), 1 = (i+1, j), 2 = (i+1, j+1), 3 = (i, j+1).
 // The visitor is called as visit(sample_index, depth, weights[4]) for each covered sample,
 // with weights over the four corners (they sum to one). `cull_backfacing`: Sides 1; `flip`:
@@ -67,12 +88,8 @@ REYES_HD uint32_t rasterize_micropolygon(const RasterTarget& target,
     return uint32_t(spp);
   }
   for (int tri = 0; tri < 2; ++tri) {
-    int idx[3] = {0, tri == 0 ? 1 : 2, tri == 0 ? 2 : 3};
-    if (flip) {
-      int tmp = idx[1];
-      idx[1] = idx[2];
-      idx[2] = tmp;
-    }
+    int idx[3];
+    triangle_corners(tri, flip, idx);
     EdgeTriangle t;
     if (!setup_triangle(corner[idx[0]].p, corner[idx[1]].p, corner[idx[2]].p, cull_backfacing, t))
       continue;
@@ -100,15 +117,63 @@ REYES_HD uint32_t rasterize_micropolygon(const RasterTarget& target,
           if (!triangle_covers(t, sx, sy, e)) continue;
           T z = interpolate(t, e, z3);
           if (z < T(target.near_clip) || z > T(target.far_clip)) continue;
-          T w[4] = {T(0), T(0), T(0), T(0)};
-          const T inv_area = T(1) / T(t.area);
-          for (int k = 0; k < 3; ++k) w[idx[t.order[k]]] = T(e[k]) * inv_area;
+          T w[4];
+          corner_weights(t, e, idx, w);
           visit(base + uint32_t(s), z, w);
         }
       }
     }
   }
   return tested;
+}
+
+// One sample of one micropolygon, as rasterize_micropolygon would see it: calls
+// visit(depth, weights[4]) for each way the micropolygon covers sample `s` of pixel (px, py)
+// at fixed-point position (sx, sy), in the order rasterize_micropolygon visits them (so the
+// last call is the one its visitor would have seen last). Same integer coverage, top-left
+// rule, depth formula and weights (the GPU's per-sample resolve uses it). Returns the number
+// of calls.
+template <typename T, typename Visitor>
+REYES_HD int rasterize_micropolygon_sample(const RasterTarget& target,
+                                           const RasterVertex<T> corner[4], bool cull_backfacing,
+                                           bool flip, int64_t px, int64_t py, int32_t sx,
+                                           int32_t sy, Visitor& visit) {
+  if (!(corner[0].valid && corner[1].valid && corner[2].valid && corner[3].valid)) return 0;
+  if (target.rasterizer == Rasterizer::kNearest) {
+    int64_t cx = (corner[0].p.x + corner[1].p.x + corner[2].p.x + corner[3].p.x) / 4;
+    int64_t cy = (corner[0].p.y + corner[1].p.y + corner[2].p.y + corner[3].p.y) / 4;
+    if (floor_div_subpixel(cx) != px || floor_div_subpixel(cy) != py) return 0;
+    if (cull_backfacing) {
+      int64_t area = edge_function(corner[0].p, corner[1].p, corner[2].p.x, corner[2].p.y) +
+                     edge_function(corner[0].p, corner[2].p, corner[3].p.x, corner[3].p.y);
+      if ((area > 0) == flip) return 0;
+    }
+    T z = (corner[0].z + corner[1].z + corner[2].z + corner[3].z) * T(0.25);
+    if (z < T(target.near_clip) || z > T(target.far_clip)) return 0;
+    const T w[4] = {T(0.25), T(0.25), T(0.25), T(0.25)};
+    visit(z, w);
+    return 1;
+  }
+  int calls = 0;
+  for (int tri = 0; tri < 2; ++tri) {
+    int idx[3];
+    triangle_corners(tri, flip, idx);
+    EdgeTriangle t;
+    if (!setup_triangle(corner[idx[0]].p, corner[idx[1]].p, corner[idx[2]].p, cull_backfacing, t))
+      continue;
+    // (A covered sample lies inside the triangle's bounding box, so the rasterizer's pixel
+    // and bounding-box loops would have reached it.)
+    int64_t e[3];
+    if (!triangle_covers(t, sx, sy, e)) continue;
+    const T z3[3] = {corner[idx[0]].z, corner[idx[1]].z, corner[idx[2]].z};
+    T z = interpolate(t, e, z3);
+    if (z < T(target.near_clip) || z > T(target.far_clip)) continue;
+    T w[4];
+    corner_weights(t, e, idx, w);
+    visit(z, w);
+    ++calls;
+  }
+  return calls;
 }
 
 }  // namespace reyes
