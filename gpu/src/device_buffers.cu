@@ -61,6 +61,8 @@ struct Context {
   DeviceArray<unsigned> winner_slot, winner_mp;
   DeviceArray<unsigned char> offsets;
   DeviceArray<int32_t> sample_xy;
+  DeviceArray<unsigned long long> mp_table;  // resolve's hash table (cleared on the device)
+  DeviceArray<uint2> collisions;
   std::string pattern_key;  // resolution, sampler and seed the pattern was made for
   DeviceArray<float> image;
   int blocks = 0;
@@ -120,6 +122,12 @@ void allocate(Context& c, const Capacities& cap, const FrameParams& p, uint32_t 
     c.winner_mp.reserve(sample_count);
   }
   c.image.reserve(pixels * size_t(p.moments ? 12 : 5));
+  // The resolve's table: a power of two >= 2 x the vertex capacity (> 2 x any frame's
+  // micropolygon count); each frame uses and clears only the part its micropolygons need.
+  size_t table = 1024;
+  while (table < 2 * size_t(cap.vertices)) table <<= 1;
+  c.mp_table.reserve(table);
+  c.collisions.reserve(cap.collisions);
 }
 
 DeviceFrame device_frame(Context& c, const FrameParams& p, uint32_t prim_count,
@@ -155,6 +163,9 @@ DeviceFrame device_frame(Context& c, const FrameParams& p, uint32_t prim_count,
   f.winner_slot = p.keep_winners ? c.winner_slot.ptr : nullptr;
   f.winner_mp = p.keep_winners ? c.winner_mp.ptr : nullptr;
   f.offsets = c.offsets.ptr;
+  f.mp_table = c.mp_table.ptr;
+  f.mp_table_cap = uint32_t(c.mp_table.count);
+  f.collisions = c.collisions.ptr;
   f.image = c.image.ptr;
   f.sample_count = sample_count;
   return f;
@@ -314,6 +325,7 @@ FrameResult run_frame(const FrameRequest& req) {
       if (ov & (kOverflowGrids | kOverflowSample)) c.cap.grids = grow(c.cap.grids);
       if (ov & kOverflowVertices) c.cap.vertices = grow(c.cap.vertices);
       if (ov & kOverflowLeaves) c.cap.leaves = grow(c.cap.leaves);
+      if (ov & kOverflowCollisions) c.cap.collisions = grow(c.cap.collisions);
       r.attempts = attempt + 1;
       continue;
     }
@@ -321,6 +333,7 @@ FrameResult run_frame(const FrameRequest& req) {
       throw std::runtime_error("GPU frame: megakernel ended with " +
                                std::to_string(qs.outstanding) + " items outstanding");
     r.counters[kSplitLevels] = uint64_t(levels);
+    r.counters[kResolveCollisionEntries] = qs.collision_count;
     r.frame_ms = elapsed(c.ev[0], c.ev[4]);
     r.stage_ms["clear"] = elapsed(c.ev[0], c.ev[1]);
     if (req.schedule == Schedule::kMegakernel) {

@@ -36,6 +36,7 @@ struct QueueState {
   int outstanding;        // items pushed and not yet fully processed (all queues)
   unsigned int leaf_count, grid_count, vertex_count;
   unsigned int level_count[2];  // multipass: items in the current / next level
+  unsigned int collision_count;  // resolve: pairs appended to DeviceFrame::collisions
 };
 
 enum OverflowBit : unsigned {
@@ -45,6 +46,7 @@ enum OverflowBit : unsigned {
   kOverflowGrids = 8u,
   kOverflowVertices = 16u,
   kOverflowLeaves = 32u,
+  kOverflowCollisions = 64u,
 };
 
 struct DeviceFrame {
@@ -80,6 +82,12 @@ struct DeviceFrame {
   unsigned int* winner_slot;
   unsigned int* winner_mp;
   unsigned char* offsets;    // 2 per sample: sample position inside its pixel, 1/256 px
+  // Resolve: open-addressing hash table micropolygon id -> (pool slot << 8 | mp), sized on the
+  // device from the frame's micropolygon count (a power of two <= mp_table_cap), and the list of
+  // (id, payload) pairs for ids that more than one micropolygon has.
+  unsigned long long* mp_table;
+  uint32_t mp_table_cap;  // entries allocated (a power of two)
+  uint2* collisions;
   float* image;
   uint32_t sample_count;
 };

@@ -90,7 +90,10 @@ enum Counter : int {
   kSamplePopped,
   kIdleSpins,  // megakernel: loop turns that found no work
   kOverflow,   // bit 0 split queue, 1 dice queue, 2 sample queue, 3 grid pool, 4 vertices, 5 leaves
-  kSplitLevels,  // multipass: launches of the split level kernel
+  kSplitLevels,              // multipass: launches of the split level kernel
+  kResolveCollisionEntries,  // resolve: (id, payload) pairs listed for ids seen more than once
+  kResolveAmbiguous,         // resolve: covered samples whose winner id was ambiguous
+  kResolveMissed,            // resolve: covered samples no candidate matched (0 unless a bug)
   kCounterCount
 };
 
@@ -100,6 +103,7 @@ struct Capacities {
   uint32_t grids = 1u << 15;  // grid pool slots (the sample queue holds slot numbers)
   uint32_t vertices = 1u << 22;
   uint32_t leaves = 1u << 16;
+  uint32_t collisions = 1u << 12;  // resolve: (id, payload) pairs of micropolygon ids seen twice
 };
 
 struct FrameRequest {
