@@ -3,8 +3,6 @@
 // channels, RenderStats, StageData in canonical order with winners remapped).
 #include "reyes/gpu/gpu_renderer.h"
 
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,6 +10,7 @@
 
 #include "frame.h"
 #include "reyes/pipeline/filter.h"
+#include "reyes/pipeline/frame_setup.h"
 
 namespace reyes::gpu {
 
@@ -19,23 +18,11 @@ namespace {
 
 using detail::Counter;
 
-// Same parameters as reyes::detail::split_params_for<float> (reference split_stage.cpp).
-SplitParams<float> split_params(const RenderOptions& options) {
-  SplitParams<float> p;
-  p.camera = options.camera.as<float>();
-  p.micropolygon_side = float(std::sqrt(double(options.shading_rate)));
-  p.grid_size = options.grid_size;
-  p.eye_split_limit = options.eye_splits;
-  float radius = std::max(options.filter.xwidth, options.filter.ywidth) * 0.5f;
-  p.cull_padding = float(radius + 1.0f);
-  return p;
-}
-
 detail::HostScene host_scene(const Scene& scene, const RenderSettings& settings) {
   detail::HostScene hs;
   const RenderOptions& o = scene.options;
   detail::FrameParams& p = hs.params;
-  p.split = split_params(o);
+  p.split = split_params_for<float>(o);
   p.camera = o.camera.as<float>();
   p.target.width = o.camera.xres;
   p.target.height = o.camera.yres;
@@ -77,24 +64,6 @@ detail::HostScene host_scene(const Scene& scene, const RenderSettings& settings)
   if (hs.materials.empty()) hs.materials.push_back(Material{});
   hs.lights = scene.lights;
   return hs;
-}
-
-uint64_t peak_rss_bytes() {
-  struct rusage ru {};
-  getrusage(RUSAGE_SELF, &ru);
-  return uint64_t(ru.ru_maxrss) * 1024;
-}
-
-std::vector<std::string> channel_names(bool moments) {
-  std::vector<std::string> names = {"R", "G", "B", "A", "Z"};
-  if (moments) {
-    for (const char* c : {"R", "G", "B"}) {
-      names.push_back(std::string(c) + ".sum");
-      names.push_back(std::string(c) + ".sumsq");
-    }
-    names.push_back("count");
-  }
-  return names;
 }
 
 void fill_stats(const detail::FrameResult& r, size_t prims, RenderStats& s) {
@@ -146,18 +115,7 @@ void fill_counters(const detail::FrameResult& r, std::map<std::string, uint64_t>
 // winners remapped from pool slots to canonical grid indices.
 void fill_stage_data(const Scene& scene, const RenderSettings& settings, detail::FrameResult& r,
                      StageData& sd) {
-  FrameInfo& info = sd.info;
-  info.backend = "gpu";
-  info.precision = "float";
-  info.scene = scene.source_path;
-  info.width = scene.options.camera.xres;
-  info.height = scene.options.camera.yres;
-  info.sampler = sampler_for(scene, settings);
-  info.rasterizer = settings.rasterizer;
-  info.camera = scene.options.camera;
-  info.shading_rate = scene.options.shading_rate;
-  info.grid_size = scene.options.grid_size;
-  info.eye_split_limit = scene.options.eye_splits;
+  sd.info = frame_info_for(scene, settings, "gpu", "float");
 
   const size_t nl = r.leaves.size();
   std::vector<uint32_t> order(nl);
@@ -269,7 +227,7 @@ FrameOutput render_gpu(const Scene& scene, const RenderSettings& settings,
 
   FrameOutput out;
   const int W = scene.options.camera.xres, H = scene.options.camera.yres;
-  out.image = Image(W, H, channel_names(settings.moments));
+  out.image = Image(W, H, image_channel_names(settings.moments));
   out.image.data = std::move(r.image);
   fill_stats(r, scene.primitives.size(), out.stats);
   out.stats.samples_total =
