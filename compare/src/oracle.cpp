@@ -346,18 +346,7 @@ OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
               const SampleRecord sr = make_sample(info.sampler, px, py, s);
               sxs[k] = sr.x;
               sys[k] = sr.y;
-              rh.ray.org_x[k] = float(sr.x) / float(kSubpixel);
-              rh.ray.org_y[k] = float(sr.y) / float(kSubpixel);
-              rh.ray.org_z[k] = 0.0f;
-              rh.ray.dir_x[k] = 0.0f;
-              rh.ray.dir_y[k] = 0.0f;
-              rh.ray.dir_z[k] = 1.0f;
-              rh.ray.tnear[k] = near_clip;
-              rh.ray.tfar[k] = far_clip;
-              rh.ray.time[k] = sr.time;  // lens offset ignored: no depth of field yet
-              rh.ray.mask[k] = ~0u;
-              rh.ray.flags[k] = 0;
-              rh.ray.id[k] = unsigned(k);
+              oracle_detail::set_sample_ray(rh, k, sr, near_clip, far_clip);
               rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
               rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
               rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;

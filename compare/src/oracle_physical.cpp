@@ -11,6 +11,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "oracle_internal.h"
 #include "reyes/compare/oracle.h"
 #include "reyes/core/bezier.h"
 #include "reyes/core/camera.h"
@@ -121,18 +122,7 @@ PhysicalResult run_physical_check(const Scene& scene, const StageData& d,
               const size_t local = c0 + size_t(k < m ? k : 0);
               const SampleRecord sr = make_sample(d.info.sampler, int(local / size_t(spp)), py,
                                                   int(local % size_t(spp)));
-              rh.ray.org_x[k] = float(sr.x) / float(kSubpixel);
-              rh.ray.org_y[k] = float(sr.y) / float(kSubpixel);
-              rh.ray.org_z[k] = 0;
-              rh.ray.dir_x[k] = 0;
-              rh.ray.dir_y[k] = 0;
-              rh.ray.dir_z[k] = 1;
-              rh.ray.tnear[k] = near_clip;
-              rh.ray.tfar[k] = far_clip;
-              rh.ray.time[k] = sr.time;
-              rh.ray.mask[k] = ~0u;
-              rh.ray.flags[k] = 0;
-              rh.ray.id[k] = unsigned(k);
+              oracle_detail::set_sample_ray(rh, k, sr, near_clip, far_clip);
               rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
               rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
             }

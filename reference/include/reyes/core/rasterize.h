@@ -59,6 +59,24 @@ REYES_HDI void corner_weights(const EdgeTriangle& t, const int64_t e[3], const i
   for (int k = 0; k < 3; ++k) w[idx[t.order[k]]] = T(e[k]) * inv_area;
 }
 
+// The nearest-neighbour rasterizer's footprint: the pixel the micropolygon's centre falls in
+// and its mean depth; false when culled (Sides 1 facing away) or outside the depth range.
+template <typename T>
+REYES_HDI bool nearest_footprint(const RasterTarget& target, const RasterVertex<T> corner[4],
+                                 bool cull_backfacing, bool flip, int64_t& px, int64_t& py, T& z) {
+  const int64_t cx = (corner[0].p.x + corner[1].p.x + corner[2].p.x + corner[3].p.x) / 4;
+  const int64_t cy = (corner[0].p.y + corner[1].p.y + corner[2].p.y + corner[3].p.y) / 4;
+  px = floor_div_subpixel(cx);
+  py = floor_div_subpixel(cy);
+  if (cull_backfacing) {
+    int64_t area = edge_function(corner[0].p, corner[1].p, corner[2].p.x, corner[2].p.y) +
+                   edge_function(corner[0].p, corner[2].p, corner[3].p.x, corner[3].p.y);
+    if ((area > 0) == flip) return false;
+  }
+  z = (corner[0].z + corner[1].z + corner[2].z + corner[3].z) * T(0.25);
+  return !(z < T(target.near_clip) || z > T(target.far_clip));
+}
+
 // Corners of micropolygon (i, j): 0 = (i, j), 1 = (i+1, j), 2 = (i+1, j+1), 3 = (i, j+1).
 // The visitor is called as visit(sample_index, depth, weights[4]) for each covered sample,
 // with weights over the four corners (they sum to one). `cull_backfacing`: Sides 1; `flip`:
@@ -71,17 +89,10 @@ REYES_HD uint32_t rasterize_micropolygon(const RasterTarget& target,
   if (!(corner[0].valid && corner[1].valid && corner[2].valid && corner[3].valid)) return 0;
   uint32_t tested = 0;
   if (target.rasterizer == Rasterizer::kNearest) {
-    int64_t cx = (corner[0].p.x + corner[1].p.x + corner[2].p.x + corner[3].p.x) / 4;
-    int64_t cy = (corner[0].p.y + corner[1].p.y + corner[2].p.y + corner[3].p.y) / 4;
-    int64_t px = floor_div_subpixel(cx), py = floor_div_subpixel(cy);
+    int64_t px, py;
+    T z;
+    if (!nearest_footprint(target, corner, cull_backfacing, flip, px, py, z)) return 0;
     if (px < 0 || py < 0 || px >= target.width || py >= target.height) return 0;
-    if (cull_backfacing) {
-      int64_t area = edge_function(corner[0].p, corner[1].p, corner[2].p.x, corner[2].p.y) +
-                     edge_function(corner[0].p, corner[2].p, corner[3].p.x, corner[3].p.y);
-      if ((area > 0) == flip) return 0;
-    }
-    T z = (corner[0].z + corner[1].z + corner[2].z + corner[3].z) * T(0.25);
-    if (z < T(target.near_clip) || z > T(target.far_clip)) return 0;
     const T w[4] = {T(0.25), T(0.25), T(0.25), T(0.25)};
     const uint32_t base = uint32_t((py * target.width + px) * spp);
     for (int s = 0; s < spp; ++s) visit(base + uint32_t(s), z, w);
@@ -140,16 +151,10 @@ REYES_HD int rasterize_micropolygon_sample(const RasterTarget& target,
                                            int32_t sy, Visitor& visit) {
   if (!(corner[0].valid && corner[1].valid && corner[2].valid && corner[3].valid)) return 0;
   if (target.rasterizer == Rasterizer::kNearest) {
-    int64_t cx = (corner[0].p.x + corner[1].p.x + corner[2].p.x + corner[3].p.x) / 4;
-    int64_t cy = (corner[0].p.y + corner[1].p.y + corner[2].p.y + corner[3].p.y) / 4;
-    if (floor_div_subpixel(cx) != px || floor_div_subpixel(cy) != py) return 0;
-    if (cull_backfacing) {
-      int64_t area = edge_function(corner[0].p, corner[1].p, corner[2].p.x, corner[2].p.y) +
-                     edge_function(corner[0].p, corner[2].p, corner[3].p.x, corner[3].p.y);
-      if ((area > 0) == flip) return 0;
-    }
-    T z = (corner[0].z + corner[1].z + corner[2].z + corner[3].z) * T(0.25);
-    if (z < T(target.near_clip) || z > T(target.far_clip)) return 0;
+    int64_t cpx, cpy;
+    T z;
+    if (!nearest_footprint(target, corner, cull_backfacing, flip, cpx, cpy, z)) return 0;
+    if (cpx != px || cpy != py) return 0;
     const T w[4] = {T(0.25), T(0.25), T(0.25), T(0.25)};
     visit(z, w);
     return 1;
