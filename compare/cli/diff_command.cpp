@@ -116,18 +116,20 @@ int run_diff(const DiffOptions& o) {
   j["test_image"] = o.test_path;
   j["reference_image"] = o.reference_path;
 
+  // Writes the JSON (when asked) and returns `status`, or the file-error status if it can't.
+  auto finish = [&](int status) {
+    std::string err;
+    if (!o.json_path.empty() && !write_json(o.json_path, j, &err)) {
+      std::cerr << "reyes diff: " << err << "\n";
+      return kDiffExitFileError;
+    }
+    return status;
+  };
   if (r.verdict == DiffVerdict::kMismatch) {
     std::cerr << "reyes diff: " << o.test_path << " vs " << o.reference_path << ": " << r.mismatch
               << "\n";
     if (summary_to_stdout) std::cout << format_summary(r, o.test_path, o.reference_path);
-    if (!o.json_path.empty()) {
-      std::string err;
-      if (!write_json(o.json_path, j, &err)) {
-        std::cerr << "reyes diff: " << err << "\n";
-        return kDiffExitFileError;
-      }
-    }
-    return r.exit_status();
+    return finish(r.exit_status());
   }
 
   std::string legend;
@@ -156,14 +158,7 @@ int run_diff(const DiffOptions& o) {
     if (!o.out_path.empty()) std::cout << "  wrote |test-ref| to " << o.out_path << "\n";
     if (!legend.empty()) std::cout << "  wrote " << o.heatmap_path << ": " << legend << "\n";
   }
-  if (!o.json_path.empty()) {
-    std::string err;
-    if (!write_json(o.json_path, j, &err)) {
-      std::cerr << "reyes diff: " << err << "\n";
-      return kDiffExitFileError;
-    }
-  }
-  return r.exit_status();
+  return finish(r.exit_status());
 }
 
 }  // namespace
