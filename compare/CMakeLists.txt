@@ -3,7 +3,7 @@
 file(GLOB REYES_COMPARE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(reyes_compare STATIC ${REYES_COMPARE_SOURCES})
 target_include_directories(reyes_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(reyes_compare PUBLIC reyes_core reyes_io reyes_reference
+target_link_libraries(reyes_compare PUBLIC reyes_io reyes_frame
                       PRIVATE embree TBB::tbb nlohmann_json::nlohmann_json)
 target_include_directories(reyes_compare PRIVATE ${STB_INCLUDE_DIR})
 reyes_host_flags(reyes_compare)
@@ -13,7 +13,7 @@ file(GLOB REYES_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 list(REMOVE_ITEM REYES_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 add_library(reyes_cli STATIC ${REYES_CLI_SOURCES})
 target_include_directories(reyes_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(reyes_cli PUBLIC reyes_compare reyes_rib reyes_reference reyes_io
+target_link_libraries(reyes_cli PUBLIC reyes_compare reyes_rib reyes_cpu reyes_io
                       CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 target_include_directories(reyes_cli PRIVATE ${STB_INCLUDE_DIR})
 if(TARGET reyes_gpu)

@@ -4,7 +4,7 @@ file(GLOB REYES_GPU_SOURCES CONFIGURE_DEPENDS src/*.cu src/*.cpp)
 add_library(reyes_gpu STATIC ${REYES_GPU_SOURCES})
 target_include_directories(reyes_gpu PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(reyes_gpu PUBLIC reyes_core reyes_reference reyes_io)
+target_link_libraries(reyes_gpu PUBLIC reyes_frame)
 set_target_properties(reyes_gpu PROPERTIES CUDA_ARCHITECTURES 90-real CUDA_SEPARABLE_COMPILATION OFF
                       CUDA_RUNTIME_LIBRARY Static POSITION_INDEPENDENT_CODE ON)
 # 90-real: exactly -gencode=arch=compute_90,code=sm_90 (no PTX for other targets).

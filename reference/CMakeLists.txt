@@ -1,25 +1,49 @@
-# Shared math headers (host and device), scene description and the CPU reference renderer.
+# The shared layer both renderers link (core, scene, frame, io) and the CPU reference renderer
+# (cpu). Each target has its own include root, so a layer can only include what it links:
+#
+#   reyes_core   host-device math and per-item stage functions (header-only, includes only core)
+#   reyes_scene  the scene model (plain data)            -> core
+#   reyes_rib    the RIB reader                          -> scene
+#   reyes_frame  settings, frame output, stage data, stats, frame setup -> scene
+#   reyes_io     EXR, PNG and dump files                 -> frame
+#   reyes_cpu    the CPU reference pipeline on oneTBB    -> frame
+#
+# docs/architecture.md draws the layers.
 add_library(reyes_core INTERFACE)
-target_include_directories(reyes_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(reyes_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
 target_compile_features(reyes_core INTERFACE cxx_std_17)
 
+add_library(reyes_scene INTERFACE)
+target_include_directories(reyes_scene INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/scene/include)
+target_link_libraries(reyes_scene INTERFACE reyes_core)
+
 # RIB parser: text -> reyes::Scene (host only; uses GLM for transforms).
-file(GLOB REYES_RIB_SOURCES CONFIGURE_DEPENDS src/rib/*.cpp)
+file(GLOB REYES_RIB_SOURCES CONFIGURE_DEPENDS scene/rib/*.cpp)
 add_library(reyes_rib STATIC ${REYES_RIB_SOURCES})
-target_link_libraries(reyes_rib PUBLIC reyes_core)
+target_link_libraries(reyes_rib PUBLIC reyes_scene)
 target_include_directories(reyes_rib PRIVATE ${GLM_INCLUDE_DIR})
 reyes_host_flags(reyes_rib)
 
+# The frame layer: what every backend fills and derives the same way.
+file(GLOB REYES_FRAME_SOURCES CONFIGURE_DEPENDS frame/src/*.cpp)
+add_library(reyes_frame STATIC ${REYES_FRAME_SOURCES})
+target_include_directories(reyes_frame PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/frame/include)
+target_link_libraries(reyes_frame PUBLIC reyes_scene)
+set_target_properties(reyes_frame PROPERTIES POSITION_INDEPENDENT_CODE ON)
+reyes_host_flags(reyes_frame)
+
 # Images (EXR through OpenEXR, PNG previews through stb) and per-stage dumps.
-file(GLOB REYES_IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
+file(GLOB REYES_IO_SOURCES CONFIGURE_DEPENDS io/src/*.cpp)
 add_library(reyes_io STATIC ${REYES_IO_SOURCES})
-target_link_libraries(reyes_io PUBLIC reyes_core PRIVATE OpenEXR::OpenEXR Imath::Imath
+target_include_directories(reyes_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io/include)
+target_link_libraries(reyes_io PUBLIC reyes_frame PRIVATE OpenEXR::OpenEXR Imath::Imath
                       nlohmann_json::nlohmann_json)
 target_include_directories(reyes_io PRIVATE ${STB_INCLUDE_DIR})
 reyes_host_flags(reyes_io)
 
 # The multithreaded CPU Reyes pipeline: the ground truth.
-file(GLOB REYES_REFERENCE_SOURCES CONFIGURE_DEPENDS src/pipeline/*.cpp)
-add_library(reyes_reference STATIC ${REYES_REFERENCE_SOURCES})
-target_link_libraries(reyes_reference PUBLIC reyes_core reyes_io TBB::tbb)
-reyes_host_flags(reyes_reference)
+file(GLOB REYES_CPU_SOURCES CONFIGURE_DEPENDS cpu/src/*.cpp)
+add_library(reyes_cpu STATIC ${REYES_CPU_SOURCES})
+target_include_directories(reyes_cpu PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpu/include)
+target_link_libraries(reyes_cpu PUBLIC reyes_frame PRIVATE TBB::tbb)
+reyes_host_flags(reyes_cpu)

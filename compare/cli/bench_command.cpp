@@ -121,10 +121,10 @@ int run_bench(const BenchArgs& a) {
     Series s;
     s.name = "cpu";
     const int cpu_frames = std::max(1, a.cpu_frames);
-    render_reference(scene, settings);  // warm-up (thread pool, page faults)
+    render_cpu(scene, settings);  // warm-up (thread pool, page faults)
     for (int i = 0; i < cpu_frames; ++i) {
       auto t0 = std::chrono::steady_clock::now();
-      FrameOutput out = render_reference(scene, settings);
+      FrameOutput out = render_cpu(scene, settings);
       s.ms.push_back(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       for (const auto& kv : out.stats.stage_ms) s.stage_ms[kv.first].push_back(kv.second);

@@ -15,7 +15,7 @@
 #include "reyes/compare/heatmap.h"
 #include "reyes/compare/image_metrics.h"
 #include "reyes/compare/welch_test.h"
-#include "reyes/io/image.h"
+#include "reyes/io/image_io.h"
 
 namespace reyes {
 

@@ -8,7 +8,7 @@
 #include "reyes/compare/commands.h"
 #include "reyes/compare/dump_diff.h"
 #include "reyes/io/dump.h"
-#include "reyes/io/image.h"
+#include "reyes/io/image_io.h"
 
 namespace reyes {
 

@@ -9,7 +9,7 @@
 #include "reyes/compare/commands.h"
 #include "reyes/compare/oracle.h"
 #include "reyes/io/dump.h"
-#include "reyes/io/image.h"
+#include "reyes/io/image_io.h"
 #include "reyes/scene/rib_parser.h"
 
 namespace reyes {

@@ -117,7 +117,7 @@ void attach_progress(RenderSettings& settings, bool quiet) {
 
 FrameOutput render_with_backend(const Scene& scene, const RenderSettings& settings,
                                 const RenderCliOptions& o, GpuRunReport* gpu_report) {
-  if (o.backend == "cpu") return render_reference(scene, settings);
+  if (o.backend == "cpu") return render_cpu(scene, settings);
 #ifdef REYES_HAVE_GPU
   std::string reason;
   if (!gpu::device_available(&reason))

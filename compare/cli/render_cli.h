@@ -6,7 +6,7 @@
 #include <map>
 #include <string>
 
-#include "reyes/pipeline/reference_renderer.h"
+#include "reyes/cpu/cpu_renderer.h"
 #include "reyes/scene/scene.h"
 
 namespace CLI {

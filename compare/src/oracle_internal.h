@@ -8,7 +8,7 @@
 
 #include "reyes/core/fixed_point.h"
 #include "reyes/core/sampler.h"
-#include "reyes/pipeline/stage_data.h"
+#include "reyes/frame/stage_data.h"
 
 namespace reyes::oracle_detail {
 

@@ -14,7 +14,7 @@
 #include "reyes/compare/oracle.h"
 #include "reyes/compare/stats_json.h"
 #include "reyes/io/dump.h"
-#include "reyes/io/image.h"
+#include "reyes/io/image_io.h"
 
 namespace reyes {
 

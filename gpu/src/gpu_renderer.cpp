@@ -9,8 +9,8 @@
 #include <numeric>
 
 #include "frame.h"
-#include "reyes/pipeline/filter.h"
-#include "reyes/pipeline/frame_setup.h"
+#include "reyes/core/pixel_filter.h"
+#include "reyes/frame/frame_setup.h"
 
 namespace reyes::gpu {
 
@@ -43,7 +43,7 @@ detail::HostScene host_scene(const Scene& scene, const RenderSettings& settings)
   for (int iy = -p.filter_ty; iy <= p.filter_ty; ++iy)
     for (int ix = -p.filter_tx; ix <= p.filter_tx; ++ix)
       hs.filter_table[size_t(iy + p.filter_ty) * table_w + size_t(ix + p.filter_tx)] =
-          filter_weight(flt, float(ix) / float(kSubpixel), float(iy) / float(kSubpixel));
+          pixel_filter_weight(flt, float(ix) / float(kSubpixel), float(iy) / float(kSubpixel));
   p.exposure_gain = o.exposure_gain;
   p.exposure_gamma = o.exposure_gamma;
   p.light_count = int(scene.lights.size());

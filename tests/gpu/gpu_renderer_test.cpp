@@ -113,7 +113,7 @@ TEST_P(GpuVsReference, StagesAndImageMatch) {
   const Case& c = GetParam();
   Scene scene = fixture(c.fixture, c.resolution);
   RenderSettings s = settings_with(c.rasterizer, true);
-  FrameOutput ref = render_reference(scene, s);
+  FrameOutput ref = render_cpu(scene, s);
   for (gpu::Schedule schedule : {gpu::Schedule::kMegakernel, gpu::Schedule::kMultipass}) {
     SCOPED_TRACE(schedule == gpu::Schedule::kMegakernel ? "megakernel" : "multipass");
     FrameOutput g = gpu_render(scene, s, schedule);
@@ -259,7 +259,7 @@ TEST(GpuRenderer, MomentsAndChannelsMatchReference) {
   Scene scene = fixture("sphere.rib", "");
   RenderSettings s = settings_with(Rasterizer::kBoundingBox, false);
   s.moments = true;
-  FrameOutput ref = render_reference(scene, s);
+  FrameOutput ref = render_cpu(scene, s);
   FrameOutput g = gpu_render(scene, s, gpu::Schedule::kMegakernel);
   EXPECT_EQ(g.image.channels, ref.image.channels);
   ImageDiff d = image_diff(g.image, ref.image);

@@ -21,7 +21,7 @@ TEST_P(OracleFixture, NoGatedMismatches) {
   const Scene scene = load_scene(std::string(REYES_FIXTURES_DIR) + "/" + GetParam() + ".rib", o);
   RenderSettings s = render_settings_from(o);
   s.keep_stage_data = true;
-  const FrameOutput f = render_reference(scene, s);
+  const FrameOutput f = render_cpu(scene, s);
   const OracleResult r = run_oracle(f.stages);
   SCOPED_TRACE(oracle_summary(r));
   ASSERT_TRUE(r.applicable);
@@ -51,7 +51,7 @@ TEST(OracleDouble, TeapotDoublePrecisionDump) {
   const Scene scene = load_scene(std::string(REYES_FIXTURES_DIR) + "/teapot.rib", o);
   RenderSettings s = render_settings_from(o);
   s.keep_stage_data = true;
-  const FrameOutput f = render_reference(scene, s);
+  const FrameOutput f = render_cpu(scene, s);
   const OracleResult r = run_oracle(f.stages);
   SCOPED_TRACE(oracle_summary(r));
   EXPECT_EQ(r.gated_mismatches(), 0u);

@@ -25,7 +25,7 @@ FrameOutput render_fixture(const std::string& name, const std::string& res, int 
   const Scene scene = load_scene(std::string(REYES_FIXTURES_DIR) + "/" + name + ".rib", o);
   RenderSettings s = render_settings_from(o);
   s.keep_stage_data = true;
-  return render_reference(scene, s);
+  return render_cpu(scene, s);
 }
 
 enum class Fault { kNone, kBothSidesOwnEdges, kReversedDepth };

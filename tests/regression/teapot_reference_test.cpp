@@ -6,8 +6,8 @@
 #include <iostream>
 
 #include "reyes/compare/image_metrics.h"
-#include "reyes/io/image.h"
-#include "reyes/pipeline/reference_renderer.h"
+#include "reyes/cpu/cpu_renderer.h"
+#include "reyes/io/image_io.h"
 #include "reyes/scene/rib_parser.h"
 
 namespace reyes {
@@ -16,7 +16,7 @@ namespace {
 TEST(TeapotRegression, MatchesTheStoredReference) {
   Scene scene = parse_rib_file(std::string(REYES_FIXTURES_DIR) + "/teapot.rib");
   RenderSettings settings;
-  FrameOutput out = render_reference(scene, settings);
+  FrameOutput out = render_cpu(scene, settings);
   Image reference = read_exr(std::string(REYES_FIXTURES_DIR) + "/ref/teapot.exr");
   // Same code on the same kind of machine gives identical pixels; the thresholds leave room for
   // libm differences in pow/exp between machines (a few ULPs of a colour), nothing more.

@@ -5,7 +5,7 @@
 #include <cfloat>
 #include <cmath>
 
-#include "reyes/pipeline/reference_renderer.h"
+#include "reyes/cpu/cpu_renderer.h"
 #include "test_scenes.h"
 
 namespace reyes {
@@ -40,8 +40,8 @@ Checked render_checked(const Scene& scene, uint64_t max_bound_tests = 2000000) {
   RenderSettings d = f;
   d.precision = Precision::kDouble;
   Checked c;
-  c.out = render_reference(scene, f);
-  FrameOutput dbl = render_reference(scene, d);
+  c.out = render_cpu(scene, f);
+  FrameOutput dbl = render_cpu(scene, d);
   for (const FrameOutput* o : {&c.out, &dbl}) {
     for (float v : o->image.data) EXPECT_TRUE(std::isfinite(v)) << "NaN/Inf in the image";
     EXPECT_LT(o->stats.bound_tests, max_bound_tests) << "splitting did not stay bounded";
@@ -136,7 +136,7 @@ TEST(Extremes, OneByOneImage) {
 TEST(Extremes, VeryLargeImage) {
   Scene s = test::wavy_scene(4096, 2160, 1);
   RenderSettings f;
-  FrameOutput out = render_reference(s, f);
+  FrameOutput out = render_cpu(s, f);
   EXPECT_EQ(out.image.width, 4096);
   EXPECT_GT(out.stats.samples_covered, 1000000u);
   for (size_t i = 0; i < out.image.data.size(); i += 7)

@@ -1,4 +1,6 @@
 // EXR and PNG input/output: round trips, channel order, metadata, atomic writes, bad files.
+#include "reyes/io/image_io.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,8 +11,6 @@
 #include <random>
 #include <string>
 #include <vector>
-
-#include "reyes/io/image.h"
 
 #if defined(__GNUC__)
 #pragma GCC diagnostic push

@@ -16,7 +16,7 @@
 #include "reyes/compare/commands.h"
 #include "reyes/compare/heatmap.h"
 #include "reyes/compare/welch_test.h"
-#include "reyes/io/image.h"
+#include "reyes/io/image_io.h"
 
 namespace fs = std::filesystem;
 using reyes::DiffResult;

@@ -5,7 +5,8 @@
 #include <cmath>
 #include <cstring>
 
-#include "reyes/pipeline/reference_renderer.h"
+#include "reyes/cpu/cpu_renderer.h"
+#include "reyes/frame/frame_setup.h"
 #include "test_scenes.h"
 
 namespace reyes {
@@ -27,7 +28,7 @@ TEST(Pipeline, FlatPatchCoversExactlyTheSamplesInsideIt) {
   prim.material = 1;
   prim.patch = test::flat_patch(10.3, H - 40.2, 50.7, H - 7.6, 5.0);
   scene.primitives.push_back(prim);
-  FrameOutput out = render_reference(scene, keep_everything(2));
+  FrameOutput out = render_cpu(scene, keep_everything(2));
   auto fx = [](double v) { return int64_t(std::floor(v * kSubpixel + 0.5)); };
   const int64_t left = fx(10.3), right = fx(50.7), top = fx(7.6), bottom = fx(40.2);
   const SamplerParams sp = sampler_for(scene, keep_everything(2));
@@ -53,7 +54,7 @@ TEST(Pipeline, SharedEdgeBetweenPatchesHasNoCracksOrDoubleCoverage) {
   a.patch = test::flat_patch(8.2, 8.1, 31.37, 55.9, 5.0);
   b.patch = test::flat_patch(31.37, 8.1, 56.6, 55.9, 5.0);
   scene.primitives = {a, b};
-  FrameOutput out = render_reference(scene, keep_everything(2));
+  FrameOutput out = render_cpu(scene, keep_everything(2));
   // Every sample of the union is covered once: the union is the rectangle, so coverage equals
   // the samples inside it (no holes along x = 31.37), and each sample has one winner.
   uint64_t inside = 0;
@@ -70,9 +71,9 @@ TEST(Pipeline, SharedEdgeBetweenPatchesHasNoCracksOrDoubleCoverage) {
 
 TEST(Pipeline, BitIdenticalForAnyThreadCount) {
   Scene scene = test::wavy_scene(96, 72, 3);
-  FrameOutput one = render_reference(scene, keep_everything(1));
-  FrameOutput two = render_reference(scene, keep_everything(2));
-  FrameOutput four = render_reference(scene, keep_everything(4));
+  FrameOutput one = render_cpu(scene, keep_everything(1));
+  FrameOutput two = render_cpu(scene, keep_everything(2));
+  FrameOutput four = render_cpu(scene, keep_everything(4));
   ASSERT_GT(one.stats.grids, 4u);
   ASSERT_EQ(one.image.data.size(), two.image.data.size());
   EXPECT_EQ(0, std::memcmp(one.image.data.data(), two.image.data.data(),
@@ -93,7 +94,7 @@ TEST(Pipeline, EyeSplitTerminatesAndCountsDrops) {
     for (int c = 0; c < 4; ++c)
       ground.patch.at(r, c) = Vec3d(-20 + 40.0 * c / 3, -1.0, -10 + 40.0 * r / 3);  // z -10..30
   scene.primitives = {ground};
-  FrameOutput out = render_reference(scene, keep_everything(2));
+  FrameOutput out = render_cpu(scene, keep_everything(2));
   EXPECT_GT(out.stats.eye_splits, 0u);
   EXPECT_GT(out.stats.eye_split_dropped, 0u);
   EXPECT_GT(out.stats.samples_covered, 0u);
@@ -105,7 +106,7 @@ TEST(Pipeline, FloatAndDoubleImagesDifferByABoundedAmount) {
   Scene scene = test::wavy_scene(96, 72, 3);
   RenderSettings f = keep_everything(2), d = keep_everything(2);
   d.precision = Precision::kDouble;
-  FrameOutput a = render_reference(scene, f), b = render_reference(scene, d);
+  FrameOutput a = render_cpu(scene, f), b = render_cpu(scene, d);
   ASSERT_EQ(a.image.data.size(), b.image.data.size());
   double max_diff = 0, sum = 0;
   size_t n = 0;
@@ -131,9 +132,9 @@ TEST(Pipeline, SidesOneCullsBackfacingGrids) {
   p.sides = 1;
   p.patch = test::flat_patch(4, 4, 28, 28, 5.0);
   scene.primitives = {p};
-  FrameOutput front = render_reference(scene, keep_everything(1));
+  FrameOutput front = render_cpu(scene, keep_everything(1));
   scene.primitives[0].flip_normal = true;
-  FrameOutput back = render_reference(scene, keep_everything(1));
+  FrameOutput back = render_cpu(scene, keep_everything(1));
   // One orientation faces the camera and is drawn; the other is culled grid by grid.
   const FrameOutput& seen = front.stats.samples_covered > 0 ? front : back;
   const FrameOutput& culled = front.stats.samples_covered > 0 ? back : front;

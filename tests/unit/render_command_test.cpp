@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "reyes/compare/image_metrics.h"
-#include "reyes/io/image.h"
+#include "reyes/io/image_io.h"
 
 namespace fs = std::filesystem;
 

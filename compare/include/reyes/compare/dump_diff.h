@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "reyes/io/image.h"
-#include "reyes/pipeline/stage_data.h"
+#include "reyes/frame/image.h"
+#include "reyes/frame/stage_data.h"
 
 namespace reyes {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "reyes/io/image.h"
+#include "reyes/frame/image.h"
 
 namespace reyes {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "reyes/io/image.h"
+#include "reyes/frame/image.h"
 
 namespace reyes {
 

@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "reyes/pipeline/render_stats.h"
+#include "reyes/frame/render_stats.h"
 
 namespace reyes {
 

@@ -8,7 +8,8 @@
 #include <vector>
 
 #include "reyes/compare/report.h"
-#include "reyes/pipeline/reference_renderer.h"
+#include "reyes/frame/frame_output.h"
+#include "reyes/frame/render_settings.h"
 #include "reyes/scene/scene.h"
 
 namespace reyes {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "reyes/compare/image_metrics.h"  // DiffVerdict
-#include "reyes/io/image.h"
+#include "reyes/frame/image.h"
 
 namespace reyes {
 

@@ -6,7 +6,9 @@
 #include <map>
 #include <string>
 
-#include "reyes/pipeline/reference_renderer.h"
+#include "reyes/frame/frame_output.h"
+#include "reyes/frame/render_settings.h"
+#include "reyes/scene/scene.h"
 
 namespace reyes::gpu {
 

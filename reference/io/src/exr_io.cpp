@@ -24,7 +24,7 @@
 #include <random>
 #include <set>
 
-#include "reyes/io/image.h"
+#include "reyes/io/image_io.h"
 
 namespace reyes {
 namespace io_detail {

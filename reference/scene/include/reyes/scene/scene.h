@@ -9,16 +9,10 @@
 
 #include "reyes/core/bezier.h"
 #include "reyes/core/camera.h"
+#include "reyes/core/pixel_filter.h"
 #include "reyes/core/shading.h"
 
 namespace reyes {
-
-enum class FilterType : int32_t { kBox = 0, kTriangle = 1, kGaussian = 2, kCatmullRom = 3 };
-
-struct PixelFilter {
-  FilterType type = FilterType::kGaussian;  // the RenderMan default: gaussian 2 2
-  float xwidth = 2, ywidth = 2;
-};
 
 struct RenderOptions {
   Camera camera;  // derived: call update_camera() after changing any field below it

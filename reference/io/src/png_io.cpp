@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "reyes/io/image.h"
+#include "reyes/io/image_io.h"
 
 // Static linkage: the stb functions stay private to this file, so another translation unit that
 // also instantiates stb_image_write cannot clash with it.

@@ -1,14 +1,12 @@
-// The CPU reference renderer: Bound/Split, Dice, Shade, Sample, Filter on oneTBB.
-// Output is bit-identical for any thread count.
+// How to render a frame: the settings every backend reads (precision, rasterizer, sampler
+// strategy, what to keep), beside the scene. Plain data, no backend types.
 #pragma once
 
+#include <cstdint>
 #include <functional>
-#include <string>
 
-#include "reyes/io/image.h"
-#include "reyes/pipeline/render_stats.h"
-#include "reyes/pipeline/stage_data.h"
-#include "reyes/scene/scene.h"
+#include "reyes/core/rasterize.h"
+#include "reyes/core/sampler.h"
 
 namespace reyes {
 
@@ -25,16 +23,5 @@ struct RenderSettings {
   // Called with (stage name, fraction done) from the rendering thread; may be empty.
   std::function<void(const char*, double)> progress;
 };
-
-struct FrameOutput {
-  Image image;  // R G B A Z (+ moments)
-  RenderStats stats;
-  StageData stages;  // filled when keep_stage_data
-};
-
-// Sampler parameters for a scene (PixelSamples, Hider jitter) and the settings' seed/strategy.
-SamplerParams sampler_for(const Scene& scene, const RenderSettings& settings);
-
-FrameOutput render_reference(const Scene& scene, const RenderSettings& settings);
 
 }  // namespace reyes

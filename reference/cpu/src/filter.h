@@ -1,16 +1,13 @@
-// Pixel reconstruction from the resolved sample buffer (shared by both renderers' host code).
+// The CPU filter stage: pixel reconstruction from the resolved sample buffer.
 #pragma once
 
 #include <vector>
 
 #include "reyes/core/sampler.h"
-#include "reyes/io/image.h"
+#include "reyes/frame/image.h"
 #include "reyes/scene/scene.h"
 
 namespace reyes {
-
-// RenderMan's filter functions; (x, y) offset from the pixel centre in pixels.
-float filter_weight(const PixelFilter& filter, float x, float y);
 
 struct ResolvedSamples {
   int width = 0, height = 0;

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "reyes/pipeline/stage_data.h"
+#include "reyes/frame/stage_data.h"
 
 namespace reyes {
 

@@ -3,11 +3,19 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 
 #include "reyes/core/hd.h"
-#include "reyes/scene/scene.h"  // PixelFilter (plain data, usable on the device)
 
 namespace reyes {
+
+enum class FilterType : int32_t { kBox = 0, kTriangle = 1, kGaussian = 2, kCatmullRom = 3 };
+
+// PixelFilter "type" xwidth ywidth: plain data, read by the device too.
+struct PixelFilter {
+  FilterType type = FilterType::kGaussian;  // the RenderMan default: gaussian 2 2
+  float xwidth = 2, ywidth = 2;
+};
 
 // Weight of a sample at offset (x, y) from the pixel centre, in pixels.
 REYES_HDI float pixel_filter_weight(const PixelFilter& f, float x, float y) {

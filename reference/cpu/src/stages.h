@@ -1,4 +1,4 @@
-// The reference pipeline's stage functions (internal to reference/src/pipeline).
+// The CPU pipeline's stage functions (internal to reference/cpu).
 #pragma once
 
 #include <vector>
@@ -6,7 +6,7 @@
 #include "reyes/core/rasterize.h"
 #include "reyes/core/records.h"
 #include "reyes/core/split_decision.h"
-#include "reyes/pipeline/reference_renderer.h"
+#include "reyes/cpu/cpu_renderer.h"
 
 namespace reyes::detail {
 

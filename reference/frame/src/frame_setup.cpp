@@ -1,4 +1,4 @@
-#include "reyes/pipeline/frame_setup.h"
+#include "reyes/frame/frame_setup.h"
 
 #include <sys/resource.h>
 
@@ -6,6 +6,16 @@
 #include <cmath>
 
 namespace reyes {
+
+SamplerParams sampler_for(const Scene& scene, const RenderSettings& settings) {
+  SamplerParams p;
+  p.strata_x = scene.options.pixel_samples_x;
+  p.strata_y = scene.options.pixel_samples_y;
+  p.jitter = scene.options.jitter;
+  p.seed = settings.seed;
+  p.time_lens = settings.time_lens;
+  return p;
+}
 
 template <typename T>
 SplitParams<T> split_params_for(const RenderOptions& options) {

@@ -4,16 +4,11 @@
 #include <cfloat>
 #include <cmath>
 
+#include "filter.h"
 #include "reyes/core/pixel_filter.h"
-#include "reyes/pipeline/filter.h"
-#include "reyes/pipeline/frame_setup.h"
+#include "reyes/frame/frame_setup.h"
 
 namespace reyes {
-
-// The formula lives in reyes/core/pixel_filter.h, shared with the GPU's filter kernel.
-float filter_weight(const PixelFilter& f, float x, float y) {
-  return pixel_filter_weight(f, x, y);
-}
 
 std::vector<int32_t> sample_table(int W, int H, const SamplerParams& sampler) {
   const int spp = sampler.spp();
@@ -47,7 +42,7 @@ Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bo
   tbb::parallel_for(-ty, ty + 1, [&](int iy) {
     for (int ix = -tx; ix <= tx; ++ix)
       table[size_t(iy + ty) * table_w + size_t(ix + tx)] =
-          filter_weight(f, float(ix) / float(kSubpixel), float(iy) / float(kSubpixel));
+          pixel_filter_weight(f, float(ix) / float(kSubpixel), float(iy) / float(kSubpixel));
   });
   const int rx = (tx + kSubpixel / 2) / kSubpixel, ry = (ty + kSubpixel / 2) / kSubpixel;
   const float gain = options.exposure_gain, gamma = options.exposure_gamma;

@@ -1,5 +1,5 @@
-// Drives the reference stages for one frame and gathers what they produced.
-#include "reyes/pipeline/reference_renderer.h"
+// Drives the CPU reference stages for one frame and gathers what they produced.
+#include "reyes/cpu/cpu_renderer.h"
 
 #include <sys/resource.h>
 #include <tbb/global_control.h>
@@ -8,21 +8,11 @@
 #include <chrono>
 #include <cmath>
 
-#include "reyes/pipeline/filter.h"
-#include "reyes/pipeline/frame_setup.h"
+#include "filter.h"
+#include "reyes/frame/frame_setup.h"
 #include "stages.h"
 
 namespace reyes {
-
-SamplerParams sampler_for(const Scene& scene, const RenderSettings& settings) {
-  SamplerParams p;
-  p.strata_x = scene.options.pixel_samples_x;
-  p.strata_y = scene.options.pixel_samples_y;
-  p.jitter = scene.options.jitter;
-  p.seed = settings.seed;
-  p.time_lens = settings.time_lens;
-  return p;
-}
 
 namespace {
 
@@ -136,7 +126,7 @@ FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
 
 }  // namespace
 
-FrameOutput render_reference(const Scene& scene, const RenderSettings& settings) {
+FrameOutput render_cpu(const Scene& scene, const RenderSettings& settings) {
   const int threads = settings.threads > 0 ? settings.threads : tbb::info::default_concurrency();
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
   FrameOutput out = settings.precision == Precision::kDouble ? render_typed<double>(scene, settings)

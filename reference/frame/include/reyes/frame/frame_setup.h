@@ -1,15 +1,21 @@
-// What every renderer derives the same way from a scene and its settings: split parameters,
-// the FrameInfo of its dumps, the image channels, and the process's peak memory.
+// What every renderer derives the same way from a scene and its settings: sampler and split
+// parameters, the FrameInfo of its dumps, the image channels, and the process's peak memory.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "reyes/core/sampler.h"
 #include "reyes/core/split_decision.h"
-#include "reyes/pipeline/reference_renderer.h"
+#include "reyes/frame/render_settings.h"
+#include "reyes/frame/stage_data.h"
+#include "reyes/scene/scene.h"
 
 namespace reyes {
+
+// Sampler parameters for a scene (PixelSamples, Hider jitter) and the settings' seed/strategy.
+SamplerParams sampler_for(const Scene& scene, const RenderSettings& settings);
 
 template <typename T>
 SplitParams<T> split_params_for(const RenderOptions& options);
