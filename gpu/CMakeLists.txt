@@ -1,13 +1,17 @@
-# The CUDA megakernel renderer (DESIGN.md section 1, issue 4). Built for sm_90 only; compiles
-# wherever nvcc is present (CI has no GPU: the tests skip there).
+# The CUDA megakernel renderer (DESIGN.md section 1). Built for CMAKE_CUDA_ARCHITECTURES
+# (default 90: H100/H200); compiles wherever nvcc is present (CI has no GPU: the tests skip).
+# It links the shared layer (reyes_frame: core math, scene model, frame setup) and never the
+# CPU pipeline or oneTBB (tests/unit/architecture_test.cpp checks the link line).
 file(GLOB REYES_GPU_SOURCES CONFIGURE_DEPENDS src/*.cu src/*.cpp)
 add_library(reyes_gpu STATIC ${REYES_GPU_SOURCES})
 target_include_directories(reyes_gpu PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(reyes_gpu PUBLIC reyes_frame)
-set_target_properties(reyes_gpu PROPERTIES CUDA_ARCHITECTURES 90-real CUDA_SEPARABLE_COMPILATION OFF
+set_target_properties(reyes_gpu PROPERTIES CUDA_SEPARABLE_COMPILATION OFF
                       CUDA_RUNTIME_LIBRARY Static POSITION_INDEPENDENT_CODE ON)
-# 90-real: exactly -gencode=arch=compute_90,code=sm_90 (no PTX for other targets).
+# The probe names the architectures when a device cannot run this build.
+string(REPLACE ";" " " _reyes_cuda_archs "${CMAKE_CUDA_ARCHITECTURES}")
+target_compile_definitions(reyes_gpu PRIVATE REYES_CUDA_ARCHITECTURES="${_reyes_cuda_archs}")
 target_compile_options(reyes_gpu PRIVATE
   $<$<COMPILE_LANGUAGE:CUDA>:-lineinfo
     --expt-relaxed-constexpr -Xcompiler=-Wall>)

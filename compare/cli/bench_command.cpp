@@ -11,18 +11,18 @@
 #include <vector>
 
 #include "render_cli.h"
+#include "reyes/backend/render.h"
 #include "reyes/compare/commands.h"
-#include "reyes/scene/rib_parser.h"
-#ifdef REYES_HAVE_GPU
-#include "reyes/gpu/gpu_renderer.h"
-#endif
+#include "reyes/compare/exit_codes.h"
+#include "reyes/compare/stats_json.h"
+#include "reyes/frame/frame_setup.h"
 
 namespace reyes {
 
 namespace {
 
 struct BenchArgs {
-  std::string scene, json_file, backend = "both", gpu_schedule = "both";
+  std::string scene, json_file, gpu_schedule = "both";
   int frames = 20, warmup = 3, cpu_frames = 3;
   RenderCliOptions render;
 };
@@ -59,10 +59,29 @@ double floor_bytes(const RenderStats& s, int width, int height, int channels) {
          double(width) * height * channels * 4;
 }
 
+// Times `frames` frames after `warmup` untimed ones. GPU frames by their CUDA-event frame
+// time (stats.frame_ms), CPU frames by wall time around the call.
+Series time_frames(const Scene& scene, const RenderSettings& settings, const std::string& name,
+                   int warmup, int frames) {
+  Series s;
+  s.name = name;
+  for (int i = 0; i < warmup; ++i) render_frame(scene, settings);
+  for (int i = 0; i < frames; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    FrameOutput out = render_frame(scene, settings);
+    const double wall =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    s.ms.push_back(settings.backend == Backend::kGpu ? out.stats.frame_ms : wall);
+    for (const auto& kv : out.stats.stage_ms) s.stage_ms[kv.first].push_back(kv.second);
+    s.counters = out.stats.counters;
+    s.stats = out.stats;
+  }
+  return s;
+}
+
 int run_bench(const BenchArgs& a) {
   Scene scene;
-  if (!load_scene_or_report(a.scene, a.render, "bench", scene)) return 2;
-  RenderSettings settings = render_settings_from(a.render);
+  if (int rc = load_scene_or_report(a.scene, a.render, "bench", scene)) return rc;
   const int W = scene.options.xres, H = scene.options.yres;
   const int spp = scene.options.pixel_samples_x * scene.options.pixel_samples_y;
   std::vector<Series> series;
@@ -76,62 +95,40 @@ int run_bench(const BenchArgs& a) {
   j["warmup"] = a.warmup;
   j["host_threads"] = std::thread::hardware_concurrency();
 
-  const bool want_cpu = a.backend == "cpu" || a.backend == "both";
-  const bool want_gpu = a.backend == "gpu" || a.backend == "both";
   double bandwidth_gbs = 0;
   std::string device = "none";
-#ifdef REYES_HAVE_GPU
-  std::string reason;
-  const bool have_gpu = gpu::device_available(&reason);
-  if (want_gpu && !have_gpu) {
-    std::cerr << "reyes bench: --backend " << a.backend << ": no usable CUDA device: " << reason
-              << "\n";
-    if (a.backend == "gpu") return 2;
-  }
-  if (want_gpu && have_gpu) {
-    device = gpu::device_name();
-    bandwidth_gbs = gpu::measure_device_bandwidth_gbs(size_t(1) << 30, 10);
-    std::vector<gpu::Schedule> schedules;
-    if (a.gpu_schedule != "multipass") schedules.push_back(gpu::Schedule::kMegakernel);
-    if (a.gpu_schedule != "megakernel") schedules.push_back(gpu::Schedule::kMultipass);
-    for (gpu::Schedule sch : schedules) {
-      Series s;
-      s.name = sch == gpu::Schedule::kMegakernel ? "gpu-megakernel" : "gpu-multipass";
-      gpu::GpuSettings gs;
-      gs.schedule = sch;
-      for (int i = 0; i < a.warmup; ++i) gpu::render_gpu(scene, settings, gs);
-      for (int i = 0; i < a.frames; ++i) {
-        gpu::GpuFrameTimings t;
-        FrameOutput out = gpu::render_gpu(scene, settings, gs, &t);
-        s.ms.push_back(t.frame_ms);
-        for (const auto& kv : t.stage_ms) s.stage_ms[kv.first].push_back(kv.second);
-        s.counters = t.counters;
-        s.stats = out.stats;
+  try {
+    for (Backend b : backends_of(a.render.backend)) {
+      RenderSettings settings = render_settings_for(a.render, b);
+      if (b == Backend::kCpu) {
+        j["settings"]["cpu"] = settings_json(settings);
+        series.push_back(time_frames(scene, settings, "cpu", 1, std::max(1, a.cpu_frames)));
+        continue;
       }
-      series.push_back(std::move(s));
+      std::string reason;
+      if (!backend_available(Backend::kGpu, &reason, settings.gpu.device)) {
+        std::cerr << "reyes bench: --backend " << a.render.backend << ": " << reason << "\n";
+        if (a.render.backend == "gpu") return kExitUnavailable;
+        continue;
+      }
+      device = gpu_device_name(settings.gpu.device);
+      bandwidth_gbs = gpu_copy_bandwidth_gbs(settings.gpu.device);
+      std::vector<GpuSchedule> schedules;
+      if (a.gpu_schedule != "multipass") schedules.push_back(GpuSchedule::kMegakernel);
+      if (a.gpu_schedule != "megakernel") schedules.push_back(GpuSchedule::kMultipass);
+      for (GpuSchedule sch : schedules) {
+        settings.gpu.schedule = sch;
+        const std::string name = std::string("gpu-") + gpu_schedule_name(sch);
+        j["settings"][name] = settings_json(settings);
+        series.push_back(time_frames(scene, settings, name, a.warmup, a.frames));
+      }
     }
+  } catch (const std::exception& e) {
+    return report_error("bench", e);
   }
-#else
-  if (want_gpu) {
-    std::cerr << "reyes bench: --backend " << a.backend << ": this build has no GPU backend\n";
-    if (a.backend == "gpu") return 2;
-  }
-#endif
-  if (want_cpu) {
-    Series s;
-    s.name = "cpu";
-    const int cpu_frames = std::max(1, a.cpu_frames);
-    render_cpu(scene, settings);  // warm-up (thread pool, page faults)
-    for (int i = 0; i < cpu_frames; ++i) {
-      auto t0 = std::chrono::steady_clock::now();
-      FrameOutput out = render_cpu(scene, settings);
-      s.ms.push_back(
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-      for (const auto& kv : out.stats.stage_ms) s.stage_ms[kv.first].push_back(kv.second);
-      s.stats = out.stats;
-    }
-    series.push_back(std::move(s));
-  }
+  // CPU series first in the table, as before: GPU series, then CPU.
+  std::stable_partition(series.begin(), series.end(),
+                        [](const Series& s) { return s.name != "cpu"; });
 
   j["device"] = device;
   j["device_copy_bandwidth_gbs"] = bandwidth_gbs;
@@ -202,10 +199,10 @@ int run_bench(const BenchArgs& a) {
     out << j.dump(2) << "\n";
     if (!out) {
       std::cerr << "reyes bench: cannot write " << a.json_file << "\n";
-      return 4;
+      return kExitCannotWrite;
     }
   }
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace
@@ -220,9 +217,6 @@ Command add_bench_command(CLI::App& parent) {
       "and samples per second, and the frame's bandwidth floor over the measured device\n"
       "copy bandwidth.");
   app->add_option("scene", args->scene, "RIB file")->required();
-  app->add_option("--backend", args->backend, "cpu, gpu or both")
-      ->check(CLI::IsMember({"cpu", "gpu", "both"}))
-      ->capture_default_str();
   app->add_option("--gpu-schedule", args->gpu_schedule, "megakernel, multipass or both")
       ->check(CLI::IsMember({"megakernel", "multipass", "both"}))
       ->capture_default_str();
@@ -237,7 +231,10 @@ Command add_bench_command(CLI::App& parent) {
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   app->add_option("--json", args->json_file, "Write the results as JSON");
-  add_render_cli_options(app, args->render, false);
+  add_render_cli_options(app, args->render);
+  args->render.backend = "both";
+  add_backend_option(app, args->render, true);
+  add_gpu_cli_options(app, args->render, false);
   return {app, [args] { return run_bench(*args); }};
 }
 

@@ -1,9 +1,10 @@
 // `reyes diff TEST REFERENCE`: idiff-style image regression (or, with --welch, the per-pixel
-// statistical comparison of two moment renders). Exit status: 0 pass, 1 warn, 2 fail,
-// 3 size or channel mismatch, 4 file error.
+// statistical comparison of two moment renders). Exit status: the verdict (0 pass, 1 warn,
+// 2 fail, 3 not comparable) or a file error of the table in exit_codes.h.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "reyes/compare/commands.h"
+#include "reyes/compare/exit_codes.h"
 #include "reyes/compare/heatmap.h"
 #include "reyes/compare/image_metrics.h"
 #include "reyes/compare/welch_test.h"
@@ -72,6 +74,19 @@ bool write_json(const std::string& path, const nlohmann::json& j, std::string* e
   return true;
 }
 
+// Reads an input EXR; on failure prints why and returns 66 (missing) or 65 (not a readable
+// EXR), else 0.
+int read_input(const std::string& path, const char* what, Image& image) {
+  try {
+    image = read_exr(path);
+    return kExitOk;
+  } catch (const ImageError& e) {
+    std::cerr << "reyes diff: " << what << ": " << e.what() << "\n";
+    std::error_code ec;
+    return std::filesystem::is_regular_file(path, ec) ? kExitBadInput : kExitNoInput;
+  }
+}
+
 int run_welch(const DiffOptions& o, const Image& a, const Image& b) {
   WelchOptions wo;
   wo.alpha = o.alpha;
@@ -88,7 +103,7 @@ int run_welch(const DiffOptions& o, const Image& a, const Image& b) {
     std::string err;
     if (!write_json(o.json_path, j, &err)) {
       std::cerr << "reyes diff: " << err << "\n";
-      return kDiffExitFileError;
+      return kExitCannotWrite;
     }
   }
   return r.exit_status();
@@ -96,18 +111,8 @@ int run_welch(const DiffOptions& o, const Image& a, const Image& b) {
 
 int run_diff(const DiffOptions& o) {
   Image test, reference;
-  try {
-    test = read_exr(o.test_path);
-  } catch (const ImageError& e) {
-    std::cerr << "reyes diff: test image: " << e.what() << "\n";
-    return kDiffExitFileError;
-  }
-  try {
-    reference = read_exr(o.reference_path);
-  } catch (const ImageError& e) {
-    std::cerr << "reyes diff: reference image: " << e.what() << "\n";
-    return kDiffExitFileError;
-  }
+  if (int rc = read_input(o.test_path, "test image", test)) return rc;
+  if (int rc = read_input(o.reference_path, "reference image", reference)) return rc;
   if (o.welch) return run_welch(o, test, reference);
 
   DiffResult r = compare(test, reference, o.thresholds);
@@ -117,11 +122,11 @@ int run_diff(const DiffOptions& o) {
   j["reference_image"] = o.reference_path;
 
   // Writes the JSON (when asked) and returns `status`, or the file-error status if it can't.
-  auto finish = [&](int status) {
+  auto finish = [&](int status) -> int {
     std::string err;
     if (!o.json_path.empty() && !write_json(o.json_path, j, &err)) {
       std::cerr << "reyes diff: " << err << "\n";
-      return kDiffExitFileError;
+      return kExitCannotWrite;
     }
     return status;
   };
@@ -150,7 +155,7 @@ int run_diff(const DiffOptions& o) {
     }
   } catch (const std::exception& e) {
     std::cerr << "reyes diff: " << e.what() << "\n";
-    return kDiffExitFileError;
+    return kExitCannotWrite;
   }
 
   if (summary_to_stdout) {
@@ -169,8 +174,8 @@ Command add_diff_command(CLI::App& parent) {
       "diff",
       "Compare a test image with a reference EXR, idiff-style: a pixel warns (fails) when some "
       "channel's |test-ref| exceeds --warn (--fail) and its relative error exceeds "
-      "--warnrelative (--failrelative). Exit status: 0 pass, 1 warn, 2 fail, 3 size or channel "
-      "mismatch, 4 file error. With --welch: per-pixel Welch t-test of two --moments renders.");
+      "--warnrelative (--failrelative). Exit status: 0 pass, 1 warn, 2 fail, 3 not comparable "
+      "(size or channels differ). With --welch: per-pixel Welch t-test of two --moments renders.");
   app->add_option("test", o->test_path, "The new image (EXR)")->required();
   app->add_option("reference", o->reference_path, "The reference image (EXR)")->required();
   app->add_option("--out", o->out_path, "Write |test-ref| per compared channel to this EXR");

@@ -5,8 +5,10 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "render_cli.h"
 #include "reyes/compare/commands.h"
 #include "reyes/compare/dump_diff.h"
+#include "reyes/compare/exit_codes.h"
 #include "reyes/io/dump.h"
 #include "reyes/io/image_io.h"
 
@@ -22,13 +24,8 @@ struct DumpDiffArgs {
 
 int run_dump_diff(const DumpDiffArgs& args) {
   StageData a, b;
-  try {
-    a = read_dump(args.a);
-    b = read_dump(args.b);
-  } catch (const std::exception& e) {
-    std::cerr << "reyes dump-diff: " << e.what() << "\n";
-    return 3;
-  }
+  if (int rc = read_dump_or_report(args.a, "dump-diff", a)) return rc;
+  if (int rc = read_dump_or_report(args.b, "dump-diff", b)) return rc;
   const DumpDiffResult r = diff_dumps(a, b, args.options);
   if (!args.quiet) std::cout << dump_diff_summary(r, args.a, args.b);
   try {
@@ -52,7 +49,7 @@ int run_dump_diff(const DumpDiffArgs& args) {
     }
   } catch (const std::exception& e) {
     std::cerr << "reyes dump-diff: " << e.what() << "\n";
-    return 3;
+    return kExitCannotWrite;
   }
   return r.exit_status();
 }
@@ -65,8 +62,8 @@ Command add_dump_diff_command(CLI::App& parent) {
       "dump-diff",
       "Compare two dump directories stage by stage: leaves (by key, divergent subtrees by uv\n"
       "area), grids (ULPs), shaded colours and samples (coverage and winners exact).\n"
-      "Exit status: 0 equal, 1 explained or in-tolerance differences only, 2 failure, 3 bad "
-      "input.");
+      "Exit status: 0 equal, 1 explained or in-tolerance differences only, 2 failure (or an\n"
+      "error code of the table in 'reyes --help').");
   app->add_option("a", a->a, "First dump directory")->required();
   app->add_option("b", a->b, "Second dump directory")->required();
   app->add_option("--json", a->json, "Write the comparison as JSON");

@@ -7,6 +7,7 @@
 
 #include "render_cli.h"
 #include "reyes/compare/commands.h"
+#include "reyes/compare/exit_codes.h"
 #include "reyes/compare/oracle.h"
 #include "reyes/io/dump.h"
 #include "reyes/io/image_io.h"
@@ -25,12 +26,7 @@ struct OracleArgs {
 
 int run_oracle_command(const OracleArgs& a) {
   StageData data;
-  try {
-    data = read_dump(a.dump);
-  } catch (const std::exception& e) {
-    std::cerr << "reyes oracle: " << e.what() << "\n";
-    return 3;
-  }
+  if (int rc = read_dump_or_report(a.dump, "oracle", data)) return rc;
   OracleOptions opt = a.options;
   opt.keep_sample_categories = !a.map.empty() || !a.png.empty();
   OracleResult r;
@@ -41,15 +37,15 @@ int run_oracle_command(const OracleArgs& a) {
     if (!a.physical.empty()) {
       RenderCliOptions ro;
       ro.quiet = true;
-      Scene scene = load_scene(a.physical, ro);
+      Scene scene;
+      if (int rc = load_scene_or_report(a.physical, ro, "oracle", scene)) return rc;
       PhysicalOptions po;
       po.tessellation = a.tessellation;
       phys = run_physical_check(scene, data, po);
       have_phys = true;
     }
   } catch (const std::exception& e) {
-    std::cerr << "reyes oracle: " << e.what() << "\n";
-    return 3;
+    return report_error("oracle", e);
   }
   if (!a.quiet) std::cout << oracle_summary(r);
   if (have_phys && !a.quiet) {
@@ -77,10 +73,10 @@ int run_oracle_command(const OracleArgs& a) {
     if (!a.png.empty()) write_png_rgb(a.png, r.width, r.height, oracle_category_rgb(r));
   } catch (const std::exception& e) {
     std::cerr << "reyes oracle: " << e.what() << "\n";
-    return 3;
+    return kExitCannotWrite;
   }
-  if (!r.applicable) return 1;
-  return r.pass() ? 0 : 2;
+  if (!r.applicable) return kExitWarn;
+  return r.pass() ? kExitOk : kExitFail;
 }
 
 }  // namespace
@@ -91,7 +87,8 @@ Command add_oracle_command(CLI::App& parent) {
       "oracle",
       "Embree coverage oracle: ray-cast every sample against the dump's micropolygons in raster\n"
       "space and classify it (agree / hole / over-coverage / wrong winner / depth mismatch).\n"
-      "Exit status: 0 no gated mismatch, 1 not applicable, 2 gated mismatches, 3 bad input.");
+      "Exit status: 0 no gated mismatch, 1 not applicable, 2 gated mismatches (or an error\n"
+      "code of the table in 'reyes --help').");
   app->add_option("dump", a->dump, "Dump directory (reyes render --dump DIR)")->required();
   app->add_option("--json", a->json, "Write the counts and examples as JSON");
   app->add_option("--map", a->map, "Write a per-pixel category EXR (category, gated, mismatches)");

@@ -3,29 +3,46 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <memory>
+#include <new>
 #include <stdexcept>
 
+#include "reyes/backend/render.h"
+#include "reyes/compare/exit_codes.h"
+#include "reyes/frame/frame_setup.h"
+#include "reyes/io/dump.h"
 #include "reyes/scene/rib_parser.h"
-#ifdef REYES_HAVE_GPU
-#include "reyes/gpu/gpu_renderer.h"
-#endif
 
 namespace reyes {
 
-void add_render_cli_options(CLI::App* app, RenderCliOptions& o, bool with_backend) {
+bool RenderCliOptions::any_gpu_option_given() const {
+  for (const CLI::Option* opt : gpu_given)
+    if (opt && opt->count() > 0) return true;
+  return false;
+}
+
+bool RenderCliOptions::any_cpu_only_option_given() const {
+  for (const CLI::Option* opt : cpu_given)
+    if (opt && opt->count() > 0) return true;
+  return false;
+}
+
+void add_render_cli_options(CLI::App* app, RenderCliOptions& o) {
   app->add_option("--resolution", o.resolution, "Image size WxH (overrides Format)");
   app->add_option("--spp", o.spp, "Samples per pixel (overrides PixelSamples)")
       ->check(CLI::Range(1, 1024));
   app->add_option("--shading-rate", o.shading_rate,
                   "Micropolygon area in pixels (overrides ShadingRate)")
       ->check(CLI::PositiveNumber);
-  app->add_option("--threads", o.threads, "CPU worker threads (0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
-  app->add_option("--precision", o.precision, "Scalar type of the reference geometry pipeline")
-      ->check(CLI::IsMember({"float", "double"}))
-      ->capture_default_str();
+  o.cpu_given.push_back(
+      app->add_option("--threads", o.threads, "CPU worker threads (0 = all cores; CPU only)")
+          ->check(CLI::NonNegativeNumber));
+  o.cpu_given.push_back(app->add_option("--precision", o.precision,
+                                        "Scalar type of the geometry pipeline (double: CPU only)")
+                            ->check(CLI::IsMember({"float", "double"}))
+                            ->capture_default_str());
   app->add_option("--raster", o.raster,
                   "bbox: precise bounding-box sampling; nearest: fast nearest-neighbour fill")
       ->check(CLI::IsMember({"bbox", "nearest"}))
@@ -35,16 +52,53 @@ void add_render_cli_options(CLI::App* app, RenderCliOptions& o, bool with_backen
       ->check(CLI::IsMember({"coherent", "random", "repetitive"}))
       ->capture_default_str();
   app->add_option("--seed", o.seed, "Seed of the sample-position hash")->capture_default_str();
-  if (with_backend) {
+  app->add_flag("--quiet,-q", o.quiet, "No progress or summary on stderr");
+}
+
+void add_backend_option(CLI::App* app, RenderCliOptions& o, bool allow_both) {
+  if (allow_both)
+    app->add_option("--backend", o.backend, "cpu (reference), gpu (CUDA megakernel) or both")
+        ->check(CLI::IsMember({"cpu", "gpu", "both"}))
+        ->capture_default_str();
+  else
     app->add_option("--backend", o.backend, "cpu (reference) or gpu (CUDA megakernel)")
         ->check(CLI::IsMember({"cpu", "gpu"}))
         ->capture_default_str();
-    app->add_option("--gpu-schedule", o.gpu_schedule,
-                    "megakernel (persistent, queues) or multipass (kernel per stage baseline)")
-        ->check(CLI::IsMember({"megakernel", "multipass"}))
-        ->capture_default_str();
-  }
-  app->add_flag("--quiet,-q", o.quiet, "No progress or summary on stderr");
+}
+
+void add_gpu_cli_options(CLI::App* app, RenderCliOptions& o, bool with_schedule) {
+  if (with_schedule)
+    o.gpu_given.push_back(
+        app->add_option("--gpu-schedule", o.gpu_schedule,
+                        "GPU: megakernel (persistent, queues) or multipass (kernel per stage)")
+            ->check(CLI::IsMember({"megakernel", "multipass"}))
+            ->capture_default_str());
+  o.gpu_given.push_back(app->add_option("--gpu-device", o.gpu_device, "GPU: CUDA device index")
+                            ->check(CLI::NonNegativeNumber)
+                            ->capture_default_str());
+  o.gpu_given.push_back(
+      app->add_option("--gpu-min-blocks", o.gpu_min_blocks,
+                      "GPU: megakernel __launch_bounds__ min blocks per SM (1, 2 or 4: fewer "
+                      "registers, more warps, spills)")
+          ->check(CLI::IsMember({1, 2, 4}))
+          ->capture_default_str());
+  o.gpu_given.push_back(
+      app->add_option("--gpu-sample-table", o.gpu_sample_table,
+                      "GPU: on: the rasterizer reads sample positions from a table; off: "
+                      "re-hash them (same positions)")
+          ->check(CLI::IsMember({"on", "off"}))
+          ->capture_default_str());
+  o.gpu_given.push_back(
+      app->add_option("--gpu-resolve", o.gpu_resolve,
+                      "GPU colour pass: table (per sample, through a micropolygon-id table) or "
+                      "raster (re-rasterize every micropolygon)")
+          ->check(CLI::IsMember({"table", "raster"}))
+          ->capture_default_str());
+  o.gpu_given.push_back(
+      app->add_option("--gpu-filter", o.gpu_filter,
+                      "GPU pixel filter: tiled (shared-memory tiles) or direct (thread per pixel)")
+          ->check(CLI::IsMember({"tiled", "direct"}))
+          ->capture_default_str());
 }
 
 void strata_for_spp(int spp, int& sx, int& sy) {
@@ -80,28 +134,78 @@ Scene load_scene(const std::string& path, const RenderCliOptions& o) {
   return scene;
 }
 
-bool load_scene_or_report(const std::string& path, const RenderCliOptions& o, const char* command,
-                          Scene& scene) {
-  try {
-    scene = load_scene(path, o);
-    return true;
-  } catch (const RibError& e) {
-    std::cerr << e.what() << "\n";
-  } catch (const std::exception& e) {
-    std::cerr << "reyes " << command << ": " << e.what() << "\n";
+int report_error(const char* command, const std::exception& e) {
+  if (const auto* rib = dynamic_cast<const RibError*>(&e)) {
+    std::cerr << rib->what() << "\n";
+    std::error_code ec;
+    const bool missing = rib->line == 0 && !std::filesystem::is_regular_file(rib->file, ec);
+    return missing ? kExitNoInput : kExitBadInput;
   }
-  return false;
+  std::cerr << "reyes " << command << ": ";
+  if (dynamic_cast<const std::bad_alloc*>(&e)) {
+    std::cerr << "out of memory (lower --resolution or --spp, or raise --shading-rate)\n";
+    return kExitOutOfMemory;
+  }
+  std::cerr << e.what() << "\n";
+  if (dynamic_cast<const BackendUnavailable*>(&e)) return kExitUnavailable;
+  if (dynamic_cast<const std::invalid_argument*>(&e)) return kExitUsage;  // SettingRefused too
+  return kExitInternal;
 }
 
-RenderSettings render_settings_from(const RenderCliOptions& o) {
+int load_scene_or_report(const std::string& path, const RenderCliOptions& o, const char* command,
+                         Scene& scene) {
+  try {
+    scene = load_scene(path, o);
+    return kExitOk;
+  } catch (const std::exception& e) {
+    return report_error(command, e);
+  }
+}
+
+int read_dump_or_report(const std::string& dir, const char* command, StageData& data) {
+  try {
+    data = read_dump(dir);
+    return kExitOk;
+  } catch (const std::exception& e) {
+    std::cerr << "reyes " << command << ": " << e.what() << "\n";
+    std::error_code ec;
+    return std::filesystem::is_directory(dir, ec) ? kExitBadInput : kExitNoInput;
+  }
+}
+
+std::vector<Backend> backends_of(const std::string& name) {
+  if (name == "both") return {Backend::kCpu, Backend::kGpu};
+  return {name == "gpu" ? Backend::kGpu : Backend::kCpu};
+}
+
+RenderSettings render_settings_for(const RenderCliOptions& o, Backend backend) {
   RenderSettings s;
-  s.precision = o.precision == "double" ? Precision::kDouble : Precision::kFloat;
-  s.threads = o.threads;
+  s.backend = backend;
   s.rasterizer = o.raster == "nearest" ? Rasterizer::kNearest : Rasterizer::kBoundingBox;
   s.seed = o.seed;
   s.time_lens = o.sampler == "coherent"     ? TimeLensStrategy::kCoherent
                 : o.sampler == "repetitive" ? TimeLensStrategy::kRepetitive
                                             : TimeLensStrategy::kRandom;
+  if (backend == Backend::kCpu) {
+    if (o.any_gpu_option_given() && o.backend == "cpu")
+      throw SettingRefused("the --gpu-* options do not apply to --backend cpu");
+    s.precision = o.precision == "double" ? Precision::kDouble : Precision::kFloat;
+    s.threads = o.threads;
+    return s;
+  }
+  if (o.precision != "float")
+    throw SettingRefused(
+        "--precision double: the GPU backend renders in float only; use --backend cpu for the "
+        "double-precision reference");
+  if (o.backend == "gpu" && o.any_cpu_only_option_given() && o.threads != 0)
+    throw SettingRefused("--threads does not apply to --backend gpu (CPU worker threads)");
+  GpuSettings& g = s.gpu;
+  g.schedule = o.gpu_schedule == "multipass" ? GpuSchedule::kMultipass : GpuSchedule::kMegakernel;
+  g.device = o.gpu_device;
+  g.megakernel_min_blocks = o.gpu_min_blocks;
+  g.sample_table = o.gpu_sample_table != "off";
+  g.resolve = o.gpu_resolve == "raster" ? GpuResolve::kRaster : GpuResolve::kTable;
+  g.filter = o.gpu_filter == "direct" ? GpuFilter::kDirect : GpuFilter::kTiled;
   return s;
 }
 
@@ -115,31 +219,11 @@ void attach_progress(RenderSettings& settings, bool quiet) {
   };
 }
 
-FrameOutput render_with_backend(const Scene& scene, const RenderSettings& settings,
-                                const RenderCliOptions& o, GpuRunReport* gpu_report) {
-  if (o.backend == "cpu") return render_cpu(scene, settings);
-#ifdef REYES_HAVE_GPU
-  std::string reason;
-  if (!gpu::device_available(&reason))
-    throw std::runtime_error("--backend gpu: no usable CUDA device: " + reason);
-  gpu::GpuSettings gs;
-  gs.schedule =
-      o.gpu_schedule == "multipass" ? gpu::Schedule::kMultipass : gpu::Schedule::kMegakernel;
-  gpu::GpuFrameTimings timings;
-  FrameOutput out = gpu::render_gpu(scene, settings, gs, &timings);
-  if (gpu_report) {
-    gpu_report->device = gpu::device_name();
-    gpu_report->frame_ms = timings.frame_ms;
-    gpu_report->stage_ms = timings.stage_ms;
-    gpu_report->counters = timings.counters;
-  }
-  return out;
-#else
-  (void)gpu_report;
-  throw std::runtime_error(
-      "--backend gpu: this build has no GPU backend (configure with nvcc available, "
-      "REYES_ENABLE_CUDA=ON)");
-#endif
+std::string settings_summary(const Scene& scene, const RenderSettings& s) {
+  return "spp=" + std::to_string(scene.options.pixel_samples_x * scene.options.pixel_samples_y) +
+         " shading_rate=" + std::to_string(scene.options.shading_rate) +
+         " raster=" + rasterizer_name(s.rasterizer) + " sampler=" + time_lens_name(s.time_lens) +
+         " seed=" + std::to_string(s.seed);
 }
 
 }  // namespace reyes

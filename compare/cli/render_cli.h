@@ -1,17 +1,20 @@
-// Options shared by the commands that render (render, verify, bench): scene overrides,
-// render settings and the backend, with one parser and one meaning everywhere.
+// Options shared by the commands that render (render, verify, bench): scene overrides, render
+// settings, the backend and the GPU's switches, with one parser and one meaning everywhere;
+// and the mapping of errors to the exit-code table (reyes/compare/exit_codes.h).
 #pragma once
 
 #include <cstdint>
-#include <map>
+#include <exception>
 #include <string>
+#include <vector>
 
-#include "reyes/cpu/cpu_renderer.h"
+#include "reyes/frame/render_settings.h"
 #include "reyes/scene/scene.h"
 
 namespace CLI {
 class App;
-}
+class Option;
+}  // namespace CLI
 
 namespace reyes {
 
@@ -25,40 +28,57 @@ struct RenderCliOptions {
   std::string sampler = "random";
   uint32_t seed = 0;
   std::string backend = "cpu";
-  std::string gpu_schedule = "megakernel";
   bool quiet = false;
+  // GPU switches (RenderSettings::gpu).
+  std::string gpu_schedule = "megakernel";
+  int gpu_device = 0;
+  int gpu_min_blocks = 1;
+  std::string gpu_sample_table = "on";
+  std::string gpu_resolve = "table";
+  std::string gpu_filter = "tiled";
+  // Which of them the user gave (a setting given to a backend that does not read it is refused).
+  std::vector<CLI::Option*> gpu_given, cpu_given;
+  bool any_gpu_option_given() const;
+  bool any_cpu_only_option_given() const;
 };
 
-// Adds the options to `app`. `with_backend` adds --backend and --gpu-schedule too.
-void add_render_cli_options(CLI::App* app, RenderCliOptions& o, bool with_backend);
+// Adds the scene overrides and render settings to `app`.
+void add_render_cli_options(CLI::App* app, RenderCliOptions& o);
+// Adds --backend (cpu|gpu, or cpu|gpu|both with `allow_both`).
+void add_backend_option(CLI::App* app, RenderCliOptions& o, bool allow_both);
+// Adds the GPU switches; --gpu-schedule too unless the command has its own.
+void add_gpu_cli_options(CLI::App* app, RenderCliOptions& o, bool with_schedule);
 
 // Parses the scene (RibError on bad input) and applies the overrides.
 Scene load_scene(const std::string& path, const RenderCliOptions& o);
 void apply_overrides(Scene& scene, const RenderCliOptions& o);
 // load_scene for a subcommand: prints the error (RIB errors as file:line:column, others
-// prefixed "reyes COMMAND:") and returns false instead of throwing.
-bool load_scene_or_report(const std::string& path, const RenderCliOptions& o, const char* command,
-                          Scene& scene);
-RenderSettings render_settings_from(const RenderCliOptions& o);
+// prefixed "reyes COMMAND:") and returns its exit code, or kExitOk with the scene loaded.
+int load_scene_or_report(const std::string& path, const RenderCliOptions& o, const char* command,
+                         Scene& scene);
+
+// The settings for a render on `backend` (cpu or gpu): the options that apply to it. Throws
+// SettingRefused when an option given on the command line does not apply to that backend.
+RenderSettings render_settings_for(const RenderCliOptions& o, Backend backend);
+// The backends named by --backend ("both": cpu, then gpu).
+std::vector<Backend> backends_of(const std::string& name);
 
 // Picks strata for N samples per pixel: the most square factorisation.
 void strata_for_spp(int spp, int& strata_x, int& strata_y);
 
-// What a GPU frame reports beyond FrameOutput (CUDA-event times, per-procedure counters and
-// queue high-water marks), for --stats.
-struct GpuRunReport {
-  std::string device;
-  double frame_ms = 0;
-  std::map<std::string, double> stage_ms;
-  std::map<std::string, uint64_t> counters;
-};
-
-// Renders with o.backend ("cpu" or "gpu"); throws std::runtime_error with a clear message when
-// the GPU backend is not built or no device is present. `gpu_report` is filled for the GPU.
-FrameOutput render_with_backend(const Scene& scene, const RenderSettings& settings,
-                                const RenderCliOptions& o, GpuRunReport* gpu_report = nullptr);
-
 // Writes "stage ... 42%" progress lines to stderr (nothing when quiet).
 void attach_progress(RenderSettings& settings, bool quiet);
+
+// Prints "reyes COMMAND: what" (a RIB error as it is) and returns the exit code for an error
+// that happened while reading input or rendering: 64 refused setting or bad value, 65 invalid
+// input, 66 missing input, 69 backend unavailable, 71 out of memory, 70 anything else.
+int report_error(const char* command, const std::exception& e);
+
+// Reads a dump directory; on failure prints why and returns 66 (missing) or 65 (invalid).
+struct StageData;
+int read_dump_or_report(const std::string& dir, const char* command, StageData& data);
+
+// The settings as one line for the EXR header ("spp=16 shading_rate=1 ...").
+std::string settings_summary(const Scene& scene, const RenderSettings& settings);
 
 }  // namespace reyes

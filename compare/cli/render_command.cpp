@@ -7,7 +7,9 @@
 #include <memory>
 
 #include "render_cli.h"
+#include "reyes/backend/render.h"
 #include "reyes/compare/commands.h"
+#include "reyes/compare/exit_codes.h"
 #include "reyes/compare/stats_json.h"
 #include "reyes/io/dump.h"
 #include "reyes/io/image_io.h"
@@ -40,56 +42,45 @@ size_t count_non_finite(const Image& image) {
 
 int run_render(const RenderArgs& a) {
   Scene scene;
-  if (!load_scene_or_report(a.scene, a.render, "render", scene)) return 2;
-  RenderSettings settings = render_settings_from(a.render);
-  settings.moments = a.moments;
-  settings.keep_stage_data = !a.dump_dir.empty();
-  attach_progress(settings, a.render.quiet);
-  const std::string output = a.output.empty() ? default_output(scene, a.scene) : a.output;
-
+  if (int rc = load_scene_or_report(a.scene, a.render, "render", scene)) return rc;
   FrameOutput frame;
-  GpuRunReport gpu;
+  RenderSettings settings;
   try {
-    frame = render_with_backend(scene, settings, a.render, &gpu);
+    settings = render_settings_for(a.render, backends_of(a.render.backend).front());
+    settings.moments = a.moments;
+    settings.keep_stage_data = !a.dump_dir.empty();
+    attach_progress(settings, a.render.quiet);
+    frame = render_frame(scene, settings);
   } catch (const std::exception& e) {
-    std::cerr << "reyes render: " << e.what() << "\n";
-    return 2;
+    return report_error("render", e);
   }
+  const std::string output = a.output.empty() ? default_output(scene, a.scene) : a.output;
   if (size_t bad = count_non_finite(frame.image)) {
     std::cerr << "reyes render: internal error: " << bad
               << " NaN/Inf values in the image; nothing written\n";
-    return 3;
+    return kExitInternal;
   }
   frame.image.metadata["reyes:scene"] = a.scene;
   frame.image.metadata["reyes:version"] = REYES_VERSION;
-  frame.image.metadata["reyes:settings"] =
-      "spp=" + std::to_string(scene.options.pixel_samples_x * scene.options.pixel_samples_y) +
-      " shading_rate=" + std::to_string(scene.options.shading_rate) + " raster=" + a.render.raster +
-      " sampler=" + a.render.sampler + " seed=" + std::to_string(a.render.seed);
+  frame.image.metadata["reyes:settings"] = settings_summary(scene, settings);
   try {
     write_exr(output, frame.image, a.half ? ExrPixelType::kHalf : ExrPixelType::kFloat);
     if (!a.png.empty()) write_png_preview(a.png, frame.image);
     if (!a.dump_dir.empty())
-      write_dump(a.dump_dir, frame.stages, a.render.precision == "double" ? 8 : 4);
+      write_dump(a.dump_dir, frame.stages, settings.precision == Precision::kDouble ? 8 : 4);
     if (!a.stats_file.empty()) {
       nlohmann::json j = stats_to_json(frame.stats);
       j["scene"] = a.scene;
-      j["backend"] = a.render.backend;
+      j["backend"] = backend_name(settings.backend);
       j["resolution"] = {scene.options.xres, scene.options.yres};
-      if (a.render.backend == "gpu") {
-        j["gpu"] = {{"device", gpu.device},
-                    {"schedule", a.render.gpu_schedule},
-                    {"frame_ms", gpu.frame_ms},
-                    {"stage_ms", gpu.stage_ms},
-                    {"counters", gpu.counters}};
-      }
+      j["settings"] = settings_json(settings);
       std::ofstream out(a.stats_file);
       out << j.dump(2) << "\n";
       if (!out) throw std::runtime_error(a.stats_file + ": cannot write stats");
     }
   } catch (const std::exception& e) {
     std::cerr << "reyes render: " << e.what() << "\n";
-    return 4;
+    return kExitCannotWrite;
   }
   if (!a.render.quiet) {
     const RenderStats& s = frame.stats;
@@ -106,7 +97,7 @@ int run_render(const RenderArgs& a) {
     if (!a.stats_file.empty()) std::fprintf(stderr, ", %s", a.stats_file.c_str());
     std::fprintf(stderr, "\n");
   }
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace
@@ -116,8 +107,9 @@ Command add_render_command(CLI::App& parent) {
   CLI::App* app = parent.add_subcommand(
       "render",
       "Render a RIB scene to an RGBA+Z OpenEXR image.\n"
-      "Command-line options override the scene. Exit status: 0 ok, 2 bad input or options,\n"
-      "3 internal error, 4 cannot write output (an existing output is left untouched).");
+      "Command-line options override the scene. A setting the chosen backend does not honour\n"
+      "(--precision double or --threads with --backend gpu, --gpu-* with --backend cpu) is\n"
+      "refused. An existing output is never left half-written.");
   app->add_option("scene", args->scene, "RIB file")->required();
   app->add_option("-o,--output", args->output,
                   "Output EXR (default: the scene's Display name, as .exr)");
@@ -130,7 +122,9 @@ Command add_render_command(CLI::App& parent) {
                   "Write per-stage counts, times and peak memory as JSON");
   app->add_flag("--moments", args->moments,
                 "Add per-pixel sample moments (R.sum R.sumsq ... count) for reyes diff --welch");
-  add_render_cli_options(app, args->render, true);
+  add_render_cli_options(app, args->render);
+  add_backend_option(app, args->render, false);
+  add_gpu_cli_options(app, args->render, true);
   return {app, [args] { return run_render(*args); }};
 }
 

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "render_cli.h"
+#include "reyes/backend/render.h"
 #include "reyes/compare/commands.h"
 #include "reyes/compare/verify.h"
 #include "reyes/scene/rib_parser.h"
@@ -13,7 +14,7 @@ namespace reyes {
 namespace {
 
 struct VerifyArgs {
-  std::string scene, backend = "cpu", report = "out/verify", ref_dir;
+  std::string scene, report = "out/verify", ref_dir;
   bool no_drift = false, no_physical = false;
   int tessellation = 32;
   RenderCliOptions render;
@@ -33,11 +34,9 @@ std::string overrides_text(const RenderCliOptions& o) {
 
 int run_verify_command(const VerifyArgs& a) {
   Scene scene;
-  if (!load_scene_or_report(a.scene, a.render, "verify", scene)) return 2;
+  if (int rc = load_scene_or_report(a.scene, a.render, "verify", scene)) return rc;
   VerifyOptions opt;
   opt.scene_path = a.scene;
-  opt.backends = a.backend == "both" ? std::vector<std::string>{"cpu", "gpu"}
-                                     : std::vector<std::string>{a.backend};
   opt.report_dir = a.report;
   opt.ref_dir = a.ref_dir;
   opt.drift = !a.no_drift;
@@ -45,19 +44,19 @@ int run_verify_command(const VerifyArgs& a) {
   opt.tessellation = a.tessellation;
   opt.overrides = overrides_text(a.render);
   opt.quiet = a.render.quiet;
-  const RenderSettings settings = render_settings_from(a.render);
-  const RenderCliOptions base = a.render;
-  VerifyRenderer render = [base](const Scene& s, const RenderSettings& rs, const std::string& b) {
-    RenderCliOptions o = base;
-    o.backend = b;
-    return render_with_backend(s, rs, o);
-  };
   Report rep;
   try {
-    rep = run_verify(scene, settings, opt, render);
+    opt.renders.clear();
+    for (Backend b : backends_of(a.render.backend)) {
+      opt.renders.push_back(render_settings_for(a.render, b));
+      check_settings(opt.renders.back());
+      std::string reason;
+      if (!backend_available(b, &reason, opt.renders.back().gpu.device))
+        throw BackendUnavailable(std::string("--backend ") + backend_name(b) + ": " + reason);
+    }
+    rep = run_verify(scene, opt, render_frame);
   } catch (const std::exception& e) {
-    std::cerr << "reyes verify: " << e.what() << "\n";
-    return 2;
+    return report_error("verify", e);
   }
   for (const ReportCheck& c : rep.checks) {
     std::printf("%-40s %-5s %s\n", c.name.c_str(), verdict_label(c.verdict), c.summary.c_str());
@@ -78,18 +77,17 @@ Command add_verify_command(CLI::App& parent) {
       "Render a scene with dumps and run every check: the Embree oracle per backend, dump-diff\n"
       "between backends, image metrics against <scene dir>/ref/<stem>.exr, float-vs-double\n"
       "drift. Writes DIR/report.json and DIR/report.html. Exit status: the worst verdict\n"
-      "(0 pass, 1 warn, 2 fail).");
+      "(0 pass, 1 warn, 2 fail), or an error code of the table in 'reyes --help'.");
   app->add_option("scene", a->scene, "RIB file")->required();
-  app->add_option("--backend", a->backend, "cpu, gpu or both")
-      ->check(CLI::IsMember({"cpu", "gpu", "both"}))
-      ->capture_default_str();
   app->add_option("--report", a->report, "Report directory")->capture_default_str();
   app->add_option("--ref-dir", a->ref_dir, "Reference images (default: <scene dir>/ref)");
   app->add_flag("--no-drift", a->no_drift, "Skip the float-vs-double drift render");
   app->add_flag("--no-physical", a->no_physical, "Skip the tessellated-surface check");
   app->add_option("--tessellation", a->tessellation, "Quads per patch side for the physical check")
       ->capture_default_str();
-  add_render_cli_options(app, a->render, false);
+  add_render_cli_options(app, a->render);
+  add_backend_option(app, a->render, true);
+  add_gpu_cli_options(app, a->render, true);
   return {app, [a] { return run_verify_command(*a); }};
 }
 

@@ -21,6 +21,26 @@ nlohmann::json stats_to_json(const RenderStats& s) {
   j["time_ms"] = s.stage_ms;
   j["time_ms"]["total"] = s.total_ms;
   j["peak_rss_bytes"] = s.peak_rss_bytes;
+  j["device"] = s.device;
+  j["frame_ms"] = s.frame_ms;
+  if (!s.counters.empty()) j["counters"] = s.counters;
+  return j;
+}
+
+nlohmann::json settings_json(const RenderSettings& s) {
+  nlohmann::json j = {{"backend", backend_name(s.backend)},
+                      {"precision", precision_name(s.precision)},
+                      {"rasterizer", rasterizer_name(s.rasterizer)},
+                      {"sampler", time_lens_name(s.time_lens)},
+                      {"seed", s.seed},
+                      {"moments", s.moments}};
+  if (s.backend == Backend::kCpu) j["threads"] = s.threads;
+  if (s.backend == Backend::kGpu)
+    j["gpu"] = {
+        {"schedule", gpu_schedule_name(s.gpu.schedule)}, {"device", s.gpu.device},
+        {"min_blocks", s.gpu.megakernel_min_blocks},     {"sample_table", s.gpu.sample_table},
+        {"resolve", gpu_resolve_name(s.gpu.resolve)},    {"filter", gpu_filter_name(s.gpu.filter)},
+        {"initial_capacity", s.gpu.initial_capacity}};
   return j;
 }
 

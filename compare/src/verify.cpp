@@ -134,41 +134,39 @@ DiffThresholds reference_thresholds(const fs::path& json_path, nlohmann::json* r
 
 }  // namespace
 
-Report run_verify(const Scene& scene, const RenderSettings& settings, const VerifyOptions& opt,
-                  const VerifyRenderer& render) {
-  Report rep;
-  const fs::path scene_path(opt.scene_path);
-  const std::string stem = scene_path.stem().string();
-  const fs::path dir(opt.report_dir);
-  fs::create_directories(dir);
-  std::string backends;
-  for (const std::string& b : opt.backends) backends += (backends.empty() ? "" : ",") + b;
-  rep.title = "reyes verify " + stem;
-  rep.scene = opt.scene_path;
-  const std::string ov = opt.overrides.empty() ? "" : " " + opt.overrides;
-  rep.command = "reyes verify " + opt.scene_path + " --backend " +
-                (opt.backends.size() > 1 ? std::string("both") : opt.backends[0]) + " --report " +
-                opt.report_dir + ov;
-  auto log = [&](const std::string& s) {
-    if (!opt.quiet) std::cerr << "[verify] " << s << "\n";
-  };
+namespace {
 
+// What every check of one run shares.
+struct VerifyRun {
+  const Scene& scene;
+  const VerifyOptions& opt;
+  const VerifyRenderer& render;
+  fs::path dir;
+  std::string overrides;  // " --resolution ..." as typed, or empty
   std::map<std::string, FrameOutput> frames;
-  for (const std::string& b : opt.backends) {
+  std::map<std::string, RenderSettings> settings;
+  Report rep;
+  void log(const std::string& s) const {
+    if (!opt.quiet) std::cerr << "[verify] " << s << "\n";
+  }
+};
+
+void render_backends(VerifyRun& run) {
+  for (const RenderSettings& requested : run.opt.renders) {
+    const std::string b = backend_name(requested.backend);
     ReportCheck c;
     c.name = "render (" + b + ")";
     c.kind = "render";
-    const std::string dump_dir = (dir / b).string();
-    const std::string render_cmd = "reyes render " + opt.scene_path + ov + " --backend " + b +
-                                   " --dump " + dump_dir + " -o " + (dir / (b + ".exr")).string();
-    c.commands.push_back(render_cmd);
-    log("rendering on " + b);
-    RenderSettings s = settings;
+    const std::string dump_dir = (run.dir / b).string();
+    c.commands.push_back("reyes render " + run.opt.scene_path + run.overrides + " --backend " + b +
+                         " --dump " + dump_dir + " -o " + (run.dir / (b + ".exr")).string());
+    run.log("rendering on " + b);
+    RenderSettings s = requested;
     s.keep_stage_data = true;
     try {
-      FrameOutput f = render(scene, s, b);
-      write_dump(dump_dir, f.stages, settings.precision == Precision::kDouble ? 8 : 4);
-      write_exr((dir / (b + ".exr")).string(), f.image);
+      FrameOutput f = run.render(run.scene, s);
+      write_dump(dump_dir, f.stages, s.precision == Precision::kDouble ? 8 : 4);
+      write_exr((run.dir / (b + ".exr")).string(), f.image);
       c.verdict = Verdict::kPass;
       c.summary = std::to_string(f.stats.grids) + " grids, " +
                   std::to_string(f.stats.micropolygons) + " micropolygons, " +
@@ -176,165 +174,201 @@ Report run_verify(const Scene& scene, const RenderSettings& settings, const Veri
       add_stats(c, f.stats);
       c.json = stats_to_json(f.stats);
       c.images.push_back(preview(f.image, "new (" + b + ")"));
-      frames.emplace(b, std::move(f));
+      run.frames.emplace(b, std::move(f));
+      run.settings.emplace(b, requested);
     } catch (const std::exception& e) {
       c.verdict = Verdict::kFail;
       c.summary = std::string("render failed: ") + e.what();
     }
-    rep.checks.push_back(std::move(c));
+    run.rep.checks.push_back(std::move(c));
   }
+}
 
-  for (auto& [b, f] : frames) {
-    ReportCheck c;
-    c.name = "oracle (" + b + ")";
-    c.kind = "oracle";
-    log("oracle on " + b);
-    const OracleResult o = run_oracle(f.stages);
-    c.verdict = !o.applicable ? Verdict::kSkip : (o.pass() ? Verdict::kPass : Verdict::kFail);
-    c.summary =
-        !o.applicable
-            ? o.note
-            : std::to_string(o.gated_mismatches()) + " mismatches outside the edge band (gated); " +
-                  std::to_string(o.samples - o.count[0]) + " samples not in agreement in all";
-    for (int k = 0; k < kOracleCategoryCount; ++k) {
-      const OracleCategory oc = OracleCategory(k);
-      c.metrics.push_back({std::string(oracle_category_name(oc)) + " (all / edge band / gated)",
-                           num(o.count[size_t(k)]) + " / " + num(o.edge_band[size_t(k)]) + " / " +
-                               num(o.gated(oc))});
-    }
-    c.metrics.push_back({"illegal winners (fill rule)", num(o.illegal_winners)});
-    c.metrics.push_back({"triangles", num(o.triangles)});
-    c.metrics.push_back({"oracle time (ms)", num(o.total_ms)});
-    c.details = oracle_summary(o);
-    c.json = oracle_to_json(o);
-    if (o.applicable) {
-      c.images.push_back(
-          {"category map: " + oracle_legend(), o.width, o.height, oracle_category_rgb(o)});
-      write_exr((dir / ("oracle_" + b + ".exr")).string(), oracle_category_image(o));
-    }
-    c.commands.push_back("reyes oracle " + (dir / b).string() +
-                         " --png categories.png --json oracle.json");
-    rep.checks.push_back(std::move(c));
-
-    if (opt.physical) {
-      ReportCheck p;
-      p.name = "physical surface error (" + b + ")";
-      p.kind = "physical";
-      const PhysicalResult pr = run_physical_check(scene, f.stages, {opt.tessellation});
-      p.verdict = Verdict::kPass;  // informational: the Reyes approximation's own error
-      p.summary = "informational: coverage disagreement " + num(pr.coverage_disagreement()) +
-                  " samples, mean relative depth error " + num(pr.depth_rel_mean);
-      p.metrics = {
-          {"tessellation per patch", std::to_string(pr.tessellation)},
-          {"coverage: reyes only / surface only",
-           num(pr.raster_only) + " / " + num(pr.physical_only)},
-          {"depth relative error mean / rms / max",
-           num(pr.depth_rel_mean) + " / " + num(pr.depth_rel_rms) + " / " + num(pr.depth_rel_max)}};
-      p.json = physical_to_json(pr);
-      p.commands.push_back("reyes oracle " + (dir / b).string() + " --physical " + opt.scene_path +
-                           " --tessellation " + std::to_string(opt.tessellation));
-      rep.checks.push_back(std::move(p));
-    }
+ReportCheck oracle_check(const VerifyRun& run, const std::string& b, const FrameOutput& f) {
+  ReportCheck c;
+  c.name = "oracle (" + b + ")";
+  c.kind = "oracle";
+  run.log("oracle on " + b);
+  const OracleResult o = run_oracle(f.stages);
+  c.verdict = !o.applicable ? Verdict::kSkip : (o.pass() ? Verdict::kPass : Verdict::kFail);
+  c.summary = !o.applicable
+                  ? o.note
+                  : std::to_string(o.gated_mismatches()) +
+                        " mismatches outside the edge band (gated); " +
+                        std::to_string(o.samples - o.count[0]) + " samples not in agreement in all";
+  for (int k = 0; k < kOracleCategoryCount; ++k) {
+    const OracleCategory oc = OracleCategory(k);
+    c.metrics.push_back(
+        {std::string(oracle_category_name(oc)) + " (all / edge band / gated)",
+         num(o.count[size_t(k)]) + " / " + num(o.edge_band[size_t(k)]) + " / " + num(o.gated(oc))});
   }
-
-  if (frames.count("cpu") && frames.count("gpu")) {
-    ReportCheck c;
-    c.name = "dump-diff (cpu vs gpu)";
-    c.kind = "dump_diff";
-    const DumpDiffResult d = diff_dumps(frames["cpu"].stages, frames["gpu"].stages);
-    c.verdict = d.status == DumpDiffStatus::kEqual       ? Verdict::kPass
-                : d.status == DumpDiffStatus::kExplained ? Verdict::kWarn
-                                                         : Verdict::kFail;
-    c.summary = std::string("stages: leaves ") + dump_diff_status_name(d.leaves.status) +
-                ", grids " + dump_diff_status_name(d.grids.status) + ", samples " +
-                dump_diff_status_name(d.samples.status);
-    c.details = dump_diff_summary(d, "cpu", "gpu");
-    c.json = dump_diff_to_json(d);
-    c.commands.push_back("reyes dump-diff " + (dir / "cpu").string() + " " +
-                         (dir / "gpu").string() + " --map samples_diff.exr");
-    rep.checks.push_back(std::move(c));
+  c.metrics.push_back({"illegal winners (fill rule)", num(o.illegal_winners)});
+  c.metrics.push_back({"triangles", num(o.triangles)});
+  c.metrics.push_back({"oracle time (ms)", num(o.total_ms)});
+  c.details = oracle_summary(o);
+  c.json = oracle_to_json(o);
+  if (o.applicable) {
+    c.images.push_back(
+        {"category map: " + oracle_legend(), o.width, o.height, oracle_category_rgb(o)});
+    write_exr((run.dir / ("oracle_" + b + ".exr")).string(), oracle_category_image(o));
   }
+  c.commands.push_back("reyes oracle " + (run.dir / b).string() +
+                       " --png categories.png --json oracle.json");
+  return c;
+}
 
+ReportCheck physical_check(const VerifyRun& run, const std::string& b, const FrameOutput& f) {
+  ReportCheck p;
+  p.name = "physical surface error (" + b + ")";
+  p.kind = "physical";
+  const PhysicalResult pr = run_physical_check(run.scene, f.stages, {run.opt.tessellation});
+  p.verdict = Verdict::kPass;  // informational: the Reyes approximation's own error
+  p.summary = "informational: coverage disagreement " + num(pr.coverage_disagreement()) +
+              " samples, mean relative depth error " + num(pr.depth_rel_mean);
+  p.metrics = {
+      {"tessellation per patch", std::to_string(pr.tessellation)},
+      {"coverage: reyes only / surface only", num(pr.raster_only) + " / " + num(pr.physical_only)},
+      {"depth relative error mean / rms / max",
+       num(pr.depth_rel_mean) + " / " + num(pr.depth_rel_rms) + " / " + num(pr.depth_rel_max)}};
+  p.json = physical_to_json(pr);
+  p.commands.push_back("reyes oracle " + (run.dir / b).string() + " --physical " +
+                       run.opt.scene_path + " --tessellation " +
+                       std::to_string(run.opt.tessellation));
+  return p;
+}
+
+ReportCheck dump_diff_check(const VerifyRun& run) {
+  ReportCheck c;
+  c.name = "dump-diff (cpu vs gpu)";
+  c.kind = "dump_diff";
+  const DumpDiffResult d = diff_dumps(run.frames.at("cpu").stages, run.frames.at("gpu").stages);
+  c.verdict = d.status == DumpDiffStatus::kEqual       ? Verdict::kPass
+              : d.status == DumpDiffStatus::kExplained ? Verdict::kWarn
+                                                       : Verdict::kFail;
+  c.summary = std::string("stages: leaves ") + dump_diff_status_name(d.leaves.status) + ", grids " +
+              dump_diff_status_name(d.grids.status) + ", samples " +
+              dump_diff_status_name(d.samples.status);
+  c.details = dump_diff_summary(d, "cpu", "gpu");
+  c.json = dump_diff_to_json(d);
+  c.commands.push_back("reyes dump-diff " + (run.dir / "cpu").string() + " " +
+                       (run.dir / "gpu").string() + " --map samples_diff.exr");
+  return c;
+}
+
+ReportCheck image_check(const VerifyRun& run, const std::string& b, const FrameOutput& f,
+                        const fs::path& ref_exr, const fs::path& ref_json) {
+  ReportCheck c;
+  c.name = "image vs reference (" + b + ")";
+  c.kind = "image";
+  c.commands.push_back("reyes diff " + (run.dir / (b + ".exr")).string() + " " + ref_exr.string());
+  c.commands.push_back("regenerate the reference: reyes render " + run.opt.scene_path +
+                       run.overrides + " -o " + ref_exr.string());
+  if (!fs::exists(ref_exr)) {
+    c.verdict = Verdict::kSkip;
+    c.summary = "no reference image " + ref_exr.string();
+    return c;
+  }
+  try {
+    nlohmann::json raw;
+    const DiffThresholds t = reference_thresholds(ref_json, &raw);
+    const Image ref = read_exr(ref_exr.string());
+    if (ref.width != f.image.width || ref.height != f.image.height) {
+      c.verdict = Verdict::kSkip;
+      c.summary = "reference is " + std::to_string(ref.width) + "x" + std::to_string(ref.height) +
+                  ", this render " + std::to_string(f.image.width) + "x" +
+                  std::to_string(f.image.height) + ": render with the reference's settings" +
+                  (raw.contains("render") ? " (" + raw["render"].dump() + ")" : "");
+      return c;
+    }
+    const DiffResult d = compare(f.image, ref, t);
+    c.verdict = from_diff(d.verdict);
+    c.summary = std::string("reyes diff verdict ") + verdict_name(d.verdict) +
+                (d.reasons.empty() ? "" : ": " + d.reasons[0]);
+    add_diff_metrics(c, d);
+    add_diff_images(c, f.image, ref, d, "new (" + b + ")", "reference");
+    c.details = format_summary(d, b, "reference");
+    nlohmann::json j;
+    to_json(j, d);
+    c.json = j;
+  } catch (const std::exception& e) {
+    c.verdict = Verdict::kFail;
+    c.summary = std::string("cannot compare: ") + e.what();
+  }
+  return c;
+}
+
+ReportCheck drift_check(const VerifyRun& run) {
+  ReportCheck c;
+  c.name = "float vs double drift (cpu)";
+  c.kind = "drift";
+  run.log("rendering the double-precision reference");
+  RenderSettings s = run.settings.at("cpu");
+  s.precision = Precision::kDouble;
+  s.keep_stage_data = false;
+  const FrameOutput& single = run.frames.at("cpu");
+  try {
+    const FrameOutput dbl = run.render(run.scene, s);
+    DiffThresholds t;  // reported with reyes diff's defaults; the verdict uses the mean
+    const DiffResult d = compare(single.image, dbl.image, t);
+    c.verdict = d.mean_abs_error <= kDriftWarnMeanAbs   ? Verdict::kPass
+                : d.mean_abs_error <= kDriftFailMeanAbs ? Verdict::kWarn
+                                                        : Verdict::kFail;
+    if (d.verdict == DiffVerdict::kMismatch) c.verdict = Verdict::kFail;
+    c.summary = "mean abs error float vs double " + num(d.mean_abs_error) + " (warn > " +
+                num(kDriftWarnMeanAbs) + ", fail > " + num(kDriftFailMeanAbs) + ")";
+    add_diff_metrics(c, d);
+    add_diff_images(c, single.image, dbl.image, d, "float", "double");
+    nlohmann::json j;
+    to_json(j, d);
+    c.json = j;
+    c.commands.push_back("reyes render " + run.opt.scene_path + run.overrides +
+                         " --precision double -o double.exr && reyes diff " +
+                         (run.dir / "cpu.exr").string() + " double.exr");
+  } catch (const std::exception& e) {
+    c.verdict = Verdict::kFail;
+    c.summary = std::string("double render failed: ") + e.what();
+  }
+  return c;
+}
+
+}  // namespace
+
+Report run_verify(const Scene& scene, const VerifyOptions& opt, const VerifyRenderer& render) {
+  VerifyRun run{scene,
+                opt,
+                render,
+                fs::path(opt.report_dir),
+                opt.overrides.empty() ? "" : " " + opt.overrides,
+                {},
+                {},
+                {}};
+  const fs::path scene_path(opt.scene_path);
+  const std::string stem = scene_path.stem().string();
+  fs::create_directories(run.dir);
+  run.rep.title = "reyes verify " + stem;
+  run.rep.scene = opt.scene_path;
+  const std::string backend_arg = opt.renders.size() > 1
+                                      ? std::string("both")
+                                      : std::string(backend_name(opt.renders.at(0).backend));
+  run.rep.command = "reyes verify " + opt.scene_path + " --backend " + backend_arg + " --report " +
+                    opt.report_dir + run.overrides;
+
+  render_backends(run);
+  for (const auto& [b, f] : run.frames) {
+    run.rep.checks.push_back(oracle_check(run, b, f));
+    if (opt.physical) run.rep.checks.push_back(physical_check(run, b, f));
+  }
+  if (run.frames.count("cpu") && run.frames.count("gpu"))
+    run.rep.checks.push_back(dump_diff_check(run));
   const fs::path ref_dir =
       opt.ref_dir.empty() ? scene_path.parent_path() / "ref" : fs::path(opt.ref_dir);
-  const fs::path ref_exr = ref_dir / (stem + ".exr"), ref_json = ref_dir / (stem + ".json");
-  const std::string regen = "reyes render " + opt.scene_path + ov + " -o " + ref_exr.string();
-  for (auto& [b, f] : frames) {
-    ReportCheck c;
-    c.name = "image vs reference (" + b + ")";
-    c.kind = "image";
-    c.commands.push_back("reyes diff " + (dir / (b + ".exr")).string() + " " + ref_exr.string());
-    c.commands.push_back("regenerate the reference: " + regen);
-    if (!fs::exists(ref_exr)) {
-      c.verdict = Verdict::kSkip;
-      c.summary = "no reference image " + ref_exr.string();
-      rep.checks.push_back(std::move(c));
-      continue;
-    }
-    try {
-      nlohmann::json raw;
-      const DiffThresholds t = reference_thresholds(ref_json, &raw);
-      const Image ref = read_exr(ref_exr.string());
-      if (ref.width != f.image.width || ref.height != f.image.height) {
-        c.verdict = Verdict::kSkip;
-        c.summary = "reference is " + std::to_string(ref.width) + "x" + std::to_string(ref.height) +
-                    ", this render " + std::to_string(f.image.width) + "x" +
-                    std::to_string(f.image.height) + ": render with the reference's settings" +
-                    (raw.contains("render") ? " (" + raw["render"].dump() + ")" : "");
-        rep.checks.push_back(std::move(c));
-        continue;
-      }
-      const DiffResult d = compare(f.image, ref, t);
-      c.verdict = from_diff(d.verdict);
-      c.summary = std::string("reyes diff verdict ") + verdict_name(d.verdict) +
-                  (d.reasons.empty() ? "" : ": " + d.reasons[0]);
-      add_diff_metrics(c, d);
-      add_diff_images(c, f.image, ref, d, "new (" + b + ")", "reference");
-      c.details = format_summary(d, b, "reference");
-      nlohmann::json j;
-      to_json(j, d);
-      c.json = j;
-    } catch (const std::exception& e) {
-      c.verdict = Verdict::kFail;
-      c.summary = std::string("cannot compare: ") + e.what();
-    }
-    rep.checks.push_back(std::move(c));
-  }
-
-  if (opt.drift && frames.count("cpu") && settings.precision == Precision::kFloat) {
-    ReportCheck c;
-    c.name = "float vs double drift (cpu)";
-    c.kind = "drift";
-    log("rendering the double-precision reference");
-    RenderSettings s = settings;
-    s.precision = Precision::kDouble;
-    s.keep_stage_data = false;
-    try {
-      const FrameOutput dbl = render(scene, s, "cpu");
-      DiffThresholds t;  // reported with reyes diff's defaults; the verdict uses the mean
-      const DiffResult d = compare(frames["cpu"].image, dbl.image, t);
-      c.verdict = d.mean_abs_error <= kDriftWarnMeanAbs   ? Verdict::kPass
-                  : d.mean_abs_error <= kDriftFailMeanAbs ? Verdict::kWarn
-                                                          : Verdict::kFail;
-      if (d.verdict == DiffVerdict::kMismatch) c.verdict = Verdict::kFail;
-      c.summary = "mean abs error float vs double " + num(d.mean_abs_error) + " (warn > " +
-                  num(kDriftWarnMeanAbs) + ", fail > " + num(kDriftFailMeanAbs) + ")";
-      add_diff_metrics(c, d);
-      add_diff_images(c, frames["cpu"].image, dbl.image, d, "float", "double");
-      nlohmann::json j;
-      to_json(j, d);
-      c.json = j;
-      c.commands.push_back("reyes render " + opt.scene_path + ov +
-                           " --precision double -o double.exr && reyes diff " +
-                           (dir / "cpu.exr").string() + " double.exr");
-    } catch (const std::exception& e) {
-      c.verdict = Verdict::kFail;
-      c.summary = std::string("double render failed: ") + e.what();
-    }
-    rep.checks.push_back(std::move(c));
-  }
-  write_report(dir.string(), rep);
-  return rep;
+  for (const auto& [b, f] : run.frames)
+    run.rep.checks.push_back(
+        image_check(run, b, f, ref_dir / (stem + ".exr"), ref_dir / (stem + ".json")));
+  if (opt.drift && run.frames.count("cpu") && run.settings.at("cpu").precision == Precision::kFloat)
+    run.rep.checks.push_back(drift_check(run));
+  write_report(run.dir.string(), run.rep);
+  return run.rep;
 }
 
 }  // namespace reyes

@@ -1,6 +1,6 @@
 // Host side of the GPU renderer: turns a Scene into device-ready plain data, runs the frame
-// (device_buffers.cu) and assembles the FrameOutput exactly as render_reference does (image
-// channels, RenderStats, StageData in canonical order with winners remapped).
+// (frame_driver.cu) and assembles the FrameOutput exactly as the CPU renderer does (image
+// channels and metadata, RenderStats, StageData in canonical order with winners remapped).
 #include "reyes/gpu/gpu_renderer.h"
 
 #include <algorithm>
@@ -8,8 +8,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "frame.h"
-#include "reyes/core/pixel_filter.h"
+#include "device_interface.h"
 #include "reyes/frame/frame_setup.h"
 
 namespace reyes::gpu {
@@ -24,26 +23,13 @@ detail::HostScene host_scene(const Scene& scene, const RenderSettings& settings)
   detail::FrameParams& p = hs.params;
   p.split = split_params_for<float>(o);
   p.camera = o.camera.as<float>();
-  p.target.width = o.camera.xres;
-  p.target.height = o.camera.yres;
-  p.target.sampler = sampler_for(scene, settings);
-  p.target.near_clip = float(o.camera.near_clip);
-  p.target.far_clip = float(std::fmin(o.camera.far_clip, 3.0e38));
-  p.target.rasterizer = settings.rasterizer;
-  p.filter = o.filter;
-  // As filter_samples() (reference/src/pipeline/filter_stage.cpp): a table of filter_weight at
-  // every whole fixed-point offset from the pixel centre.
-  const PixelFilter& flt = o.filter;
-  p.filter_tx = int(std::floor(flt.xwidth * 0.5f * kSubpixel));
-  p.filter_ty = int(std::floor(flt.ywidth * 0.5f * kSubpixel));
-  p.filter_rx = (p.filter_tx + kSubpixel / 2) / kSubpixel;
-  p.filter_ry = (p.filter_ty + kSubpixel / 2) / kSubpixel;
-  const int table_w = 2 * p.filter_tx + 1;
-  hs.filter_table.resize(size_t(table_w) * size_t(2 * p.filter_ty + 1));
-  for (int iy = -p.filter_ty; iy <= p.filter_ty; ++iy)
-    for (int ix = -p.filter_tx; ix <= p.filter_tx; ++ix)
-      hs.filter_table[size_t(iy + p.filter_ty) * table_w + size_t(ix + p.filter_tx)] =
-          pixel_filter_weight(flt, float(ix) / float(kSubpixel), float(iy) / float(kSubpixel));
+  p.target = raster_target_for(scene, settings);
+  FilterTable table = filter_table_for(o.filter);
+  p.filter_tx = table.tx;
+  p.filter_ty = table.ty;
+  p.filter_rx = table.rx;
+  p.filter_ry = table.ry;
+  hs.filter_table = std::move(table.weights);
   p.exposure_gain = o.exposure_gain;
   p.exposure_gamma = o.exposure_gamma;
   p.light_count = int(scene.lights.size());
@@ -57,7 +43,7 @@ detail::HostScene host_scene(const Scene& scene, const RenderSettings& settings)
     info.u_range[0] = prim.u_range[0], info.u_range[1] = prim.u_range[1];
     info.v_range[0] = prim.v_range[0], info.v_range[1] = prim.v_range[1];
     info.material = prim.material;
-    info.flags = (prim.sides == 1 ? kGridSidesOne : 0u) | (prim.flip_normal ? kGridFlipNormal : 0u);
+    info.flags = grid_flags(prim.sides == 1, prim.flip_normal);
     hs.prims.push_back(info);
   }
   hs.materials = scene.materials;
@@ -115,7 +101,7 @@ void fill_counters(const detail::FrameResult& r, std::map<std::string, uint64_t>
 // winners remapped from pool slots to canonical grid indices.
 void fill_stage_data(const Scene& scene, const RenderSettings& settings, detail::FrameResult& r,
                      StageData& sd) {
-  sd.info = frame_info_for(scene, settings, "gpu", "float");
+  sd.info = frame_info_for(scene, settings);
 
   const size_t nl = r.leaves.size();
   std::vector<uint32_t> order(nl);
@@ -189,19 +175,19 @@ void fill_stage_data(const Scene& scene, const RenderSettings& settings, detail:
 
 }  // namespace
 
-bool device_available(std::string* reason) {
+bool device_available(std::string* reason, int device) {
   std::string name;
-  return detail::probe_device(reason, &name);
+  return detail::probe_device(device, reason, &name);
 }
 
-std::string device_name() {
+std::string device_name(int device) {
   std::string name, reason;
-  if (!detail::probe_device(&reason, &name)) return "none (" + reason + ")";
+  if (!detail::probe_device(device, &reason, &name)) return "none (" + reason + ")";
   return name;
 }
 
-double measure_device_bandwidth_gbs(size_t bytes, int repeats) {
-  return detail::measure_copy_bandwidth(bytes, repeats);
+double measure_device_bandwidth_gbs(size_t bytes, int repeats, int device) {
+  return detail::measure_copy_bandwidth(bytes, repeats, device);
 }
 
 bool verification_build() {
@@ -212,17 +198,16 @@ bool verification_build() {
 #endif
 }
 
-FrameOutput render_gpu(const Scene& scene, const RenderSettings& settings,
-                       const GpuSettings& gpu_settings, GpuFrameTimings* timings) {
+FrameOutput render_gpu(const Scene& scene, const RenderSettings& requested) {
   const auto t0 = std::chrono::steady_clock::now();
+  RenderSettings settings = requested;
+  settings.backend = Backend::kGpu;
   if (settings.progress) settings.progress("gpu frame", 0);
   detail::HostScene hs = host_scene(scene, settings);
   detail::FrameRequest req;
   req.scene = &hs;
-  req.schedule = gpu_settings.schedule;
+  req.gpu = settings.gpu;
   req.keep_stage_data = settings.keep_stage_data;
-  req.device = gpu_settings.device;
-  req.initial_capacity = gpu_settings.initial_capacity;
   detail::FrameResult r = detail::run_frame(req);
 
   FrameOutput out;
@@ -238,15 +223,10 @@ FrameOutput render_gpu(const Scene& scene, const RenderSettings& settings,
   out.stats.total_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   out.stats.peak_rss_bytes = peak_rss_bytes();
-  out.image.metadata["reyes:backend"] = "gpu";
-  out.image.metadata["reyes:precision"] = "float";
-  out.image.metadata["reyes:gpu_schedule"] =
-      gpu_settings.schedule == Schedule::kMegakernel ? "megakernel" : "multipass";
-  if (timings) {
-    timings->frame_ms = r.frame_ms;
-    timings->stage_ms = r.stage_ms;
-    fill_counters(r, timings->counters);
-  }
+  out.stats.device = device_name(settings.gpu.device);
+  out.stats.frame_ms = r.frame_ms;
+  fill_counters(r, out.stats.counters);
+  write_settings_metadata(settings, out.image);
   if (settings.progress) settings.progress("done", 1.0);
   return out;
 }

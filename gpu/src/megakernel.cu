@@ -4,10 +4,10 @@
 // every push before the producing item lowers it, so it reaches zero exactly when all work
 // is done. Overflow: a push past a queue's capacity sets a flag; all workers leave and the
 // host reruns the frame with larger queues.
-#include <cstdlib>
-
-#include "megakernel.h"
-#include "procedures.cuh"
+#include "dice_shade.cuh"
+#include "kernels.cuh"
+#include "sample.cuh"
+#include "split.cuh"
 
 namespace reyes::gpu::detail {
 
@@ -15,7 +15,6 @@ namespace {
 
 constexpr int kWarpsPerBlock = 4;
 constexpr int kBlockThreads = kWarpsPerBlock * 32;
-constexpr int kDefaultMinBlocks = 1;
 
 // Waits until slot `idx` of a queue has been written (its flag holds this frame's epoch).
 __device__ __forceinline__ bool wait_ready(const DeviceFrame& f, const unsigned int* ready,
@@ -164,7 +163,7 @@ __device__ void sample_step(const DeviceFrame& f, unsigned idx) {
 }
 
 // MinBlocks caps the registers (65536 / (MinBlocks * 128)) to raise occupancy at the price of
-// spills; chosen by measurement (docs/gpu.md), overridable with REYES_GPU_MK_MINBLOCKS.
+// spills; chosen by measurement (docs/gpu.md), --gpu-min-blocks picks another.
 template <int MinBlocks>
 __global__ void __launch_bounds__(kBlockThreads, MinBlocks) megakernel(DeviceFrame f) {
   // Seed the split queue with the primitives (the host set tail and outstanding).
@@ -208,35 +207,36 @@ __global__ void __launch_bounds__(kBlockThreads, MinBlocks) megakernel(DeviceFra
 
 using Kernel = void (*)(DeviceFrame);
 
-Kernel megakernel_variant() {
-  const char* env = std::getenv("REYES_GPU_MK_MINBLOCKS");
-  const int v = env ? std::atoi(env) : kDefaultMinBlocks;
-  switch (v) {
-    case 1: return megakernel<1>;
-    case 2: return megakernel<2>;
-    case 4: return megakernel<4>;
-    default: return megakernel<kDefaultMinBlocks>;
+Kernel megakernel_variant(int min_blocks) {
+  switch (min_blocks) {
+    case 2:
+      return megakernel<2>;
+    case 4:
+      return megakernel<4>;
+    default:
+      return megakernel<1>;
   }
 }
 
 }  // namespace
 
-int megakernel_blocks(int device) {
+int megakernel_blocks(int device, int min_blocks) {
   int per_sm = 0, sms = 0;
   REYES_CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(
-      &per_sm, megakernel_variant(), kBlockThreads, 0));
+      &per_sm, megakernel_variant(min_blocks), kBlockThreads, 0));
   REYES_CUDA_CHECK(cudaDeviceGetAttribute(&sms, cudaDevAttrMultiProcessorCount, device));
   return per_sm * sms;
 }
 
-int megakernel_warps_per_block() { return kWarpsPerBlock; }
+int megakernel_warps_per_block() {
+  return kWarpsPerBlock;
+}
 
-void launch_megakernel(const DeviceFrame& f, int blocks, cudaStream_t stream) {
-  // Sized for the variant in use (all blocks must be resident: workers wait on each other).
-  (void)blocks;
-  int dev = 0;
-  REYES_CUDA_CHECK(cudaGetDevice(&dev));
-  megakernel_variant()<<<megakernel_blocks(dev), kBlockThreads, 0, stream>>>(f);
+void launch_megakernel(const DeviceFrame& f, int min_blocks, cudaStream_t stream) {
+  int device = 0;
+  REYES_CUDA_CHECK(cudaGetDevice(&device));
+  megakernel_variant(
+      min_blocks)<<<megakernel_blocks(device, min_blocks), kBlockThreads, 0, stream>>>(f);
   REYES_CUDA_CHECK(cudaGetLastError());
 }
 

@@ -2,8 +2,10 @@
 // launch per split level, breadth first over a level array, with the level's size read back
 // by the host between launches; then one launch dicing and shading every leaf; then one
 // launch sampling every grid. Same procedures as the megakernel, so the same image.
-#include "megakernel.h"
-#include "procedures.cuh"
+#include "dice_shade.cuh"
+#include "kernels.cuh"
+#include "sample.cuh"
+#include "split.cuh"
 
 namespace reyes::gpu::detail {
 
@@ -18,9 +20,9 @@ __global__ void seed_roots(DeviceFrame f) {
 
 // One split level: a thread per item. The loop runs whole warps so the warp helpers see
 // every lane.
-__global__ void __launch_bounds__(kThreads) split_level(DeviceFrame f, const PatchItem<float>* in,
-                                                        unsigned in_count, PatchItem<float>* out,
-                                                        unsigned* out_count) {
+__global__ void __launch_bounds__(kThreads)
+    split_level(DeviceFrame f, const PatchItem<float>* in, unsigned in_count, PatchItem<float>* out,
+                unsigned* out_count) {
   const unsigned stride = gridDim.x * blockDim.x;
   for (unsigned base = blockIdx.x * blockDim.x; base < in_count; base += stride) {
     const unsigned idx = base + threadIdx.x;

@@ -1,26 +1,29 @@
 // The CUDA renderer against the CPU reference, fixture by fixture: leaf sets, grids, coverage,
-// winners and images; determinism; megakernel vs multipass; the overflow rerun. Each test
-// skips (with the reason) where no CUDA device is present, as on CI.
-#include "reyes/gpu/gpu_renderer.h"
-
+// winners and images (every channel); determinism; megakernel vs multipass; every kernel
+// variant against the default; the overflow rerun. Through the one render entry point
+// (reyes/backend/render.h). Each test skips (with the reason) where no CUDA device is present,
+// as on CI.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <set>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include "render_cli.h"
+#include "reyes/backend/render.h"
 
 namespace reyes {
 namespace {
 
-#define REYES_REQUIRE_GPU()                                      \
-  do {                                                           \
-    std::string reason;                                          \
-    if (!gpu::device_available(&reason)) GTEST_SKIP() << reason; \
+#define REYES_REQUIRE_GPU()                                                 \
+  do {                                                                      \
+    std::string reason;                                                     \
+    if (!backend_available(Backend::kGpu, &reason)) GTEST_SKIP() << reason; \
   } while (0)
 
 Scene fixture(const std::string& name, const std::string& resolution, int spp = 0) {
@@ -40,12 +43,22 @@ RenderSettings settings_with(Rasterizer r, bool stage_data) {
   return s;
 }
 
-FrameOutput gpu_render(const Scene& scene, const RenderSettings& s, gpu::Schedule schedule,
-                       gpu::GpuFrameTimings* t = nullptr, uint32_t initial_capacity = 0) {
-  gpu::GpuSettings gs;
-  gs.schedule = schedule;
-  gs.initial_capacity = initial_capacity;
-  return gpu::render_gpu(scene, s, gs, t);
+FrameOutput cpu_render(const Scene& scene, RenderSettings s) {
+  s.backend = Backend::kCpu;
+  s.gpu = GpuSettings{};
+  return render_frame(scene, s);
+}
+
+FrameOutput gpu_render(const Scene& scene, RenderSettings s, GpuSchedule schedule,
+                       uint32_t initial_capacity = 0) {
+  s.backend = Backend::kGpu;
+  s.gpu.schedule = schedule;
+  s.gpu.initial_capacity = initial_capacity;
+  return render_frame(scene, s);
+}
+
+const char* schedule_label(GpuSchedule s) {
+  return gpu_schedule_name(s);
 }
 
 struct ImageDiff {
@@ -113,9 +126,9 @@ TEST_P(GpuVsReference, StagesAndImageMatch) {
   const Case& c = GetParam();
   Scene scene = fixture(c.fixture, c.resolution);
   RenderSettings s = settings_with(c.rasterizer, true);
-  FrameOutput ref = render_cpu(scene, s);
-  for (gpu::Schedule schedule : {gpu::Schedule::kMegakernel, gpu::Schedule::kMultipass}) {
-    SCOPED_TRACE(schedule == gpu::Schedule::kMegakernel ? "megakernel" : "multipass");
+  FrameOutput ref = cpu_render(scene, s);
+  for (GpuSchedule schedule : {GpuSchedule::kMegakernel, GpuSchedule::kMultipass}) {
+    SCOPED_TRACE(schedule_label(schedule));
     FrameOutput g = gpu_render(scene, s, schedule);
     EXPECT_EQ(g.stages.info.backend, "gpu");
     EXPECT_EQ(g.stats.patches_in, ref.stats.patches_in);
@@ -124,7 +137,7 @@ TEST_P(GpuVsReference, StagesAndImageMatch) {
     // Canonical order holds.
     for (size_t i = 1; i < g.stages.leaves.size(); ++i)
       ASSERT_TRUE(leaf_less(g.stages.leaves[i - 1], g.stages.leaves[i]));
-    if (gpu::verification_build()) {
+    if (gpu_verification_build()) {
       // Strict IEEE on both sides: every stage equals the reference's bit for bit (colours
       // within float rounding: pow/exp differ between the host's libm and CUDA's).
       ASSERT_EQ(g.stages.leaves.size(), ref.stages.leaves.size());
@@ -203,8 +216,8 @@ TEST(GpuRenderer, TwoRunsAreIdentical) {
   REYES_REQUIRE_GPU();
   Scene scene = fixture("teapot.rib", "");
   RenderSettings s = settings_with(Rasterizer::kBoundingBox, true);
-  FrameOutput a = gpu_render(scene, s, gpu::Schedule::kMegakernel);
-  FrameOutput b = gpu_render(scene, s, gpu::Schedule::kMegakernel);
+  FrameOutput a = gpu_render(scene, s, GpuSchedule::kMegakernel);
+  FrameOutput b = gpu_render(scene, s, GpuSchedule::kMegakernel);
   ASSERT_EQ(a.image.data.size(), b.image.data.size());
   EXPECT_EQ(std::memcmp(a.image.data.data(), b.image.data.data(), a.image.data.size() * 4), 0);
   ASSERT_EQ(a.stages.samples.size(), b.stages.samples.size());
@@ -221,31 +234,31 @@ TEST(GpuRenderer, MegakernelEqualsMultipass) {
   REYES_REQUIRE_GPU();
   Scene scene = fixture("teapot.rib", "");
   RenderSettings s = settings_with(Rasterizer::kBoundingBox, true);
-  gpu::GpuFrameTimings tm, tp;
-  FrameOutput m = gpu_render(scene, s, gpu::Schedule::kMegakernel, &tm);
-  FrameOutput p = gpu_render(scene, s, gpu::Schedule::kMultipass, &tp);
-  EXPECT_GT(tp.counters["multipass.split_levels"], 0u);
+  FrameOutput m = gpu_render(scene, s, GpuSchedule::kMegakernel);
+  FrameOutput p = gpu_render(scene, s, GpuSchedule::kMultipass);
+  std::map<std::string, uint64_t>& tm = m.stats.counters;
+  std::map<std::string, uint64_t>& tp = p.stats.counters;
+  EXPECT_GT(tp["multipass.split_levels"], 0u);
   EXPECT_EQ(m.stats.grids, p.stats.grids);
   EXPECT_EQ(m.stats.samples_covered, p.stats.samples_covered);
   ASSERT_EQ(m.image.data.size(), p.image.data.size());
   EXPECT_EQ(std::memcmp(m.image.data.data(), p.image.data.data(), m.image.data.size() * 4), 0);
   // The megakernel's per-procedure counters add up.
-  EXPECT_EQ(tm.counters["split.popped"], tm.counters["split.pushed"] + scene.primitives.size());
-  EXPECT_EQ(tm.counters["dice.popped"], tm.counters["dice.pushed"]);
-  EXPECT_EQ(tm.counters["sample.popped"], tm.counters["sample.pushed"]);
-  EXPECT_EQ(tm.counters["sample.popped"], m.stats.grids);
-  EXPECT_GT(tm.counters["queue.split.high_water"], 0u);
+  EXPECT_EQ(tm["split.popped"], tm["split.pushed"] + scene.primitives.size());
+  EXPECT_EQ(tm["dice.popped"], tm["dice.pushed"]);
+  EXPECT_EQ(tm["sample.popped"], tm["sample.pushed"]);
+  EXPECT_EQ(tm["sample.popped"], m.stats.grids);
+  EXPECT_GT(tm["queue.split.high_water"], 0u);
 }
 
 TEST(GpuRenderer, OverflowRerunsWithLargerQueues) {
   REYES_REQUIRE_GPU();
   Scene scene = fixture("teapot.rib", "");
   RenderSettings s = settings_with(Rasterizer::kBoundingBox, false);
-  for (gpu::Schedule schedule : {gpu::Schedule::kMegakernel, gpu::Schedule::kMultipass}) {
-    gpu::GpuFrameTimings t0, t1;
-    FrameOutput normal = gpu_render(scene, s, schedule, &t0);
-    FrameOutput small = gpu_render(scene, s, schedule, &t1, 64);
-    EXPECT_GT(t1.counters["attempts"], 1u);
+  for (GpuSchedule schedule : {GpuSchedule::kMegakernel, GpuSchedule::kMultipass}) {
+    FrameOutput normal = gpu_render(scene, s, schedule);
+    FrameOutput small = gpu_render(scene, s, schedule, 64);
+    EXPECT_GT(small.stats.counters["attempts"], 1u);
     ASSERT_EQ(normal.image.data.size(), small.image.data.size());
     EXPECT_EQ(std::memcmp(normal.image.data.data(), small.image.data.data(),
                           normal.image.data.size() * 4),
@@ -254,39 +267,142 @@ TEST(GpuRenderer, OverflowRerunsWithLargerQueues) {
   }
 }
 
-TEST(GpuRenderer, MomentsAndChannelsMatchReference) {
+// Every channel of `test` against `ref`: R G B A as they are; the moment sums as per-sample
+// means (sum / count, sumsq / count); Z relative, where both pixels are covered; count exactly.
+struct ChannelDiff {
+  double mean_abs = 0, max_abs = 0, frac_over = 0;
+  size_t z_pattern_mismatch = 0;  // Z only: covered in one, empty in the other
+};
+
+ChannelDiff channel_diff(const Image& test, const Image& ref, const std::string& name) {
+  ChannelDiff d;
+  const int c = ref.channel_index(name), tc = test.channel_index(name);
+  const int count = ref.channel_index("count");
+  EXPECT_GE(c, 0) << name;
+  EXPECT_EQ(tc, c) << name;
+  if (c < 0 || tc != c) return d;
+  const bool moment = name.find(".sum") != std::string::npos;
+  const bool z = name == "Z";
+  size_t over = 0, n = 0;
+  for (int y = 0; y < ref.height; ++y)
+    for (int x = 0; x < ref.width; ++x) {
+      double a = test.at(x, y, c), b = ref.at(x, y, c);
+      if (z) {
+        const bool ea = a == 3.40282347e38, eb = b == 3.40282347e38;
+        if (ea != eb) ++d.z_pattern_mismatch;
+        if (ea || eb) continue;
+        const double e = std::fabs(a - b) / std::max(std::fabs(b), 1e-30);
+        d.max_abs = std::max(d.max_abs, e);
+        d.mean_abs += e;
+        over += e > 1e-4;
+        ++n;
+        continue;
+      }
+      if (moment) {
+        a /= std::max(1.0, double(test.at(x, y, count)));
+        b /= std::max(1.0, double(ref.at(x, y, count)));
+      }
+      const double e = std::fabs(a - b);
+      d.max_abs = std::max(d.max_abs, e);
+      d.mean_abs += e;
+      over += e > 0.02;
+      ++n;
+    }
+  d.mean_abs /= double(std::max<size_t>(n, 1));
+  d.frac_over = double(over) / double(std::max<size_t>(n, 1));
+  return d;
+}
+
+// The GPU's image equals the reference's in every channel it writes, under a non-trivial
+// Exposure (which the moments must include: they are moments of the values the image shows).
+TEST(GpuRenderer, EveryChannelMatchesReferenceUnderExposure) {
   REYES_REQUIRE_GPU();
   Scene scene = fixture("sphere.rib", "");
+  scene.options.exposure_gain = 1.7f;
+  scene.options.exposure_gamma = 2.2f;
   RenderSettings s = settings_with(Rasterizer::kBoundingBox, false);
   s.moments = true;
-  FrameOutput ref = render_cpu(scene, s);
-  FrameOutput g = gpu_render(scene, s, gpu::Schedule::kMegakernel);
-  EXPECT_EQ(g.image.channels, ref.image.channels);
-  ImageDiff d = image_diff(g.image, ref.image);
-  EXPECT_LT(d.mean_abs, 2e-3);
-  // Z: nearest depth, FLT_MAX where empty, in both.
-  const int z = ref.image.channel_index("Z");
-  ASSERT_GE(z, 0);
-  size_t empty_mismatch = 0;
-  for (int y = 0; y < ref.image.height; ++y)
-    for (int x = 0; x < ref.image.width; ++x)
-      empty_mismatch +=
-          (ref.image.at(x, y, z) == 3.40282347e38f) != (g.image.at(x, y, z) == 3.40282347e38f);
-  EXPECT_LE(empty_mismatch, size_t(ref.image.width));  // edge pixels only
+  const FrameOutput ref = cpu_render(scene, s);
+  for (GpuSchedule schedule : {GpuSchedule::kMegakernel, GpuSchedule::kMultipass}) {
+    SCOPED_TRACE(schedule_label(schedule));
+    const FrameOutput g = gpu_render(scene, s, schedule);
+    ASSERT_EQ(g.image.channels, ref.image.channels);
+    ASSERT_EQ(ref.image.channels.size(), 12u);
+    for (const std::string& name : ref.image.channels) {
+      SCOPED_TRACE(name);
+      const ChannelDiff d = channel_diff(g.image, ref.image, name);
+      if (name == "count") {
+        EXPECT_EQ(d.max_abs, 0.0);
+      } else if (name == "Z") {
+        EXPECT_LE(d.z_pattern_mismatch, size_t(ref.image.width));  // edge pixels only
+        EXPECT_LT(d.frac_over, 0.005) << "max " << d.max_abs;
+      } else {
+        EXPECT_LT(d.mean_abs, 2e-3) << "max " << d.max_abs;
+        EXPECT_LT(d.frac_over, 0.005) << "max " << d.max_abs;
+      }
+      if (gpu_verification_build() && name != "Z") {
+        EXPECT_LT(d.max_abs, 1e-4) << "mean " << d.mean_abs;
+      }
+    }
+  }
+}
+
+// The kernel variants that GPU settings choose (resolve pass, filter, position table,
+// megakernel occupancy) change how the work is done, never the result: every image and every
+// stage record equals the default's bit for bit.
+TEST(GpuRenderer, KernelVariantsGiveTheDefaultsImageAndStages) {
+  REYES_REQUIRE_GPU();
+  for (const char* res : {"640x360", "320x240"}) {
+    SCOPED_TRACE(res);
+    Scene scene = fixture("teapot.rib", res, 16);
+    for (Rasterizer r : {Rasterizer::kBoundingBox, Rasterizer::kNearest}) {
+      SCOPED_TRACE(rasterizer_name(r));
+      RenderSettings s = settings_with(r, true);
+      s.moments = true;
+      s.backend = Backend::kGpu;
+      const FrameOutput base = render_frame(scene, s);
+      std::vector<GpuSettings> variants(5);
+      variants[0].resolve = GpuResolve::kRaster;
+      variants[1].filter = GpuFilter::kDirect;
+      variants[2].sample_table = false;
+      variants[3].megakernel_min_blocks = 2;
+      variants[4].megakernel_min_blocks = 4;
+      for (const GpuSettings& v : variants) {
+        SCOPED_TRACE(gpu_settings_text(v));
+        RenderSettings sv = s;
+        sv.gpu = v;
+        const FrameOutput o = render_frame(scene, sv);
+        ASSERT_EQ(o.image.data.size(), base.image.data.size());
+        EXPECT_EQ(
+            std::memcmp(o.image.data.data(), base.image.data.data(), base.image.data.size() * 4),
+            0);
+        ASSERT_EQ(o.stages.samples.size(), base.stages.samples.size());
+        size_t diff = 0;
+        for (size_t i = 0; i < base.stages.samples.size(); ++i)
+          diff += std::memcmp(&o.stages.samples[i], &base.stages.samples[i],
+                              sizeof(SampleDumpRecord)) != 0;
+        EXPECT_EQ(diff, 0u);
+        EXPECT_EQ(o.stages.P, base.stages.P);
+        EXPECT_EQ(o.stages.Ci, base.stages.Ci);
+        ASSERT_EQ(o.stages.leaves.size(), base.stages.leaves.size());
+        for (size_t i = 0; i < base.stages.leaves.size(); ++i)
+          EXPECT_TRUE(same_leaf(o.stages.leaves[i], base.stages.leaves[i]));
+      }
+    }
+  }
 }
 
 TEST(GpuRenderer, NoNaNsAndSensibleStatsAtLargeResolution) {
   REYES_REQUIRE_GPU();
   Scene scene = fixture("teapot.rib", "1920x1080", 16);
   RenderSettings s = settings_with(Rasterizer::kBoundingBox, false);
-  gpu::GpuFrameTimings t;
-  FrameOutput g = gpu_render(scene, s, gpu::Schedule::kMegakernel, &t);
+  FrameOutput g = gpu_render(scene, s, GpuSchedule::kMegakernel);
   for (float v : g.image.data) ASSERT_TRUE(std::isfinite(v) || v == 3.40282347e38f);
   EXPECT_GT(g.stats.micropolygons, 100000u);
   EXPECT_GT(g.stats.samples_covered, 0u);
-  EXPECT_GT(t.frame_ms, 0.0);
+  EXPECT_GT(g.stats.frame_ms, 0.0);
   std::printf("[gpu] %s teapot 1920x1080 16spp: %.3f ms, %llu micropolygons\n",
-              gpu::device_name().c_str(), t.frame_ms, (unsigned long long)g.stats.micropolygons);
+              g.stats.device.c_str(), g.stats.frame_ms, (unsigned long long)g.stats.micropolygons);
 }
 
 }  // namespace

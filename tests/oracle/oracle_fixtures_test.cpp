@@ -7,6 +7,7 @@
 
 #include "render_cli.h"
 #include "reyes/compare/oracle.h"
+#include "reyes/cpu/cpu_renderer.h"
 
 namespace reyes {
 namespace {
@@ -19,7 +20,7 @@ TEST_P(OracleFixture, NoGatedMismatches) {
   o.spp = 4;
   o.quiet = true;
   const Scene scene = load_scene(std::string(REYES_FIXTURES_DIR) + "/" + GetParam() + ".rib", o);
-  RenderSettings s = render_settings_from(o);
+  RenderSettings s = render_settings_for(o, Backend::kCpu);
   s.keep_stage_data = true;
   const FrameOutput f = render_cpu(scene, s);
   const OracleResult r = run_oracle(f.stages);
@@ -49,7 +50,7 @@ TEST(OracleDouble, TeapotDoublePrecisionDump) {
   o.quiet = true;
   o.precision = "double";
   const Scene scene = load_scene(std::string(REYES_FIXTURES_DIR) + "/teapot.rib", o);
-  RenderSettings s = render_settings_from(o);
+  RenderSettings s = render_settings_for(o, Backend::kCpu);
   s.keep_stage_data = true;
   const FrameOutput f = render_cpu(scene, s);
   const OracleResult r = run_oracle(f.stages);

@@ -12,6 +12,7 @@
 #include "reyes/compare/oracle.h"
 #include "reyes/core/dice.h"
 #include "reyes/core/rasterize.h"
+#include "reyes/cpu/cpu_renderer.h"
 #include "reyes/io/dump.h"
 
 namespace reyes {
@@ -23,7 +24,7 @@ FrameOutput render_fixture(const std::string& name, const std::string& res, int 
   o.spp = spp;
   o.quiet = true;
   const Scene scene = load_scene(std::string(REYES_FIXTURES_DIR) + "/" + name + ".rib", o);
-  RenderSettings s = render_settings_from(o);
+  RenderSettings s = render_settings_for(o, Backend::kCpu);
   s.keep_stage_data = true;
   return render_cpu(scene, s);
 }

@@ -8,6 +8,11 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "reyes/backend/render.h"
+#include "reyes/compare/exit_codes.h"
+
+using namespace reyes;
+
 namespace {
 
 int run(const std::string& cmd) {
@@ -74,17 +79,19 @@ TEST(Verify, FailsAgainstAWrongReference) {
             0);
 }
 
-#ifndef REYES_HAVE_GPU
-TEST(Verify, GpuBackendAbsentFailsClearly) {
+// Where the GPU backend cannot run (not built, or no device, as on CI), verify says so with
+// the "unavailable" code, not a verdict: a CI log can tell a missing GPU from a regression.
+TEST(Verify, GpuBackendUnavailableSaysSo) {
+  std::string reason;
+  if (backend_available(Backend::kGpu, &reason)) GTEST_SKIP() << "a GPU is present";
   const std::string log = ::testing::TempDir() + "/verify_gpu.log";
   const int rc = run(std::string(REYES_BIN) + " verify " + REYES_FIXTURES_DIR +
                      "/flat_patch.rib --backend gpu -q --resolution 32x32 --report " +
                      ::testing::TempDir() + "/verify_gpu > " + log + " 2>&1");
-  EXPECT_EQ(rc, 2);
+  EXPECT_EQ(rc, kExitUnavailable);
   std::ifstream in(log);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("no GPU backend"), std::string::npos) << text;
+  EXPECT_NE(text.find("--backend gpu: " + reason), std::string::npos) << text;
 }
-#endif
 
 }  // namespace

@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "reyes/compare/exit_codes.h"
+
 namespace reyes {
 namespace {
 
@@ -74,7 +76,10 @@ TEST(DumpDiff, CommandExitStatuses) {
   const std::string bin = REYES_BIN;
   const std::string missing = ::testing::TempDir() + "/no_such_dump";
   int rc = std::system((bin + " dump-diff " + missing + " " + missing + " -q").c_str());
-  EXPECT_EQ(WEXITSTATUS(rc), 3);
+  EXPECT_EQ(WEXITSTATUS(rc), kExitNoInput);
+  // A directory that is not a dump is invalid input.
+  rc = std::system((bin + " dump-diff " + ::testing::TempDir() + " " + missing + " -q").c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), kExitBadInput);
   const std::string d = ::testing::TempDir() + "/dd_flat";
   const std::string render = bin + " render " + REYES_FIXTURES_DIR +
                              "/flat_patch.rib --resolution 64x64 --spp 1 -q -o " + d +

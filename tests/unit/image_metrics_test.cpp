@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "reyes/compare/commands.h"
+#include "reyes/compare/exit_codes.h"
 #include "reyes/compare/heatmap.h"
 #include "reyes/compare/welch_test.h"
 #include "reyes/io/image_io.h"
@@ -23,6 +24,9 @@ using reyes::DiffResult;
 using reyes::DiffThresholds;
 using reyes::DiffVerdict;
 using reyes::Image;
+using reyes::kExitBadInput;
+using reyes::kExitCannotWrite;
+using reyes::kExitNoInput;
 
 namespace {
 
@@ -323,9 +327,10 @@ TEST(DiffCommand, ExitStatuses) {
   EXPECT_EQ(run_diff({rgb, r, "--quiet"}), 3);
   EXPECT_EQ(run_diff({rgb, r, "--quiet", "--channels", "R,G,B"}), 0);
   EXPECT_EQ(run_diff({r, r, "--quiet", "--channels", "R,Q"}), 3);
-  EXPECT_EQ(run_diff({(diff_dir() / "absent.exr").string(), r, "--quiet"}), 4);
-  EXPECT_EQ(run_diff({r, text, "--quiet"}), 4);
-  EXPECT_EQ(run_diff({r, r, "--quiet", "--out", (diff_dir() / "no" / "d.exr").string()}), 4);
+  EXPECT_EQ(run_diff({(diff_dir() / "absent.exr").string(), r, "--quiet"}), kExitNoInput);
+  EXPECT_EQ(run_diff({r, text, "--quiet"}), kExitBadInput);
+  EXPECT_EQ(run_diff({r, r, "--quiet", "--out", (diff_dir() / "no" / "d.exr").string()}),
+            kExitCannotWrite);
   EXPECT_EQ(run_diff({r, r, "--quiet", "--hardfail", "inf"}), 0);
   EXPECT_THROW(run_diff({r, r, "--fail", "-1"}), CLI::ParseError);
 }

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "reyes/compare/exit_codes.h"
 #include "reyes/compare/image_metrics.h"
 #include "reyes/io/image_io.h"
 
@@ -84,7 +85,7 @@ TEST_F(RenderCommand, DoublePrecisionDiffersFromFloatByABoundedAmount) {
   EXPECT_NE(r.verdict, DiffVerdict::kFail) << format_summary(r);
 }
 
-TEST_F(RenderCommand, BadInputExitsTwoAndLeavesTheOutputUntouched) {
+TEST_F(RenderCommand, BadInputExitsWithItsCodeAndLeavesTheOutputUntouched) {
   {
     std::ofstream out(path("keep.exr"));
     out << "precious";
@@ -93,17 +94,18 @@ TEST_F(RenderCommand, BadInputExitsTwoAndLeavesTheOutputUntouched) {
     std::ofstream rib(path("bad.rib"));
     rib << "WorldBegin\nPatch \"bicubic\" \"P\" [0 0 0 1 0 0]\nWorldEnd\n";
   }
-  EXPECT_EQ(reyes("render " + path("bad.rib") + " -o " + path("keep.exr")), 2);
+  EXPECT_EQ(reyes("render " + path("bad.rib") + " -o " + path("keep.exr")), kExitBadInput);
   EXPECT_NE(read("err.txt").find("bad.rib:2:"), std::string::npos) << read("err.txt");
   EXPECT_EQ(read("keep.exr"), "precious");
-  EXPECT_EQ(reyes("render " + path("missing.rib") + " -o " + path("keep.exr")), 2);
+  EXPECT_EQ(reyes("render " + path("missing.rib") + " -o " + path("keep.exr")), kExitNoInput);
   EXPECT_EQ(read("keep.exr"), "precious");
 }
 
 TEST_F(RenderCommand, RejectsBadOptionsClearly) {
-  EXPECT_EQ(reyes("render " + teapot() + " --resolution 12by7 -o " + path("x.exr")), 2);
+  EXPECT_EQ(reyes("render " + teapot() + " --resolution 12by7 -o " + path("x.exr")), kExitUsage);
   EXPECT_NE(read("err.txt").find("--resolution"), std::string::npos);
-  EXPECT_EQ(reyes("render " + teapot() + " --raster fancy -o " + path("x.exr")), 2);
+  EXPECT_EQ(reyes("render " + teapot() + " --raster fancy -o " + path("x.exr")), kExitUsage);
+  EXPECT_EQ(reyes("render " + teapot() + " --no-such-flag -o " + path("x.exr")), kExitUsage);
   EXPECT_FALSE(fs::exists(path("x.exr")));
 }
 

@@ -27,7 +27,7 @@ void copy_stage_data(const Scene& scene, const RenderSettings& settings,
                      const std::vector<LeafRecord>& leaves, const detail::GridSet<T>& grids,
                      const detail::SampleBuffers& buffers, FrameOutput& out) {
   StageData& sd = out.stages;
-  sd.info = frame_info_for(scene, settings, "cpu", sizeof(T) == 4 ? "float" : "double");
+  sd.info = frame_info_for(scene, settings);
   sd.leaves = leaves;
   sd.grids = grids.headers;
   const size_t nv = grids.P.size();
@@ -87,13 +87,7 @@ FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
 
   progress("sample", 0.3);
   t0 = Clock::now();
-  RasterTarget target;
-  target.width = options.camera.xres;
-  target.height = options.camera.yres;
-  target.sampler = sampler_for(scene, settings);
-  target.near_clip = float(options.camera.near_clip);
-  target.far_clip = float(std::fmin(options.camera.far_clip, 3.0e38));
-  target.rasterizer = settings.rasterizer;
+  RasterTarget target = raster_target_for(scene, settings);
   std::vector<int32_t> sample_xy = sample_table(target.width, target.height, target.sampler);
   target.sample_xy = sample_xy.data();
   detail::SampleBuffers buffers;
@@ -109,12 +103,7 @@ FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
   rs.sampler = target.sampler;
   rs.color = std::move(buffers.color);
   rs.sample_xy = std::move(sample_xy);
-  rs.depth.resize(buffers.keys.size());
-  rs.covered.resize(buffers.keys.size());
-  for (size_t i = 0; i < buffers.keys.size(); ++i) {
-    rs.covered[i] = buffers.keys[i] != kEmptyKey;
-    rs.depth[i] = rs.covered[i] ? key_depth(buffers.keys[i]) : 0.0f;
-  }
+  rs.keys = std::move(buffers.keys);
   out.image = filter_samples(rs, options, settings.moments);
   stats.stage_ms["filter"] = ms_since(t0);
 
@@ -126,14 +115,16 @@ FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
 
 }  // namespace
 
-FrameOutput render_cpu(const Scene& scene, const RenderSettings& settings) {
+FrameOutput render_cpu(const Scene& scene, const RenderSettings& requested) {
+  RenderSettings settings = requested;
+  settings.backend = Backend::kCpu;
   const int threads = settings.threads > 0 ? settings.threads : tbb::info::default_concurrency();
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
   FrameOutput out = settings.precision == Precision::kDouble ? render_typed<double>(scene, settings)
                                                              : render_typed<float>(scene, settings);
-  out.image.metadata["reyes:backend"] = "cpu";
-  out.image.metadata["reyes:precision"] =
-      settings.precision == Precision::kDouble ? "double" : "float";
+  write_settings_metadata(settings, out.image);
+  out.stats.device = "cpu: " + std::to_string(threads) + " threads";
+  out.stats.frame_ms = out.stats.total_ms;
   return out;
 }
 

@@ -2,6 +2,7 @@
 #include <tbb/parallel_for.h>
 
 #include "reyes/core/dice.h"
+#include "reyes/core/grid.h"
 #include "reyes/core/shading.h"
 #include "stages.h"
 
@@ -23,9 +24,9 @@ GridSet<T> dice_grids(const Scene& scene, const SplitResult<T>& split) {
     h.nu = uint16_t(d.nu);
     h.nv = uint16_t(d.nv);
     h.vertex_offset = offset;
-    h.flags = (prim.sides == 1 ? kGridSidesOne : 0u) | (prim.flip_normal ? kGridFlipNormal : 0u);
+    h.flags = grid_flags(prim.sides == 1, prim.flip_normal);
     g.leaf_hash[k] = leaf_hash(d.item.prim_id, d.item.u0, d.item.u1, d.item.v0, d.item.v1);
-    offset += uint32_t((d.nu + 1) * (d.nv + 1));
+    offset += grid_vertex_count(d.nu, d.nv);
   }
   g.P.resize(offset);
   g.N.resize(offset);
@@ -59,14 +60,13 @@ void cull_backfacing_grids(const CameraT<T>& camera, GridSet<T>& grids,
     const GridHeader& h = grids.headers[k];
     if (!(h.flags & kGridSidesOne)) return;
     const bool flip = (h.flags & kGridFlipNormal) != 0;
-    const int row = h.nu + 1;
     for (int j = 0; j < h.nv; ++j) {
       for (int i = 0; i < h.nu; ++i) {
-        const size_t base = h.vertex_offset + size_t(j * row + i);
-        RasterVertex<T> c[4] = {make_raster_vertex(camera, grids.P[base]),
-                                make_raster_vertex(camera, grids.P[base + 1]),
-                                make_raster_vertex(camera, grids.P[base + row + 1]),
-                                make_raster_vertex(camera, grids.P[base + row])};
+        uint32_t idx[4];
+        micropolygon_corner_indices(h.nu, i, j, idx);
+        RasterVertex<T> c[4];
+        for (int q = 0; q < 4; ++q)
+          c[q] = make_raster_vertex(camera, grids.P[h.vertex_offset + idx[q]]);
         if (micropolygon_front_facing(c, flip)) return;
       }
     }
@@ -77,7 +77,7 @@ void cull_backfacing_grids(const CameraT<T>& camera, GridSet<T>& grids,
   uint32_t offset = 0;
   for (size_t k = 0; k < n; ++k) {
     GridHeader h = grids.headers[k];
-    const size_t count = size_t(h.nu + 1) * size_t(h.nv + 1);
+    const size_t count = grid_vertex_count(h.nu, h.nv);
     if (!keep[k]) {
       LeafRecord& leaf = leaves[h.leaf_index];
       leaf.outcome = uint8_t(LeafOutcome::kCulledBackface);
@@ -106,14 +106,11 @@ void shade_grids(const Scene& scene, GridSet<T>& g) {
     const GridHeader& h = g.headers[k];
     const Primitive& prim = scene.primitives[h.prim_id];
     const Material& m = scene.materials[size_t(prim.material)];
-    const size_t count = size_t(h.nu + 1) * size_t(h.nv + 1);
+    const size_t count = grid_vertex_count(h.nu, h.nv);
     for (size_t i = 0; i < count; ++i) {
       const size_t idx = h.vertex_offset + i;
-      ShadingPoint sp;
-      sp.u = prim.u_range[0] + g.u[idx] * (prim.u_range[1] - prim.u_range[0]);
-      sp.v = prim.v_range[0] + g.v[idx] * (prim.v_range[1] - prim.v_range[0]);
-      sp.grid_id = g.leaf_hash[k];
-      sp.vertex_id = uint32_t(i);
+      const ShadingPoint sp = make_shading_point(prim.u_range, prim.v_range, g.u[idx], g.v[idx],
+                                                 g.leaf_hash[k], uint32_t(i));
       g.Ci[idx] = shade_vertex<T>(m, lights, light_count, g.P[idx], g.N[idx], sp);
     }
   });

@@ -1,6 +1,7 @@
 // The CPU filter stage: pixel reconstruction from the resolved sample buffer.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "reyes/core/sampler.h"
@@ -12,9 +13,8 @@ namespace reyes {
 struct ResolvedSamples {
   int width = 0, height = 0;
   SamplerParams sampler;
-  std::vector<float> color;  // 3 per sample (0 when uncovered)
-  std::vector<float> depth;  // camera z (or +inf when uncovered)
-  std::vector<unsigned char> covered;
+  std::vector<uint64_t> keys;      // visibility keys (kEmptyKey when uncovered)
+  std::vector<float> color;        // 3 per sample (0 when uncovered)
   std::vector<int32_t> sample_xy;  // fixed-point positions, 2 per sample (see sample_table)
 };
 

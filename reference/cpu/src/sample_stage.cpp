@@ -7,6 +7,7 @@
 #include <atomic>
 
 #include "reyes/core/dice.h"
+#include "reyes/core/grid.h"
 #include "stages.h"
 
 namespace reyes::detail {
@@ -25,8 +26,7 @@ template <typename T, typename Fn>
 void for_each_micropolygon(const CameraT<T>& camera, const GridSet<T>& grids, size_t k,
                            std::vector<RasterVertex<T>>& scratch, Fn&& fn) {
   const GridHeader& h = grids.headers[k];
-  const int row = h.nu + 1;
-  const size_t count = size_t(row) * size_t(h.nv + 1);
+  const size_t count = grid_vertex_count(h.nu, h.nv);
   scratch.resize(count);
   for (size_t i = 0; i < count; ++i)
     scratch[i] = make_raster_vertex(camera, grids.P[h.vertex_offset + i]);
@@ -34,10 +34,10 @@ void for_each_micropolygon(const CameraT<T>& camera, const GridSet<T>& grids, si
   const bool flip = (h.flags & kGridFlipNormal) != 0;
   for (int j = 0; j < h.nv; ++j) {
     for (int i = 0; i < h.nu; ++i) {
-      const int base = j * row + i;
-      const int corner_index[4] = {base, base + 1, base + row + 1, base + row};
+      uint32_t corner_index[4];
+      micropolygon_corner_indices(h.nu, i, j, corner_index);
       RasterVertex<T> c[4];
-      for (int q = 0; q < 4; ++q) c[q] = scratch[size_t(corner_index[q])];
+      for (int q = 0; q < 4; ++q) c[q] = scratch[corner_index[q]];
       fn(uint32_t(j * h.nu + i), c, corner_index, sides_one, flip);
     }
   }
@@ -67,7 +67,7 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Gr
     uint64_t& my_outside = outside.local();
     for_each_micropolygon(
         camera, grids, k, scratch.local(),
-        [&](uint32_t mp, const RasterVertex<T>* c, const int*, bool sides_one, bool flip) {
+        [&](uint32_t mp, const RasterVertex<T>* c, const uint32_t*, bool sides_one, bool flip) {
           if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) {
             ++my_outside;
             return;
@@ -85,14 +85,13 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Gr
     const uint32_t lh = grids.leaf_hash[k];
     const size_t voff = grids.headers[k].vertex_offset;
     for_each_micropolygon(camera, grids, k, scratch.local(),
-                          [&](uint32_t mp, const RasterVertex<T>* c, const int* corner_index,
+                          [&](uint32_t mp, const RasterVertex<T>* c, const uint32_t* corner_index,
                               bool sides_one, bool flip) {
                             const uint32_t id = micropolygon_id(lh, mp);
                             auto visit = [&](uint32_t sample, T z, const T* w) {
                               if (keys[sample] != visibility_key(float(z), id)) return;
-                              Vec3<T> color;
-                              for (int q = 0; q < 4; ++q)
-                                color += grids.Ci[voff + size_t(corner_index[q])] * w[q];
+                              const Vec3<T> color = resolve_sample_color(
+                                  corner_index, w, [&](uint32_t v) { return grids.Ci[voff + v]; });
                               buffers.color[size_t(sample) * 3 + 0] = float(color.x);
                               buffers.color[size_t(sample) * 3 + 1] = float(color.y);
                               buffers.color[size_t(sample) * 3 + 2] = float(color.z);

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 
+#include "reyes/core/split_item.h"
 #include "stages.h"
 
 namespace reyes::detail {
@@ -20,17 +21,6 @@ struct PrimSplit {
   uint32_t max_depth = 0;
 };
 
-LeafRecord make_leaf(uint32_t prim, float u0, float u1, float v0, float v1, int depth,
-                     int eye_splits, LeafOutcome outcome) {
-  LeafRecord r{};
-  r.prim_id = prim;
-  r.u0 = u0, r.u1 = u1, r.v0 = v0, r.v1 = v1;
-  r.depth = uint16_t(depth);
-  r.eye_splits = uint8_t(eye_splits);
-  r.outcome = uint8_t(outcome);
-  return r;
-}
-
 template <typename T>
 void split_primitive(const PatchItem<T>& root, const SplitParams<T>& params, PrimSplit<T>& out) {
   // Depth-first with an explicit stack: bounded by max_depth, so no recursion limits.
@@ -40,55 +30,20 @@ void split_primitive(const PatchItem<T>& root, const SplitParams<T>& params, Pri
     stack.pop_back();
     ++out.bound_tests;
     out.max_depth = std::max<uint32_t>(out.max_depth, item.depth);
-    BoundDecision<T> d = decide_bound(item.patch, item.depth, item.eye_splits, params);
-    auto leaf = [&](LeafOutcome o) {
-      LeafRecord r = make_leaf(item.prim_id, item.u0, item.u1, item.v0, item.v1, item.depth,
-                               item.eye_splits, o);
-      r.metric_u = float(d.metric_u);
-      r.metric_v = float(d.metric_v);
-      return r;
-    };
-    switch (d.action) {
-      case BoundAction::kCullFrustum:
-        out.leaves.push_back(leaf(LeafOutcome::kCulledFrustum));
-        break;
-      case BoundAction::kEyeSplitDrop:
-        out.leaves.push_back(leaf(LeafOutcome::kEyeSplitDropped));
-        break;
-      case BoundAction::kDice: {
-        LeafRecord r = leaf(LeafOutcome::kDiced);
-        r.nu = uint16_t(d.nu);
-        r.nv = uint16_t(d.nv);
-        r.forced = d.forced ? 1 : 0;
-        out.leaves.push_back(r);
-        out.diced.push_back(DicedLeaf<T>{item, d.nu, d.nv});
-        break;
-      }
-      default: {
-        const bool eye = d.action == BoundAction::kEyeSplitU || d.action == BoundAction::kEyeSplitV;
-        const bool in_u = d.action == BoundAction::kSplitU || d.action == BoundAction::kEyeSplitU;
-        PatchItem<T> lo = item, hi = item;
-        split_patch(item.patch, in_u, lo.patch, hi.patch);
-        if (in_u) {
-          float um = (item.u0 + item.u1) * 0.5f;
-          lo.u1 = um;
-          hi.u0 = um;
-        } else {
-          float vm = (item.v0 + item.v1) * 0.5f;
-          lo.v1 = vm;
-          hi.v0 = vm;
-        }
-        lo.depth = hi.depth = uint16_t(item.depth + 1);
-        if (eye) {
-          lo.eye_splits = hi.eye_splits = uint16_t(item.eye_splits + 1);
-          ++out.eye_splits;
-        } else {
-          ++out.splits;
-        }
-        stack.push_back(hi);
-        stack.push_back(lo);
-      }
+    const BoundDecision<T> d = decide_bound(item.patch, item.depth, item.eye_splits, params);
+    if (is_leaf_action(d.action)) {
+      out.leaves.push_back(make_leaf_record(item, d));
+      if (d.action == BoundAction::kDice) out.diced.push_back(DicedLeaf<T>{item, d.nu, d.nv});
+      continue;
     }
+    PatchItem<T> lo, hi;
+    split_work_item(item, d.action, lo, hi);
+    if (is_eye_split(d.action))
+      ++out.eye_splits;
+    else
+      ++out.splits;
+    stack.push_back(hi);
+    stack.push_back(lo);
   }
 }
 
@@ -100,13 +55,8 @@ SplitResult<T> bound_and_split(const Scene& scene, const SplitParams<T>& params,
   const size_t n = scene.primitives.size();
   std::vector<PrimSplit<T>> per_prim(n);
   tbb::parallel_for(size_t(0), n, [&](size_t i) {
-    PatchItem<T> root;
-    root.patch = convert_patch<T>(scene.primitives[i].patch);
-    root.prim_id = uint32_t(i);
-    root.u0 = 0, root.u1 = 1, root.v0 = 0, root.v1 = 1;
-    root.depth = 0;
-    root.eye_splits = 0;
-    split_primitive(root, params, per_prim[i]);
+    split_primitive(root_work_item(convert_patch<T>(scene.primitives[i].patch), uint32_t(i)),
+                    params, per_prim[i]);
   });
   SplitResult<T> result;
   for (size_t i = 0; i < n; ++i) {

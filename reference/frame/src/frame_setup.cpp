@@ -5,7 +5,47 @@
 #include <algorithm>
 #include <cmath>
 
+#include "reyes/core/pixel_filter.h"
+
 namespace reyes {
+
+const char* backend_name(Backend b) {
+  return b == Backend::kGpu ? "gpu" : "cpu";
+}
+const char* precision_name(Precision p) {
+  return p == Precision::kDouble ? "double" : "float";
+}
+const char* rasterizer_name(Rasterizer r) {
+  return r == Rasterizer::kNearest ? "nearest" : "bbox";
+}
+const char* time_lens_name(TimeLensStrategy s) {
+  switch (s) {
+    case TimeLensStrategy::kCoherent:
+      return "coherent";
+    case TimeLensStrategy::kRepetitive:
+      return "repetitive";
+    default:
+      return "random";
+  }
+}
+const char* gpu_schedule_name(GpuSchedule s) {
+  return s == GpuSchedule::kMultipass ? "multipass" : "megakernel";
+}
+const char* gpu_resolve_name(GpuResolve r) {
+  return r == GpuResolve::kRaster ? "raster" : "table";
+}
+const char* gpu_filter_name(GpuFilter f) {
+  return f == GpuFilter::kDirect ? "direct" : "tiled";
+}
+
+std::string gpu_settings_text(const GpuSettings& g) {
+  return std::string("schedule=") + gpu_schedule_name(g.schedule) +
+         " device=" + std::to_string(g.device) +
+         " min_blocks=" + std::to_string(g.megakernel_min_blocks) +
+         " sample_table=" + (g.sample_table ? "on" : "off") +
+         " resolve=" + gpu_resolve_name(g.resolve) + " filter=" + gpu_filter_name(g.filter) +
+         (g.initial_capacity ? " initial_capacity=" + std::to_string(g.initial_capacity) : "");
+}
 
 SamplerParams sampler_for(const Scene& scene, const RenderSettings& settings) {
   SamplerParams p;
@@ -32,11 +72,37 @@ SplitParams<T> split_params_for(const RenderOptions& options) {
 template SplitParams<float> split_params_for<float>(const RenderOptions&);
 template SplitParams<double> split_params_for<double>(const RenderOptions&);
 
-FrameInfo frame_info_for(const Scene& scene, const RenderSettings& settings,
-                         const std::string& backend, const std::string& precision) {
+RasterTarget raster_target_for(const Scene& scene, const RenderSettings& settings) {
+  const Camera& cam = scene.options.camera;
+  RasterTarget t;
+  t.width = cam.xres;
+  t.height = cam.yres;
+  t.sampler = sampler_for(scene, settings);
+  t.near_clip = float(cam.near_clip);
+  t.far_clip = float(std::fmin(cam.far_clip, 3.0e38));
+  t.rasterizer = settings.rasterizer;
+  return t;
+}
+
+FilterTable filter_table_for(const PixelFilter& f) {
+  FilterTable t;
+  t.tx = int(std::floor(f.xwidth * 0.5f * kSubpixel));
+  t.ty = int(std::floor(f.ywidth * 0.5f * kSubpixel));
+  t.rx = (t.tx + kSubpixel / 2) / kSubpixel;
+  t.ry = (t.ty + kSubpixel / 2) / kSubpixel;
+  const int w = 2 * t.tx + 1;
+  t.weights.resize(size_t(w) * size_t(2 * t.ty + 1));
+  for (int iy = -t.ty; iy <= t.ty; ++iy)
+    for (int ix = -t.tx; ix <= t.tx; ++ix)
+      t.weights[size_t(iy + t.ty) * size_t(w) + size_t(ix + t.tx)] =
+          pixel_filter_weight(f, float(ix) / float(kSubpixel), float(iy) / float(kSubpixel));
+  return t;
+}
+
+FrameInfo frame_info_for(const Scene& scene, const RenderSettings& settings) {
   FrameInfo info;
-  info.backend = backend;
-  info.precision = precision;
+  info.backend = backend_name(settings.backend);
+  info.precision = precision_name(settings.precision);
   info.scene = scene.source_path;
   info.width = scene.options.camera.xres;
   info.height = scene.options.camera.yres;
@@ -59,6 +125,15 @@ std::vector<std::string> image_channel_names(bool moments) {
     names.push_back("count");
   }
   return names;
+}
+
+void write_settings_metadata(const RenderSettings& settings, Image& image) {
+  image.metadata["reyes:backend"] = backend_name(settings.backend);
+  image.metadata["reyes:precision"] = precision_name(settings.precision);
+  if (settings.backend == Backend::kGpu) {
+    image.metadata["reyes:gpu_schedule"] = gpu_schedule_name(settings.gpu.schedule);
+    image.metadata["reyes:gpu_settings"] = gpu_settings_text(settings.gpu);
+  }
 }
 
 uint64_t peak_rss_bytes() {

@@ -12,9 +12,9 @@
 
 namespace reyes {
 
-// Exit statuses of `reyes diff` (and the integer value of a DiffVerdict).
+// A DiffVerdict's integer value is its exit status (reyes/compare/exit_codes.h: kExitOk,
+// kExitWarn, kExitFail, kExitNotComparable).
 enum class DiffVerdict : int { kPass = 0, kWarn = 1, kFail = 2, kMismatch = 3 };
-constexpr int kDiffExitFileError = 4;
 
 const char* verdict_name(DiffVerdict v);  // "pass" | "warn" | "fail" | "mismatch"
 

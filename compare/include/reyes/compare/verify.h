@@ -16,7 +16,8 @@ namespace reyes {
 
 struct VerifyOptions {
   std::string scene_path;
-  std::vector<std::string> backends = {"cpu"};  // "cpu", "gpu"
+  // One render per backend, each with the settings that apply to it (settings.backend names it).
+  std::vector<RenderSettings> renders = {RenderSettings{}};
   std::string report_dir = "out/verify";
   std::string ref_dir;   // default: <scene dir>/ref
   bool drift = true;     // float-vs-double drift of the reference
@@ -26,14 +27,13 @@ struct VerifyOptions {
   bool quiet = false;
 };
 
-// Renders `scene` on `backend` with `settings` (stage data kept); throws with a clear
-// message when the backend is not available.
-using VerifyRenderer =
-    std::function<FrameOutput(const Scene&, const RenderSettings&, const std::string& backend)>;
+// Renders `scene` with `settings` on settings.backend (the CLI passes render_frame); throws
+// with a clear message when the backend is not available. The verification library depends on
+// no renderer: it is handed one.
+using VerifyRenderer = std::function<FrameOutput(const Scene&, const RenderSettings&)>;
 
 // Runs the checks; returns the report (exit status = int(report.verdict())).
-Report run_verify(const Scene& scene, const RenderSettings& settings, const VerifyOptions& options,
-                  const VerifyRenderer& render);
+Report run_verify(const Scene& scene, const VerifyOptions& options, const VerifyRenderer& render);
 
 // Drift bound (docs/verification.md): mean absolute error of the float image against the
 // double image.

@@ -1,9 +1,9 @@
 // The CUDA renderer's public interface. No CUDA types appear here, so host code built by the
-// ordinary C++ compiler (and OpenEXR/Imath users) can include it.
+// ordinary C++ compiler (and OpenEXR/Imath users) can include it. Its switches are
+// RenderSettings::gpu (reyes/frame/render_settings.h).
 #pragma once
 
-#include <cstdint>
-#include <map>
+#include <cstddef>
 #include <string>
 
 #include "reyes/frame/frame_output.h"
@@ -12,40 +12,23 @@
 
 namespace reyes::gpu {
 
-enum class Schedule {
-  kMegakernel,  // one persistent kernel, procedures feeding each other through queues
-  kMultipass,   // baseline: one launch per split level, then dice/shade, then sample
-};
-
-struct GpuSettings {
-  Schedule schedule = Schedule::kMegakernel;
-  int device = 0;
-  // Testing: start every queue and pool at this many items (0: the remembered capacities).
-  // Small values force the overflow path (rerun with doubled capacities).
-  uint32_t initial_capacity = 0;
-};
-
-struct GpuFrameTimings {
-  double frame_ms = 0;                     // patches in to resolved image, upload excluded
-  std::map<std::string, double> stage_ms;  // per kernel / phase, CUDA events
-  // Per-procedure counters and queue high-water marks (e.g. "split.popped",
-  // "queue.dice.high_water", "attempts"): what `reyes bench` reports.
-  std::map<std::string, uint64_t> counters;
-};
-
-// False (with the reason) when no CUDA device can be used.
-bool device_available(std::string* reason);
-std::string device_name();
+// False (with the reason) when CUDA device `device` cannot run this build's kernels.
+bool device_available(std::string* reason, int device = 0);
+std::string device_name(int device = 0);
 
 // Device-to-device copy bandwidth (bytes read + written per second, GB/s) measured with a
 // cudaMemcpy of `bytes`: the bandwidth floor's denominator in `reyes bench`.
-double measure_device_bandwidth_gbs(size_t bytes = size_t(1) << 30, int repeats = 10);
+double measure_device_bandwidth_gbs(size_t bytes = size_t(1) << 30, int repeats = 10,
+                                    int device = 0);
 
 // True when built with REYES_VERIFICATION_BUILD (strict IEEE on the device too).
 bool verification_build();
 
-// Renders one frame; the FrameOutput matches the reference's (image, stats, stage data).
-FrameOutput render_gpu(const Scene& scene, const RenderSettings& settings,
-                       const GpuSettings& gpu_settings, GpuFrameTimings* timings = nullptr);
+// Renders one frame with settings.gpu; the FrameOutput matches the CPU reference's (image,
+// stats, stage data). stats.frame_ms is the CUDA-event frame time, stats.counters the
+// per-procedure counters and queue high-water marks. Throws std::runtime_error on CUDA errors.
+// The caller refuses settings the GPU does not honour (double precision, CPU threads): see
+// reyes/backend/render.h.
+FrameOutput render_gpu(const Scene& scene, const RenderSettings& settings);
 
 }  // namespace reyes::gpu

@@ -12,3 +12,14 @@
 #endif
 
 #define REYES_HDI REYES_HD REYES_INLINE
+
+// A load through the read-only data cache on the device (tables every thread reads), a plain
+// load on the host.
+template <typename T>
+REYES_HDI T load_readonly(const T* p) {
+#if defined(__CUDA_ARCH__)
+  return __ldg(p);
+#else
+  return *p;
+#endif
+}

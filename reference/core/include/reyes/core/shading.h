@@ -59,6 +59,18 @@ struct ShadingPoint {
   uint32_t vertex_id;  // for the debug surfaces
 };
 
+// The shading point of grid vertex `vertex_id` at leaf parameters (u, v) of a primitive that
+// covers [u_range[0], u_range[1]] x [v_range[0], v_range[1]] of the patch it came from.
+REYES_HDI ShadingPoint make_shading_point(const float u_range[2], const float v_range[2], float u,
+                                          float v, uint32_t grid_id, uint32_t vertex_id) {
+  ShadingPoint sp;
+  sp.u = u_range[0] + u * (u_range[1] - u_range[0]);
+  sp.v = v_range[0] + v * (v_range[1] - v_range[0]);
+  sp.grid_id = grid_id;
+  sp.vertex_id = vertex_id;
+  return sp;
+}
+
 // Shades one vertex. P and N in camera space (eye at the origin); N need not be normalized.
 // Returns Ci (premultiplied by Oi, which is 1: only opaque surfaces are supported).
 template <typename T>

@@ -1,13 +1,16 @@
 // What every renderer derives the same way from a scene and its settings: sampler and split
-// parameters, the FrameInfo of its dumps, the image channels, and the process's peak memory.
+// parameters, the raster target, the pixel filter's weight table, the FrameInfo of its dumps,
+// the image channels and metadata, and the process's peak memory.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "reyes/core/rasterize.h"
 #include "reyes/core/sampler.h"
 #include "reyes/core/split_decision.h"
+#include "reyes/frame/image.h"
 #include "reyes/frame/render_settings.h"
 #include "reyes/frame/stage_data.h"
 #include "reyes/scene/scene.h"
@@ -20,11 +23,26 @@ SamplerParams sampler_for(const Scene& scene, const RenderSettings& settings);
 template <typename T>
 SplitParams<T> split_params_for(const RenderOptions& options);
 
-FrameInfo frame_info_for(const Scene& scene, const RenderSettings& settings,
-                         const std::string& backend, const std::string& precision);
+// Resolution, sampler, depth range and rasterizer of the Sample stage (no position table).
+RasterTarget raster_target_for(const Scene& scene, const RenderSettings& settings);
+
+// The pixel filter tabulated at every whole fixed-point offset from a pixel centre: a sample's
+// offset is always k/256 px, so this table is exact. weights[(iy + ty) * (2 tx + 1) + ix + tx]
+// = pixel_filter_weight(ix / 256, iy / 256) for |ix| <= tx, |iy| <= ty; rx, ry: the filter's
+// reach in whole pixels around the pixel being filtered.
+struct FilterTable {
+  int tx = 0, ty = 0, rx = 0, ry = 0;
+  std::vector<float> weights;
+};
+FilterTable filter_table_for(const PixelFilter& filter);
+
+FrameInfo frame_info_for(const Scene& scene, const RenderSettings& settings);
 
 // R G B A Z, then with moments R.sum R.sumsq G.sum G.sumsq B.sum B.sumsq count.
 std::vector<std::string> image_channel_names(bool moments);
+
+// The settings that made the image, as EXR header attributes ("reyes:backend", ...).
+void write_settings_metadata(const RenderSettings& settings, Image& image);
 
 uint64_t peak_rss_bytes();
 

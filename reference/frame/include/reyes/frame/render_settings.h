@@ -1,27 +1,78 @@
-// How to render a frame: the settings every backend reads (precision, rasterizer, sampler
-// strategy, what to keep), beside the scene. Plain data, no backend types.
+// How to render a frame: the backend and every switch it reads (precision, rasterizer, sampler
+// strategy, the GPU's kernel choices, what to keep), beside the scene. Plain data: every
+// switch is a field here, set from the command line, written into the EXR metadata and
+// --stats, and refused by a backend that does not honour it (reyes/backend/render.h).
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <string>
 
 #include "reyes/core/rasterize.h"
 #include "reyes/core/sampler.h"
 
 namespace reyes {
 
+enum class Backend { kCpu, kGpu };
 enum class Precision { kFloat, kDouble };
 
+enum class GpuSchedule {
+  kMegakernel,  // one persistent kernel, procedures feeding each other through queues
+  kMultipass,   // baseline: one launch per split level, then dice/shade, then sample
+};
+enum class GpuResolve {
+  kTable,   // per covered sample: its winner found through a micropolygon-id hash table
+  kRaster,  // a warp per grid re-rasterizes every micropolygon (the earlier design)
+};
+enum class GpuFilter {
+  kTiled,   // a block per 32x8 tile, samples staged in shared memory
+  kDirect,  // a thread per pixel reading the sample buffer
+};
+
+// The GPU's kernel choices. The defaults are the measured fastest (docs/gpu.md); the others
+// are kept to compare against and must give the same image.
+struct GpuSettings {
+  GpuSchedule schedule = GpuSchedule::kMegakernel;
+  int device = 0;
+  int megakernel_min_blocks = 1;  // __launch_bounds__ min blocks per SM: 1, 2 or 4
+  bool sample_table = true;       // rasterizer reads sample positions from a table (vs re-hash)
+  GpuResolve resolve = GpuResolve::kTable;
+  GpuFilter filter = GpuFilter::kTiled;
+  // Testing: start every queue and pool at this many items (0: the remembered capacities).
+  // Small values force the overflow path (rerun with larger capacities).
+  uint32_t initial_capacity = 0;
+  bool operator==(const GpuSettings& o) const {
+    return schedule == o.schedule && device == o.device &&
+           megakernel_min_blocks == o.megakernel_min_blocks && sample_table == o.sample_table &&
+           resolve == o.resolve && filter == o.filter && initial_capacity == o.initial_capacity;
+  }
+  bool operator!=(const GpuSettings& o) const { return !(*this == o); }
+};
+
 struct RenderSettings {
+  Backend backend = Backend::kCpu;
   Precision precision = Precision::kFloat;
-  int threads = 0;  // 0: all hardware threads
+  int threads = 0;  // CPU worker threads; 0: all hardware threads
   Rasterizer rasterizer = Rasterizer::kBoundingBox;
   uint32_t seed = 0;
   TimeLensStrategy time_lens = TimeLensStrategy::kRandom;
   bool moments = false;          // add R.sum R.sumsq ... count channels (reyes diff --welch)
   bool keep_stage_data = false;  // fill FrameOutput::stages (for --dump and the checks)
+  GpuSettings gpu;               // read by the GPU backend only
   // Called with (stage name, fraction done) from the rendering thread; may be empty.
   std::function<void(const char*, double)> progress;
 };
+
+const char* backend_name(Backend b);  // "cpu" | "gpu"
+const char* precision_name(Precision p);
+const char* rasterizer_name(Rasterizer r);  // "bbox" | "nearest"
+const char* time_lens_name(TimeLensStrategy s);
+const char* gpu_schedule_name(GpuSchedule s);
+const char* gpu_resolve_name(GpuResolve r);
+const char* gpu_filter_name(GpuFilter f);
+
+// "key=value" pairs of every GPU switch, e.g. "schedule=megakernel min_blocks=1 ...": what the
+// EXR metadata and --stats record.
+std::string gpu_settings_text(const GpuSettings& g);
 
 }  // namespace reyes

@@ -27,6 +27,12 @@ struct RenderStats {
   std::map<std::string, double> stage_ms;  // bound_split, dice, shade, sample, resolve, filter
   double total_ms = 0;
   uint64_t peak_rss_bytes = 0;
+  // The backend's own account: the device it ran on ("cpu: N threads" or the GPU's name), its
+  // frame time (GPU: CUDA events from patches on the device to the image on the device;
+  // CPU: total_ms), and its counters (GPU: per-procedure counts, queue high-water marks).
+  std::string device;
+  double frame_ms = 0;
+  std::map<std::string, uint64_t> counters;
 };
 
 }  // namespace reyes

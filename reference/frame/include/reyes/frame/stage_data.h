@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "reyes/core/camera.h"
+#include "reyes/core/grid.h"
 #include "reyes/core/rasterize.h"
 #include "reyes/core/records.h"
 
@@ -19,8 +20,6 @@ struct GridHeader {
   uint32_t vertex_offset;  // first vertex in the vertex arrays
   uint32_t flags;          // bit 0: Sides 1 (backfaces culled); bit 1: normal flipped
 };
-
-enum GridFlags : uint32_t { kGridSidesOne = 1u, kGridFlipNormal = 2u };
 
 // One sample of the final sample buffer.
 struct SampleDumpRecord {

@@ -1,5 +1,5 @@
 // Internal interface between the host side (gpu_renderer.cpp: scene conversion, StageData
-// assembly) and the CUDA side (device_buffers.cu and the kernels). Plain data only: no CUDA
+// assembly) and the CUDA side (frame_driver.cu and the kernels). Plain data only: no CUDA
 // types, so both compilers read it.
 #pragma once
 
@@ -12,7 +12,7 @@
 #include "reyes/core/records.h"
 #include "reyes/core/shading.h"
 #include "reyes/core/split_decision.h"
-#include "reyes/gpu/gpu_renderer.h"
+#include "reyes/frame/render_settings.h"
 #include "reyes/scene/scene.h"
 
 namespace reyes::gpu::detail {
@@ -29,10 +29,9 @@ struct FrameParams {
   SplitParams<float> split;
   CameraT<float> camera;
   RasterTarget target;
-  PixelFilter filter;
   float exposure_gain, exposure_gamma;
-  int filter_rx, filter_ry;
-  int filter_tx, filter_ty;  // half extent of the filter table in 1/256 px (as the reference)
+  int filter_rx, filter_ry;  // the filter table's reach (FilterTable, frame_setup.h)
+  int filter_tx, filter_ty;  // its half extent in 1/256 px
   int light_count;
   int moments;       // add the moment channels
   int keep_winners;  // record (grid slot, mp) per sample in the resolve pass
@@ -44,8 +43,7 @@ struct HostScene {
   std::vector<PrimInfo> prims;
   std::vector<Material> materials;
   std::vector<Light> lights;
-  // filter_weight at every fixed-point offset from a pixel centre, (2 tx + 1) x (2 ty + 1):
-  // the reference's own table (filter_stage.cpp), so both filters use the same weights.
+  // The frame layer's filter table (filter_table_for): the CPU filter's weights exactly.
   std::vector<float> filter_table;
 };
 
@@ -108,10 +106,8 @@ struct Capacities {
 
 struct FrameRequest {
   const HostScene* scene = nullptr;
-  Schedule schedule = Schedule::kMegakernel;
+  GpuSettings gpu;  // schedule, device, kernel variants, initial capacities
   bool keep_stage_data = false;
-  int device = 0;
-  uint32_t initial_capacity = 0;  // 0: keep the context's capacities
 };
 
 struct FrameResult {
@@ -133,12 +129,13 @@ struct FrameResult {
   std::vector<uint32_t> winner_slot, winner_mp;
 };
 
-// Renders one frame on the device (device_buffers.cu). Throws std::runtime_error on CUDA errors.
+// Renders one frame on the device (frame_driver.cu). Throws std::runtime_error on CUDA errors.
 FrameResult run_frame(const FrameRequest& request);
 
-bool probe_device(std::string* reason, std::string* name);
+// Whether `device` can run this build's kernels; its name and multiprocessor count.
+bool probe_device(int device, std::string* reason, std::string* name);
 
 // Device-to-device copy bandwidth in GB/s (bytes read + bytes written), `bytes` per copy.
-double measure_copy_bandwidth(size_t bytes, int repeats);
+double measure_copy_bandwidth(size_t bytes, int repeats, int device);
 
 }  // namespace reyes::gpu::detail

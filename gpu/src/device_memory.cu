@@ -1,0 +1,122 @@
+// Device memory for frames (see device_memory.cuh).
+#include <map>
+
+#include "device_memory.cuh"
+
+namespace reyes::gpu::detail {
+
+namespace {
+
+std::mutex g_mutex;
+// One context per device, alive until exit (the driver frees device memory then).
+std::map<int, Context*> g_contexts;
+
+}  // namespace
+
+std::mutex& context_mutex() {
+  return g_mutex;
+}
+
+Context& context(int device) {
+  Context*& slot = g_contexts[device];
+  if (!slot) slot = new Context();
+  Context& c = *slot;
+  REYES_CUDA_CHECK(cudaSetDevice(device));
+  if (c.device != device) {
+    REYES_CUDA_CHECK(cudaStreamCreateWithFlags(&c.stream, cudaStreamNonBlocking));
+    for (cudaEvent_t& e : c.ev) REYES_CUDA_CHECK(cudaEventCreate(&e));
+    c.device = device;
+    REYES_CUDA_CHECK(
+        cudaDeviceGetAttribute(&c.multiprocessors, cudaDevAttrMultiProcessorCount, device));
+  }
+  return c;
+}
+
+void allocate(Context& c, const Capacities& cap, const FrameParams& p, uint32_t sample_count,
+              size_t pixels) {
+  // Ready flags start at zero and hold epochs, so a grown array is zeroed once.
+  if (cap.split_items > c.split_items.count) {
+    c.split_items.reserve(cap.split_items);
+    c.split_items_next.reserve(cap.split_items);
+    c.split_ready.reserve(cap.split_items, true);
+  }
+  if (cap.dice_items > c.dice_items.count) {
+    c.dice_items.reserve(cap.dice_items);
+    c.dice_ready.reserve(cap.dice_items, true);
+  }
+  if (cap.grids > c.grids.count) {
+    c.grids.reserve(cap.grids);
+    c.sample_items.reserve(cap.grids);
+    c.sample_ready.reserve(cap.grids, true);
+  }
+  c.leaves.reserve(cap.leaves);
+  if (cap.vertices > c.P.count / 3) {
+    c.P.reserve(size_t(cap.vertices) * 3);
+    c.N.reserve(size_t(cap.vertices) * 3);
+    c.Ci.reserve(size_t(cap.vertices) * 3);
+    c.u.reserve(cap.vertices);
+    c.v.reserve(cap.vertices);
+  }
+  c.q.reserve(1);
+  c.counters.reserve(kCounterCount);
+  c.keys.reserve(sample_count);
+  c.color.reserve(size_t(sample_count) * 3);
+  if (c.offsets.count < size_t(sample_count) * 2) c.pattern_key.clear();
+  c.offsets.reserve(size_t(sample_count) * 2);
+  c.sample_xy.reserve(size_t(sample_count) * 2);
+  if (p.keep_winners) {
+    c.winner_slot.reserve(sample_count);
+    c.winner_mp.reserve(sample_count);
+  }
+  c.image.reserve(pixels * size_t(p.moments ? 12 : 5));
+  // The resolve's table: a power of two >= 2 x the vertex capacity (> 2 x any frame's
+  // micropolygon count); each frame uses and clears only the part its micropolygons need.
+  size_t table = 1024;
+  while (table < 2 * size_t(cap.vertices)) table <<= 1;
+  c.mp_table.reserve(table);
+  c.collisions.reserve(cap.collisions);
+}
+
+DeviceFrame device_frame(Context& c, const FrameParams& p, uint32_t prim_count,
+                         uint32_t sample_count) {
+  DeviceFrame f;
+  f.params = p;
+  f.patches = c.patches.ptr;
+  f.prims = c.prims.ptr;
+  f.materials = c.materials.ptr;
+  f.lights = c.lights.ptr;
+  f.filter_table = c.filter_table.ptr;
+  f.prim_count = prim_count;
+  f.epoch = c.epoch;
+  f.cap = c.cap;
+  f.split_items = c.split_items.ptr;
+  f.split_items_next = c.split_items_next.ptr;
+  f.split_ready = c.split_ready.ptr;
+  f.dice_items = c.dice_items.ptr;
+  f.dice_ready = c.dice_ready.ptr;
+  f.sample_items = c.sample_items.ptr;
+  f.sample_ready = c.sample_ready.ptr;
+  f.q = c.q.ptr;
+  f.counters = c.counters.ptr;
+  f.leaves = c.leaves.ptr;
+  f.grids = c.grids.ptr;
+  f.P = c.P.ptr;
+  f.N = c.N.ptr;
+  f.u = c.u.ptr;
+  f.v = c.v.ptr;
+  f.Ci = c.Ci.ptr;
+  f.keys = c.keys.ptr;
+  f.color = c.color.ptr;
+  f.winner_slot = p.keep_winners ? c.winner_slot.ptr : nullptr;
+  f.winner_mp = p.keep_winners ? c.winner_mp.ptr : nullptr;
+  f.offsets = c.offsets.ptr;
+  f.mp_table = c.mp_table.ptr;
+  f.mp_table_cap = uint32_t(c.mp_table.count);
+  f.collisions = c.collisions.ptr;
+  f.image = c.image.ptr;
+  f.sample_count = sample_count;
+  f.multiprocessors = c.multiprocessors;
+  return f;
+}
+
+}  // namespace reyes::gpu::detail

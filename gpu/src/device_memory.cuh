@@ -1,0 +1,86 @@
+// Device memory for frames: arrays that grow on overflow and are kept between frames, the
+// per-process context (stream, events, capacities) and the DeviceFrame view of it
+// (internal; frame_driver.cu is its user).
+#pragma once
+
+#include <algorithm>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "device_frame.cuh"
+#include "split.cuh"
+
+namespace reyes::gpu::detail {
+
+template <typename T>
+struct DeviceArray {
+  T* ptr = nullptr;
+  size_t count = 0;
+  // Grows (never shrinks); contents are not kept. `zero` clears new memory.
+  void reserve(size_t n, bool zero = false) {
+    if (n <= count && ptr) return;
+    if (ptr) REYES_CUDA_CHECK(cudaFree(ptr));
+    ptr = nullptr;
+    count = 0;
+    size_t bytes = std::max<size_t>(n, 1) * sizeof(T);
+    REYES_CUDA_CHECK(cudaMalloc(&ptr, bytes));
+    if (zero) REYES_CUDA_CHECK(cudaMemset(ptr, 0, bytes));
+    count = std::max<size_t>(n, 1);
+  }
+  void upload(const std::vector<T>& v, cudaStream_t s) {
+    reserve(v.size());
+    if (!v.empty())
+      REYES_CUDA_CHECK(
+          cudaMemcpyAsync(ptr, v.data(), v.size() * sizeof(T), cudaMemcpyHostToDevice, s));
+  }
+  void download(std::vector<T>& v, size_t n, cudaStream_t s) const {
+    v.resize(n);
+    if (n)
+      REYES_CUDA_CHECK(cudaMemcpyAsync(v.data(), ptr, n * sizeof(T), cudaMemcpyDeviceToHost, s));
+  }
+};
+
+struct Context {
+  int device = -1;
+  cudaStream_t stream = nullptr;
+  uint32_t epoch = 0;
+  Capacities cap;  // grown on overflow, remembered for later frames
+  DeviceArray<BezierPatch<float>> patches;
+  DeviceArray<PrimInfo> prims;
+  DeviceArray<Material> materials;
+  DeviceArray<Light> lights;
+  DeviceArray<float> filter_table;
+  DeviceArray<PatchItem<float>> split_items, split_items_next;
+  DeviceArray<unsigned> split_ready, dice_ready, sample_ready, sample_items;
+  DeviceArray<DiceItem> dice_items;
+  DeviceArray<QueueState> q;
+  DeviceArray<unsigned long long> counters;
+  DeviceArray<LeafRecord> leaves;
+  DeviceArray<GridRecord> grids;
+  DeviceArray<float> P, N, u, v, Ci;
+  DeviceArray<unsigned long long> keys;
+  DeviceArray<float> color;
+  DeviceArray<unsigned> winner_slot, winner_mp;
+  DeviceArray<unsigned char> offsets;
+  DeviceArray<int32_t> sample_xy;
+  DeviceArray<unsigned long long> mp_table;  // resolve's hash table (cleared on the device)
+  DeviceArray<uint2> collisions;
+  std::string pattern_key;  // resolution, sampler and seed the pattern was made for
+  DeviceArray<float> image;
+  int multiprocessors = 0;
+  cudaEvent_t ev[8] = {};
+};
+
+// The process's context for `device` (created on first use; callers hold context_mutex()).
+Context& context(int device);
+std::mutex& context_mutex();
+
+// Grows the context's arrays to `cap` and the frame's sample buffer and image.
+void allocate(Context& c, const Capacities& cap, const FrameParams& p, uint32_t sample_count,
+              size_t pixels);
+
+DeviceFrame device_frame(Context& c, const FrameParams& p, uint32_t prim_count,
+                         uint32_t sample_count);
+
+}  // namespace reyes::gpu::detail

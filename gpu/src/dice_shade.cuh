@@ -1,0 +1,105 @@
+// Dice + Shade on the device: one warp per grid, lanes over its vertices, for both schedules.
+// The per-vertex work is the shared one (dice_vertex, make_raster_vertex,
+// micropolygon_front_facing, make_shading_point, shade_vertex); the GPU's own is the grid
+// pool slot, the warp vote of the Sides-1 cull and the counters.
+#pragma once
+
+#include "device_frame.cuh"
+#include "reyes/core/dice.h"
+#include "reyes/core/grid.h"
+#include "reyes/core/shading.h"
+#include "split.cuh"
+
+namespace reyes::gpu::detail {
+
+__device__ __forceinline__ Vec3<float> load_vec3(const float* a, unsigned k) {
+  return Vec3<float>(a[k * 3], a[k * 3 + 1], a[k * 3 + 2]);
+}
+__device__ __forceinline__ void store_vec3(float* a, unsigned k, const Vec3<float>& v) {
+  a[k * 3 + 0] = v.x, a[k * 3 + 1] = v.y, a[k * 3 + 2] = v.z;
+}
+
+// Dices, culls (Sides 1, every micropolygon back-facing) and shades one leaf into a new grid
+// pool slot. Returns the slot when the grid must be sampled, ~0u otherwise. Every lane calls it
+// with the same item.
+__device__ inline unsigned dice_shade_grid(const DeviceFrame& f, const DiceItem& di) {
+  const int lane = lane_id();
+  const int nu = di.nu, nv = di.nv;
+  const unsigned count = grid_vertex_count(nu, nv);
+  unsigned slot = 0, vbase = 0;
+  if (lane == 0) {
+    slot = atomicAdd(&f.q->grid_count, 1u);
+    vbase = atomicAdd(&f.q->vertex_count, count);
+  }
+  slot = __shfl_sync(~0u, slot, 0);
+  vbase = __shfl_sync(~0u, vbase, 0);
+  if (slot >= f.cap.grids || vbase + count > f.cap.vertices || vbase + count < vbase) {
+    if (lane == 0) set_overflow(f, slot >= f.cap.grids ? kOverflowGrids : kOverflowVertices);
+    return ~0u;
+  }
+  const PatchItem<float>& it = di.item;
+  const PrimInfo prim = f.prims[it.prim_id];
+  const bool flip = (prim.flags & kGridFlipNormal) != 0;
+  const bool sides_one = (prim.flags & kGridSidesOne) != 0;
+  const unsigned row = unsigned(nu) + 1;
+  for (unsigned k = unsigned(lane); k < count; k += 32) {
+    const int i = int(k % row), j = int(k / row);
+    const DicedVertex<float> dv =
+        dice_vertex(it.patch, it.u0, it.u1, it.v0, it.v1, nu, nv, i, j, flip);
+    const unsigned o = vbase + k;
+    store_vec3(f.P, o, dv.P);
+    store_vec3(f.N, o, dv.N);
+    f.u[o] = dv.u;
+    f.v[o] = dv.v;
+  }
+  __syncwarp();  // the warp's P writes are visible to its lanes
+  bool culled = false;
+  if (sides_one) {
+    bool front = false;
+    const unsigned mps = grid_micropolygon_count(nu, nv);
+    for (unsigned m = unsigned(lane); m < mps && !front; m += 32) {
+      uint32_t idx[4];
+      micropolygon_corner_indices(nu, m, idx);
+      RasterVertex<float> c[4];
+      for (int q = 0; q < 4; ++q)
+        c[q] = make_raster_vertex(f.params.camera, load_vec3(f.P, vbase + idx[q]));
+      front = micropolygon_front_facing(c, flip);
+    }
+    culled = !__any_sync(~0u, front);
+  }
+  const uint32_t lh = leaf_hash(it.prim_id, it.u0, it.u1, it.v0, it.v1);
+  if (!culled) {
+    const Material m = f.materials[prim.material];
+    for (unsigned k = unsigned(lane); k < count; k += 32) {
+      const unsigned o = vbase + k;
+      const ShadingPoint sp = make_shading_point(prim.u_range, prim.v_range, f.u[o], f.v[o], lh, k);
+      store_vec3(f.Ci, o,
+                 shade_vertex<float>(m, f.lights, f.params.light_count, load_vec3(f.P, o),
+                                     load_vec3(f.N, o), sp));
+    }
+  }
+  if (lane == 0) {
+    GridRecord g;
+    g.leaf_index = di.leaf_index;
+    g.prim_id = it.prim_id;
+    g.nu = uint16_t(nu);
+    g.nv = uint16_t(nv);
+    g.vertex_offset = vbase;
+    g.flags = prim.flags;
+    g.leaf_hash = lh;
+    g.culled = culled ? 1u : 0u;
+    f.grids[slot] = g;
+    if (culled) {
+      f.leaves[di.leaf_index].outcome = uint8_t(LeafOutcome::kCulledBackface);
+      atomicAdd(&f.counters[kCulledBackface], 1ull);
+    } else {
+      atomicAdd(&f.counters[kGrids], 1ull);
+      atomicAdd(&f.counters[kVertices], (unsigned long long)count);
+      atomicAdd(&f.counters[kMicropolygons], (unsigned long long)(nu * nv));
+    }
+  }
+  __syncwarp();
+  return culled ? ~0u : slot;
+}
+
+}  // namespace reyes::gpu::detail

@@ -1,0 +1,251 @@
+// One GPU frame: upload the scene, run attempts (the timed launch sequence) until none
+// overflows, download the results. Also the device probe and the copy-bandwidth measurement.
+#include <cstring>
+
+#include "device_memory.cuh"
+#include "kernels.cuh"
+
+namespace reyes::gpu::detail {
+
+namespace {
+
+float elapsed(cudaEvent_t a, cudaEvent_t b) {
+  float ms = 0;
+  REYES_CUDA_CHECK(cudaEventElapsedTime(&ms, a, b));
+  return ms;
+}
+
+uint32_t grow(uint32_t v) {
+  // x4: an overflow stops the frame at the first full buffer, so each rerun may find the next.
+  uint64_t n = uint64_t(v) * 4;
+  if (n > 0xffffffffull / 2) throw std::runtime_error("GPU frame: a queue would exceed 2^31 items");
+  return uint32_t(n);
+}
+
+// Scene data and starting capacities (not timed as part of the frame).
+void upload(Context& c, const HostScene& hs, const GpuSettings& gpu) {
+  const cudaStream_t s = c.stream;
+  c.patches.upload(hs.patches, s);
+  c.prims.upload(hs.prims, s);
+  c.materials.upload(hs.materials, s);
+  c.lights.upload(hs.lights, s);
+  c.filter_table.upload(hs.filter_table, s);
+  if (gpu.initial_capacity) {
+    const uint32_t n = gpu.initial_capacity;
+    c.cap.split_items = c.cap.dice_items = c.cap.grids = c.cap.leaves = n;
+    c.cap.vertices = n * 16;
+  }
+  const uint32_t prims = uint32_t(hs.patches.size());
+  c.cap.split_items = std::max(c.cap.split_items, prims * 2 + 64);
+  c.cap.leaves = std::max(c.cap.leaves, prims * 2 + 64);
+}
+
+// Grows whatever overflowed (x4) for the next attempt.
+void grow_overflowed(Capacities& cap, unsigned long long ov) {
+  if (ov & kOverflowSplit) cap.split_items = grow(cap.split_items);
+  if (ov & kOverflowDice) cap.dice_items = grow(cap.dice_items);
+  if (ov & (kOverflowGrids | kOverflowSample)) cap.grids = grow(cap.grids);
+  if (ov & kOverflowVertices) cap.vertices = grow(cap.vertices);
+  if (ov & kOverflowLeaves) cap.leaves = grow(cap.leaves);
+  if (ov & kOverflowCollisions) cap.collisions = grow(cap.collisions);
+}
+
+// One run of the frame at the context's capacities: the timed sequence clear -> schedule ->
+// resolve -> filter, then the counters and queue state. Returns the overflow bits (0: done).
+unsigned long long attempt(Context& c, const FrameRequest& req, const FrameParams& p,
+                           uint32_t prim_count, uint32_t sample_count, QueueState& qs,
+                           FrameResult& r) {
+  const cudaStream_t s = c.stream;
+  const GpuSettings& gpu = req.gpu;
+  const int W = p.target.width, H = p.target.height;
+  allocate(c, c.cap, p, sample_count, size_t(W) * size_t(H));
+  ++c.epoch;
+  if (c.epoch == 0) ++c.epoch;
+  DeviceFrame f = device_frame(c, p, prim_count, sample_count);
+  const SamplerParams& sp = p.target.sampler;
+  const std::string key = std::to_string(W) + "x" + std::to_string(H) + ":" +
+                          std::to_string(sp.strata_x) + "," + std::to_string(sp.strata_y) + ":" +
+                          std::to_string(sp.seed) + ":" + std::to_string(sp.jitter);
+  if (key != c.pattern_key) {
+    launch_sample_pattern(f, c.sample_xy.ptr, s);
+    c.pattern_key = key;
+  }
+  // The rasterizer reads positions from the table, or re-hashes them (the same values).
+  if (gpu.sample_table) f.params.target.sample_xy = c.sample_xy.ptr;
+  std::memset(&qs, 0, sizeof(qs));
+  qs.tail[kSplitQueue] = prim_count;
+  qs.outstanding = int(prim_count);
+  REYES_CUDA_CHECK(cudaMemcpyAsync(c.q.ptr, &qs, sizeof(qs), cudaMemcpyHostToDevice, s));
+  REYES_CUDA_CHECK(cudaStreamSynchronize(s));
+
+  // ---- the timed frame: patches on the device -> resolved image on the device ----
+  REYES_CUDA_CHECK(cudaEventRecord(c.ev[0], s));
+  REYES_CUDA_CHECK(
+      cudaMemsetAsync(c.counters.ptr, 0, kCounterCount * sizeof(unsigned long long), s));
+  launch_clear(f, s);
+  REYES_CUDA_CHECK(cudaEventRecord(c.ev[1], s));
+  float split_ms = 0, dice_ms = 0, sample_ms = 0;
+  int levels = 0;
+  const bool megakernel = gpu.schedule == GpuSchedule::kMegakernel;
+  if (megakernel) {
+    if (prim_count) launch_megakernel(f, gpu.megakernel_min_blocks, s);
+  } else {
+    levels = run_multipass(f, c.device, s, &split_ms, &dice_ms, &sample_ms);
+  }
+  REYES_CUDA_CHECK(cudaEventRecord(c.ev[2], s));
+  launch_resolve(f, gpu.resolve, s);
+  REYES_CUDA_CHECK(cudaEventRecord(c.ev[3], s));
+  launch_filter(f, gpu.filter, s);
+  REYES_CUDA_CHECK(cudaEventRecord(c.ev[4], s));
+  REYES_CUDA_CHECK(cudaEventSynchronize(c.ev[4]));
+  REYES_CUDA_CHECK(cudaGetLastError());
+
+  REYES_CUDA_CHECK(
+      cudaMemcpyAsync(r.counters, c.counters.ptr, sizeof(r.counters), cudaMemcpyDeviceToHost, s));
+  REYES_CUDA_CHECK(cudaMemcpyAsync(&qs, c.q.ptr, sizeof(qs), cudaMemcpyDeviceToHost, s));
+  REYES_CUDA_CHECK(cudaStreamSynchronize(s));
+  const unsigned long long ov = r.counters[kOverflow];
+  if (ov) return ov;
+  if (megakernel && qs.outstanding != 0)
+    throw std::runtime_error("GPU frame: megakernel ended with " + std::to_string(qs.outstanding) +
+                             " items outstanding");
+  r.counters[kSplitLevels] = uint64_t(levels);
+  r.counters[kResolveCollisionEntries] = qs.collision_count;
+  r.frame_ms = elapsed(c.ev[0], c.ev[4]);
+  r.stage_ms["clear"] = elapsed(c.ev[0], c.ev[1]);
+  if (megakernel) {
+    r.stage_ms["megakernel"] = elapsed(c.ev[1], c.ev[2]);
+  } else {
+    r.stage_ms["bound_split"] = split_ms;
+    r.stage_ms["dice_shade"] = dice_ms;
+    r.stage_ms["sample"] = sample_ms;
+  }
+  r.stage_ms["resolve"] = elapsed(c.ev[2], c.ev[3]);
+  r.stage_ms["filter"] = elapsed(c.ev[3], c.ev[4]);
+  r.capacities = c.cap;
+  r.blocks = megakernel_blocks(c.device, gpu.megakernel_min_blocks);
+  r.workers = r.blocks * megakernel_warps_per_block();
+  return 0;
+}
+
+// The image, and with stage data every stage's records (not timed).
+void download(Context& c, const FrameRequest& req, const QueueState& qs, uint32_t sample_count,
+              size_t pixels, FrameResult& r) {
+  const cudaStream_t s = c.stream;
+  c.image.download(r.image, pixels * size_t(r.channels), s);
+  if (req.keep_stage_data) {
+    const size_t nl = std::min<size_t>(qs.leaf_count, c.cap.leaves);
+    const size_t ng = std::min<size_t>(qs.grid_count, c.cap.grids);
+    const size_t nv = std::min<size_t>(qs.vertex_count, c.cap.vertices);
+    c.leaves.download(r.leaves, nl, s);
+    c.grids.download(r.grids, ng, s);
+    c.P.download(r.P, nv * 3, s);
+    c.N.download(r.N, nv * 3, s);
+    c.Ci.download(r.Ci, nv * 3, s);
+    c.u.download(r.u, nv, s);
+    c.v.download(r.v, nv, s);
+    static_assert(sizeof(uint64_t) == sizeof(unsigned long long), "64-bit keys");
+    r.keys.resize(sample_count);
+    REYES_CUDA_CHECK(cudaMemcpyAsync(r.keys.data(), c.keys.ptr, size_t(sample_count) * 8,
+                                     cudaMemcpyDeviceToHost, s));
+    c.color.download(r.color, size_t(sample_count) * 3, s);
+    c.winner_slot.download(r.winner_slot, sample_count, s);
+    c.winner_mp.download(r.winner_mp, sample_count, s);
+  }
+  REYES_CUDA_CHECK(cudaStreamSynchronize(s));
+}
+
+}  // namespace
+
+bool probe_device(int device, std::string* reason, std::string* name) {
+  int count = 0;
+  cudaError_t e = cudaGetDeviceCount(&count);
+  if (e != cudaSuccess) {
+    if (reason) *reason = std::string("cudaGetDeviceCount: ") + cudaGetErrorString(e);
+    cudaGetLastError();
+    return false;
+  }
+  if (count == 0) {
+    if (reason) *reason = "no CUDA device";
+    return false;
+  }
+  if (device < 0 || device >= count) {
+    if (reason)
+      *reason =
+          "no CUDA device " + std::to_string(device) + " (" + std::to_string(count) + " present)";
+    return false;
+  }
+  cudaDeviceProp prop;
+  e = cudaGetDeviceProperties(&prop, device);
+  if (e != cudaSuccess) {
+    if (reason) *reason = std::string("cudaGetDeviceProperties: ") + cudaGetErrorString(e);
+    return false;
+  }
+  e = cudaSetDevice(device);
+  if (e == cudaSuccess) e = probe_kernel_image();
+  if (e != cudaSuccess) {
+    cudaGetLastError();
+    if (reason)
+      *reason = std::string(prop.name) + " (compute capability " + std::to_string(prop.major) +
+                "." + std::to_string(prop.minor) + ") cannot run this build, made for CUDA " +
+                "architectures " REYES_CUDA_ARCHITECTURES ": " + cudaGetErrorString(e);
+    return false;
+  }
+  if (name) *name = prop.name;
+  return true;
+}
+
+double measure_copy_bandwidth(size_t bytes, int repeats, int device) {
+  std::lock_guard<std::mutex> lock(context_mutex());
+  Context& c = context(device);
+  void *a = nullptr, *b = nullptr;
+  REYES_CUDA_CHECK(cudaMalloc(&a, bytes));
+  REYES_CUDA_CHECK(cudaMalloc(&b, bytes));
+  REYES_CUDA_CHECK(cudaMemsetAsync(a, 1, bytes, c.stream));
+  REYES_CUDA_CHECK(cudaMemcpyAsync(b, a, bytes, cudaMemcpyDeviceToDevice, c.stream));  // warm-up
+  std::vector<float> times;
+  for (int r = 0; r < repeats; ++r) {
+    REYES_CUDA_CHECK(cudaEventRecord(c.ev[0], c.stream));
+    REYES_CUDA_CHECK(cudaMemcpyAsync(b, a, bytes, cudaMemcpyDeviceToDevice, c.stream));
+    REYES_CUDA_CHECK(cudaEventRecord(c.ev[1], c.stream));
+    REYES_CUDA_CHECK(cudaEventSynchronize(c.ev[1]));
+    times.push_back(elapsed(c.ev[0], c.ev[1]));
+  }
+  REYES_CUDA_CHECK(cudaFree(a));
+  REYES_CUDA_CHECK(cudaFree(b));
+  std::sort(times.begin(), times.end());
+  const double ms = times[times.size() / 2];
+  return 2.0 * double(bytes) / (ms * 1e-3) / 1e9;  // read + write
+}
+
+FrameResult run_frame(const FrameRequest& req) {
+  std::lock_guard<std::mutex> lock(context_mutex());
+  const HostScene& hs = *req.scene;
+  Context& c = context(req.gpu.device);
+  FrameParams p = hs.params;
+  p.keep_winners = req.keep_stage_data ? 1 : 0;
+  const int W = p.target.width, H = p.target.height, spp = p.target.sampler.spp();
+  const uint64_t samples64 = uint64_t(W) * uint64_t(H) * uint64_t(spp);
+  if (samples64 >= (1ull << 31))
+    throw std::runtime_error("GPU frame: " + std::to_string(samples64) +
+                             " samples exceed the sample buffer's 2^31 limit");
+  const uint32_t sample_count = uint32_t(samples64);
+  const uint32_t prim_count = uint32_t(hs.patches.size());
+  upload(c, hs, req.gpu);
+
+  FrameResult r;
+  r.channels = p.moments ? 12 : 5;
+  QueueState qs;
+  for (int n = 1;; ++n) {
+    if (n > 32) throw std::runtime_error("GPU frame: queues still overflow after 32 reruns");
+    const unsigned long long ov = attempt(c, req, p, prim_count, sample_count, qs, r);
+    if (!ov) break;
+    // Never a silently incomplete image: grow what overflowed and render the frame again.
+    grow_overflowed(c.cap, ov);
+    r.attempts = n + 1;
+  }
+  download(c, req, qs, sample_count, size_t(W) * size_t(H), r);
+  return r;
+}
+
+}  // namespace reyes::gpu::detail

@@ -1,0 +1,61 @@
+// The sample buffer's per-frame setup: clearing the visibility keys, and the sample pattern
+// (each sample's fixed-point position for the rasterizer's table, and its offset inside its
+// pixel for the filter), a pure function of resolution, sampler and seed.
+#include "kernels.cuh"
+
+namespace reyes::gpu::detail {
+
+namespace {
+
+constexpr int kThreads = 256;
+
+__global__ void clear_samples(DeviceFrame f) {
+  const unsigned stride = gridDim.x * blockDim.x;
+  for (unsigned i = blockIdx.x * blockDim.x + threadIdx.x; i < f.sample_count; i += stride)
+    f.keys[i] = kEmptyKey;
+}
+
+__global__ void sample_pattern(DeviceFrame f, int32_t* xy) {
+  const int W = f.params.target.width, spp = f.params.target.sampler.spp();
+  const unsigned stride = gridDim.x * blockDim.x;
+  for (unsigned i = blockIdx.x * blockDim.x + threadIdx.x; i < f.sample_count; i += stride) {
+    const unsigned pixel = i / unsigned(spp);
+    const int s = int(i - pixel * unsigned(spp));
+    const int x = int(pixel % unsigned(W)), y = int(pixel / unsigned(W));
+    int32_t sx, sy;
+    sample_position(f.params.target.sampler, x, y, s, sx, sy);
+    xy[size_t(i) * 2] = sx;
+    xy[size_t(i) * 2 + 1] = sy;
+    f.offsets[size_t(i) * 2] = (unsigned char)(sx - x * kSubpixel);
+    f.offsets[size_t(i) * 2 + 1] = (unsigned char)(sy - y * kSubpixel);
+  }
+}
+
+// Enough blocks to cover the buffer, at most 16 per multiprocessor (grid-stride loops).
+unsigned stride_blocks(const DeviceFrame& f) {
+  const unsigned want = (f.sample_count + kThreads - 1) / kThreads;
+  const unsigned most = unsigned(f.multiprocessors) * 16u;
+  const unsigned blocks = want < most ? want : most;
+  return blocks ? blocks : 1;
+}
+
+}  // namespace
+
+void launch_clear(const DeviceFrame& f, cudaStream_t stream) {
+  clear_samples<<<stride_blocks(f), kThreads, 0, stream>>>(f);
+  REYES_CUDA_CHECK(cudaGetLastError());
+}
+
+void launch_sample_pattern(const DeviceFrame& f, int32_t* xy, cudaStream_t stream) {
+  sample_pattern<<<stride_blocks(f), kThreads, 0, stream>>>(f, xy);
+  REYES_CUDA_CHECK(cudaGetLastError());
+}
+
+// A kernel of this build, for the probe: its attributes exist only when the build has code
+// for the device's architecture.
+cudaError_t probe_kernel_image() {
+  cudaFuncAttributes attr;
+  return cudaFuncGetAttributes(&attr, clear_samples);
+}
+
+}  // namespace reyes::gpu::detail

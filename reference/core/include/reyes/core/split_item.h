@@ -1,0 +1,101 @@
+// One step of Bound/Split for one work item, written once for both backends: the root item of
+// a primitive, the leaf record of an item that stops here, and the two children of an item
+// that is split. Each backend keeps only its loop (a stack per primitive on the CPU, queues on
+// the GPU) and where it writes the results.
+#pragma once
+
+#include <cstdint>
+
+#include "reyes/core/bezier.h"
+#include "reyes/core/records.h"
+#include "reyes/core/split_decision.h"
+
+namespace reyes {
+
+template <typename T>
+REYES_HDI PatchItem<T> root_work_item(const BezierPatch<T>& patch, uint32_t prim_id) {
+  PatchItem<T> root;
+  root.patch = patch;
+  root.prim_id = prim_id;
+  root.u0 = 0, root.u1 = 1, root.v0 = 0, root.v1 = 1;
+  root.depth = 0;
+  root.eye_splits = 0;
+  return root;
+}
+
+// The item ends the branch: diced, culled, or dropped after too many eye splits.
+REYES_HDI bool is_leaf_action(BoundAction a) {
+  return a == BoundAction::kDice || a == BoundAction::kCullFrustum ||
+         a == BoundAction::kEyeSplitDrop;
+}
+REYES_HDI bool is_eye_split(BoundAction a) {
+  return a == BoundAction::kEyeSplitU || a == BoundAction::kEyeSplitV;
+}
+REYES_HDI bool splits_in_u(BoundAction a) {
+  return a == BoundAction::kSplitU || a == BoundAction::kEyeSplitU;
+}
+
+// The leaf record of an item whose decision is a leaf action.
+template <typename T>
+REYES_HDI LeafRecord make_leaf_record(const PatchItem<T>& item, const BoundDecision<T>& d) {
+  LeafRecord r;
+  r.prim_id = item.prim_id;
+  r.u0 = item.u0, r.u1 = item.u1, r.v0 = item.v0, r.v1 = item.v1;
+  r.depth = uint16_t(item.depth);
+  r.eye_splits = uint8_t(item.eye_splits);
+  r.nu = r.nv = 0;
+  r.forced = 0;
+  r.reserved = 0;
+  r.metric_u = float(d.metric_u);
+  r.metric_v = float(d.metric_v);
+  switch (d.action) {
+    case BoundAction::kDice:
+      r.outcome = uint8_t(LeafOutcome::kDiced);
+      r.nu = uint16_t(d.nu);
+      r.nv = uint16_t(d.nv);
+      r.forced = d.forced ? 1 : 0;
+      break;
+    case BoundAction::kEyeSplitDrop:
+      r.outcome = uint8_t(LeafOutcome::kEyeSplitDropped);
+      break;
+    default:
+      r.outcome = uint8_t(LeafOutcome::kCulledFrustum);
+      break;
+  }
+  return r;
+}
+
+// Everything of child `which` (0: the lower half, 1: the upper) but its control points: the
+// halved uv range (dyadic, so exact in float), one more split, one more eye split if it is one.
+template <typename T>
+REYES_HDI void set_child_bookkeeping(const PatchItem<T>& parent, BoundAction action, int which,
+                                     PatchItem<T>& child) {
+  child.prim_id = parent.prim_id;
+  child.u0 = parent.u0, child.u1 = parent.u1, child.v0 = parent.v0, child.v1 = parent.v1;
+  if (splits_in_u(action)) {
+    const float um = (parent.u0 + parent.u1) * 0.5f;
+    if (which == 0)
+      child.u1 = um;
+    else
+      child.u0 = um;
+  } else {
+    const float vm = (parent.v0 + parent.v1) * 0.5f;
+    if (which == 0)
+      child.v1 = vm;
+    else
+      child.v0 = vm;
+  }
+  child.depth = uint16_t(parent.depth + 1);
+  child.eye_splits = is_eye_split(action) ? uint16_t(parent.eye_splits + 1) : parent.eye_splits;
+}
+
+// Both children of an item whose decision is a split (control points by de Casteljau).
+template <typename T>
+REYES_HD void split_work_item(const PatchItem<T>& item, BoundAction action, PatchItem<T>& lo,
+                              PatchItem<T>& hi) {
+  split_patch(item.patch, splits_in_u(action), lo.patch, hi.patch);
+  set_child_bookkeeping(item, action, 0, lo);
+  set_child_bookkeeping(item, action, 1, hi);
+}
+
+}  // namespace reyes
