@@ -270,9 +270,10 @@ void add_example(std::vector<std::string>& v, size_t max, const std::string& s) 
 
 }  // namespace
 
-DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiffOptions& opt) {
-  DumpDiffResult r;
-  const FrameInfo &ia = a.info, &ib = b.info;
+namespace {
+
+// FrameInfo fields that differ between the dumps, as notes.
+void diff_info(const FrameInfo& ia, const FrameInfo& ib, DumpDiffResult& r) {
   auto note = [&](bool differ, const std::string& what) {
     if (differ) r.info_differences.push_back(what);
   };
@@ -285,23 +286,28 @@ DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiff
   note(ia.rasterizer != ib.rasterizer, "rasterizer differs");
   note(ia.shading_rate != ib.shading_rate || ia.grid_size != ib.grid_size,
        "shading rate or grid size differs");
-  r.width = ia.width;
-  r.height = ia.height;
-  r.spp = ia.sampler.spp();
+}
 
-  // ---- leaves
-  std::map<LeafKey, size_t> ka, kb;
-  std::vector<int> region_a, region_b;
-  diff_leaves(a, b, opt, r, ka, kb, region_a, region_b);
+// Which grid of each dump belongs to each matched leaf, and how it compares.
+struct GridMatch {
+  std::vector<char> differs_a, differs_b;  // 0 identical, 1 within tolerance, 2 beyond
+};
 
-  // ---- grids of matched leaves
+// Grids of leaves present in both dumps: dice rates, P, N, u, v (ULPs) and Ci (tolerance).
+GridMatch diff_grids(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
+                     const std::map<LeafKey, size_t>& kb, DumpDiffResult& r) {
+  const FrameInfo &ia = a.info, &ib = b.info;
   GridStageDiff& g = r.grids;
   g.mixed_precision = ia.precision != ib.precision;
   const bool as_float = ia.precision == "float";
   std::vector<int64_t> grid_of_leaf_a(a.leaves.size(), -1), grid_of_leaf_b(b.leaves.size(), -1);
   for (size_t i = 0; i < a.grids.size(); ++i) grid_of_leaf_a[a.grids[i].leaf_index] = int64_t(i);
   for (size_t i = 0; i < b.grids.size(); ++i) grid_of_leaf_b[b.grids[i].leaf_index] = int64_t(i);
-  std::vector<char> grid_differs_a(a.grids.size(), 0), grid_differs_b(b.grids.size(), 0);
+  GridMatch m;
+  std::vector<char>& grid_differs_a = m.differs_a;
+  std::vector<char>& grid_differs_b = m.differs_b;
+  grid_differs_a.assign(a.grids.size(), 0);
+  grid_differs_b.assign(b.grids.size(), 0);
   std::vector<int64_t> grid_match_b(a.grids.size(), -1);  // A grid -> B grid of the same leaf
   for (size_t la = 0; la < a.leaves.size(); ++la) {
     auto it = kb.find(key_of(a.leaves[la]));
@@ -402,7 +408,18 @@ DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiff
   // color_tolerance at the same precision are equal: CUDA's and the host's libm differ by ULPs
   // in powf/expf, which is what the tolerance is for. The counts above still report them.
 
-  // ---- samples
+  return m;
+}
+
+// Sample by sample: coverage, winner, depth (ULPs) and colour (tolerance), each difference
+// explained or not by what happened to the winners' grids and leaves.
+void diff_samples(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
+                  const GridMatch& m, const std::vector<int>& region_a,
+                  const std::vector<int>& region_b, DumpDiffResult& r) {
+  const FrameInfo &ia = a.info, &ib = b.info;
+  const GridStageDiff& g = r.grids;
+  const std::vector<char>& grid_differs_a = m.differs_a;
+  const std::vector<char>& grid_differs_b = m.differs_b;
   SampleStageDiff& s = r.samples;
   if (ia.width != ib.width || ia.height != ib.height || ia.sampler.spp() != ib.sampler.spp() ||
       a.samples.size() != b.samples.size() || ia.sampler.seed != ib.sampler.seed ||
@@ -515,6 +532,21 @@ DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiff
     else if (s.explained)
       s.status = DumpDiffStatus::kExplained;
   }
+}
+
+}  // namespace
+
+DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiffOptions& opt) {
+  DumpDiffResult r;
+  diff_info(a.info, b.info, r);
+  r.width = a.info.width;
+  r.height = a.info.height;
+  r.spp = a.info.sampler.spp();
+  std::map<LeafKey, size_t> ka, kb;
+  std::vector<int> region_a, region_b;
+  diff_leaves(a, b, opt, r, ka, kb, region_a, region_b);
+  const GridMatch m = diff_grids(a, b, opt, kb, r);
+  diff_samples(a, b, opt, m, region_a, region_b, r);
   r.status = worst(worst(r.leaves.status, r.grids.status), r.samples.status);
   if (r.status == DumpDiffStatus::kEqual && !r.info_differences.empty()) {
     // Same records from different backends/precisions are still "equal".
