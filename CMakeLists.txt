@@ -65,3 +65,20 @@ include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# The layer boundaries as data for tests/unit/architecture_test.cpp: each target's direct link
+# dependencies (build and interface), written at generate time.
+set(REYES_LAYER_TARGETS reyes_core reyes_scene reyes_rib reyes_frame reyes_io reyes_cpu
+    reyes_compare reyes_backend reyes_cli reyes_gpu)
+foreach(t ${REYES_LAYER_TARGETS})
+  if(TARGET ${t})
+    get_target_property(_type ${t} TYPE)
+    if(_type STREQUAL "INTERFACE_LIBRARY")
+      set(_links "")
+    else()
+      set(_links "$<TARGET_PROPERTY:${t},LINK_LIBRARIES>")
+    endif()
+    file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/architecture/${t}.links
+         CONTENT "${_links};$<TARGET_PROPERTY:${t},INTERFACE_LINK_LIBRARIES>\n")
+  endif()
+endforeach()
