@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "reyes/io/image_io.h"
+
 namespace reyes {
 
 namespace {
@@ -13,12 +15,6 @@ namespace {
 constexpr unsigned char kInferno[9][3] = {{0, 0, 4},      {31, 12, 72},   {85, 15, 109},
                                           {136, 34, 106}, {186, 54, 85},  {227, 89, 51},
                                           {249, 140, 10}, {249, 201, 50}, {252, 255, 164}};
-
-unsigned char srgb_byte(float linear) {
-  float v = linear > 0.0f ? (linear < 1.0f ? linear : 1.0f) : 0.0f;
-  float s = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
-  return (unsigned char)std::lround(std::clamp(s, 0.0f, 1.0f) * 255.0f);
-}
 
 }  // namespace
 

@@ -18,6 +18,7 @@
 #include "oracle_internal.h"
 #include "reyes/core/dice.h"
 #include "reyes/core/fixed_point.h"
+#include "reyes/core/grid.h"
 #include "reyes/core/records.h"
 #include "reyes/core/sampler.h"
 
@@ -64,13 +65,9 @@ std::vector<RasterPoint> dump_raster_points(const StageData& d) {
 
 void micropolygon_corners(const StageData& d, uint32_t grid, uint32_t mp, int corner[4]) {
   const GridHeader& h = d.grids[grid];
-  const int row = h.nu + 1;
-  const int i = int(mp % h.nu), j = int(mp / h.nu);
-  const int base = j * row + i;
-  corner[0] = int(h.vertex_offset) + base;
-  corner[1] = corner[0] + 1;
-  corner[2] = corner[0] + row + 1;
-  corner[3] = corner[0] + row;
+  uint32_t idx[4];
+  micropolygon_corner_indices(h.nu, mp, idx);
+  for (int q = 0; q < 4; ++q) corner[q] = int(h.vertex_offset + idx[q]);
 }
 
 // Triangle `tri` of a micropolygon exactly as rasterize_micropolygon sets it up.
@@ -82,8 +79,8 @@ int micropolygon_triangle(const StageData& d, const std::vector<RasterPoint>& rp
   const bool flip = (h.flags & kGridFlipNormal) != 0;
   int c[4];
   micropolygon_corners(d, grid, mp, c);
-  int idx[3] = {0, tri == 0 ? 1 : 2, tri == 0 ? 2 : 3};
-  if (flip) std::swap(idx[1], idx[2]);
+  int idx[3];
+  triangle_corners(tri, flip, idx);  // the rasterizer's winding (rasterize.h)
   FixedPoint2 p[3];
   for (int k = 0; k < 3; ++k) {
     vertex[k] = c[idx[k]];
@@ -222,6 +219,203 @@ struct Classifier {
   }
 };
 
+// The dump's micropolygons as the rasterizer saw them: raster vertices, the kept triangles
+// (guard band, zero-area and Sides-1 back-facing ones skipped and counted) and their indices.
+struct OracleGeometry {
+  std::vector<RasterPoint> rp;
+  std::vector<uint32_t> grid_leaf_hash;
+  std::vector<TriangleRef> tris;
+  std::vector<uint32_t> index;  // 3 per triangle, into rp
+};
+
+OracleGeometry collect_triangles(const StageData& d, OracleResult& res) {
+  OracleGeometry g;
+  g.rp = dump_raster_points(d);
+  g.grid_leaf_hash.resize(d.grids.size());
+  for (uint32_t gi = 0; gi < d.grids.size(); ++gi) {
+    const GridHeader& h = d.grids[gi];
+    const LeafRecord& leaf = d.leaves[h.leaf_index];
+    g.grid_leaf_hash[gi] = leaf_hash(leaf.prim_id, leaf.u0, leaf.u1, leaf.v0, leaf.v1);
+    const uint32_t mps = grid_micropolygon_count(h.nu, h.nv);
+    res.micropolygons += mps;
+    for (uint32_t m = 0; m < mps; ++m) {
+      if (!micropolygon_valid(d, g.rp, gi, m)) {
+        ++res.skipped_guard_band;
+        continue;
+      }
+      for (int tri = 0; tri < 2; ++tri) {
+        EdgeTriangle t;
+        int v[3];
+        const int r = micropolygon_triangle(d, g.rp, gi, m, tri, t, v);
+        if (r == 1) {
+          ++res.degenerate;
+          continue;
+        }
+        if (r == 2) {
+          ++res.culled_backfacing;
+          continue;
+        }
+        g.tris.push_back({gi, m, uint8_t(tri)});
+        for (int k = 0; k < 3; ++k) g.index.push_back(uint32_t(v[k]));
+      }
+    }
+  }
+  res.triangles = g.tris.size();
+  return g;
+}
+
+// An Embree scene (robust, high quality) of the triangles in raster space, one vertex buffer per
+// motion key.
+RTCScene build_embree_scene(RTCDevice device, const OracleGeometry& g, int motion_keys) {
+  RTCScene scene = rtcNewScene(device);
+  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+  if (!g.tris.empty()) {
+    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
+    rtcSetGeometryTimeStepCount(geom, unsigned(motion_keys));
+    for (int key = 0; key < motion_keys; ++key) {
+      float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX,
+                                                              unsigned(key), RTC_FORMAT_FLOAT3,
+                                                              3 * sizeof(float), g.rp.size()));
+      for (size_t i = 0; i < g.rp.size(); ++i) {
+        // Exact for |X| < 2^24 fixed-point units (65536 px); see docs/verification.md.
+        const RasterPoint& p = g.rp[i];
+        vb[i * 3 + 0] = p.valid ? float(double(p.x) / kSubpixel) : 0.0f;
+        vb[i * 3 + 1] = p.valid ? float(double(p.y) / kSubpixel) : 0.0f;
+        vb[i * 3 + 2] = p.valid ? float(p.z) : 0.0f;
+      }
+    }
+    uint32_t* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), g.tris.size()));
+    std::copy(g.index.begin(), g.index.end(), ib);
+    rtcCommitGeometry(geom);
+    rtcAttachGeometry(scene, geom);
+    rtcReleaseGeometry(geom);
+  }
+  rtcCommitScene(scene);
+  return scene;
+}
+
+// One thread's tallies.
+struct OracleTally {
+  std::array<uint64_t, kOracleCategoryCount> count{}, band{}, viol{};
+  uint64_t illegal = 0;
+  double max_agree = 0;
+  std::vector<OracleExample> examples;
+};
+
+// What Embree found for one sample's ray.
+struct EmbreeHit {
+  bool hit;
+  float depth;
+  TriangleRef tri;
+};
+
+// Classifies sample `si` (pixel px, py, index s, fixed-point position sx, sy): the rasterizer's
+// record against Embree's hit, the exact fill rule for every winner and in the edge band.
+void classify_sample(const Classifier& cl, const StageData& d, const OracleOptions& opt, size_t si,
+                     int px, int py, int s, int64_t sx, int64_t sy, const EmbreeHit& e,
+                     OracleTally& L, uint8_t* flags) {
+  const SampleDumpRecord& smp = d.samples[si];
+  const bool r_hit = smp.key != kEmptyKey;
+  const bool r_ok = r_hit && smp.grid < d.grids.size() &&
+                    smp.mp < grid_micropolygon_count(d.grids[smp.grid].nu, d.grids[smp.grid].nv);
+  OracleCategory cat = OracleCategory::kAgree;
+  const float zr = r_hit ? key_depth(smp.key) : 0.0f;
+  double rel = 0;
+  if (r_hit && e.hit)
+    rel = std::fabs(double(zr) - double(e.depth)) / std::max(double(zr), double(e.depth));
+  if (r_hit && !e.hit) {
+    cat = OracleCategory::kOverCoverage;
+  } else if (!r_hit && e.hit) {
+    cat = OracleCategory::kHole;
+  } else if (r_hit && e.hit) {
+    const bool same = smp.grid == e.tri.grid && smp.mp == e.tri.mp;
+    const bool close = rel <= opt.depth_tolerance;
+    if (same)
+      cat = close ? OracleCategory::kAgree : OracleCategory::kDepthMismatch;
+    else
+      cat = close ? OracleCategory::kDepthTie : OracleCategory::kWrongWinner;
+    if (cat == OracleCategory::kAgree) L.max_agree = std::max(L.max_agree, rel);
+  }
+  // Every rasterizer winner must own its sample under the exact fill rule.
+  const bool illegal = r_hit && (!r_ok || !cl.mp_owns(smp.grid, smp.mp, sx, sy));
+  if (illegal) {
+    ++L.illegal;
+    if (cat == OracleCategory::kAgree || cat == OracleCategory::kDepthTie)
+      cat = OracleCategory::kOverCoverage;
+  }
+  bool in_band = false, violation = illegal;
+  double dist = 1e300;
+  if (cat != OracleCategory::kAgree) {
+    if (r_ok) cl.band_of_mp(smp.grid, smp.mp, sx, sy, dist, in_band);
+    if (e.hit) cl.band_of_tri(e.tri.grid, e.tri.mp, e.tri.tri, sx, sy, dist, in_band);
+    if (in_band && e.hit && !violation &&
+        (cat == OracleCategory::kHole || cat == OracleCategory::kWrongWinner ||
+         cat == OracleCategory::kDepthTie)) {
+      // Does the triangle Embree hit own the sample exactly, with a smaller key?
+      uint64_t k2;
+      if (cl.exact_key(e.tri.grid, e.tri.mp, e.tri.tri, sx, sy, k2) && k2 < smp.key)
+        violation = true;
+    }
+  }
+  L.count[size_t(cat)]++;
+  if (in_band) L.band[size_t(cat)]++;
+  // An illegal winner outside the band is already gated as a mismatch.
+  if (in_band && violation) L.viol[size_t(cat)]++;
+  if (flags)
+    *flags = uint8_t(uint8_t(cat) | (in_band ? kOracleEdgeBand : 0) |
+                     (violation ? kOracleRuleViolation : 0) | (r_hit ? kCoveredFlag : 0));
+  if (cat == OracleCategory::kAgree) return;
+  size_t have = 0;
+  for (const OracleExample& ex : L.examples) have += ex.category == cat;
+  if (have >= opt.max_examples) return;
+  OracleExample ex{};
+  ex.sample = si;
+  ex.px = px;
+  ex.py = py;
+  ex.s = s;
+  ex.category = cat;
+  ex.edge_band = in_band;
+  ex.rule_violation = violation;
+  ex.raster_grid = r_hit ? smp.grid : ~0u;
+  ex.raster_mp = r_hit ? smp.mp : ~0u;
+  ex.embree_grid = e.tri.grid;
+  ex.embree_mp = e.tri.mp;
+  ex.embree_tri = e.hit ? e.tri.tri : ~0u;
+  ex.raster_depth = zr;
+  ex.embree_depth = e.depth;
+  ex.edge_distance_units = dist;
+  L.examples.push_back(ex);
+}
+
+// Adds the threads' tallies to the result, keeping max_examples per category in sample order.
+void merge_tallies(const tbb::enumerable_thread_specific<OracleTally>& tallies,
+                   const OracleOptions& opt, OracleResult& res) {
+  for (const OracleTally& L : tallies) {
+    for (int c = 0; c < kOracleCategoryCount; ++c) {
+      res.count[size_t(c)] += L.count[size_t(c)];
+      res.edge_band[size_t(c)] += L.band[size_t(c)];
+      res.rule_violations[size_t(c)] += L.viol[size_t(c)];
+    }
+    res.illegal_winners += L.illegal;
+    res.max_depth_error_agree = std::max(res.max_depth_error_agree, L.max_agree);
+    res.examples.insert(res.examples.end(), L.examples.begin(), L.examples.end());
+  }
+  std::sort(res.examples.begin(), res.examples.end(),
+            [](const OracleExample& a, const OracleExample& b) {
+              return a.category != b.category ? a.category < b.category : a.sample < b.sample;
+            });
+  std::vector<OracleExample> kept;
+  for (const OracleExample& ex : res.examples) {
+    size_t have = 0;
+    for (const OracleExample& k : kept) have += k.category == ex.category;
+    if (have < opt.max_examples) kept.push_back(ex);
+  }
+  res.examples.swap(kept);
+}
+
 }  // namespace
 
 OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
@@ -239,96 +433,28 @@ OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
         "bounding-box rasterizer only";
     return res;
   }
-  const bool is_float = info.precision != "double";
   const float near_clip = float(info.camera.near_clip);
   const float far_clip = float(std::fmin(info.camera.far_clip, 3.0e38));
 
-  // Raster vertices and the kept triangles.
-  const std::vector<RasterPoint> rp = dump_raster_points(d);
-  std::vector<uint32_t> grid_leaf_hash(d.grids.size());
-  std::vector<TriangleRef> tris;
-  std::vector<uint32_t> index;
-  for (uint32_t g = 0; g < d.grids.size(); ++g) {
-    const GridHeader& h = d.grids[g];
-    const LeafRecord& leaf = d.leaves[h.leaf_index];
-    grid_leaf_hash[g] = leaf_hash(leaf.prim_id, leaf.u0, leaf.u1, leaf.v0, leaf.v1);
-    const uint32_t mps = uint32_t(h.nu) * h.nv;
-    res.micropolygons += mps;
-    for (uint32_t m = 0; m < mps; ++m) {
-      if (!micropolygon_valid(d, rp, g, m)) {
-        ++res.skipped_guard_band;
-        continue;
-      }
-      for (int tri = 0; tri < 2; ++tri) {
-        EdgeTriangle t;
-        int v[3];
-        const int r = micropolygon_triangle(d, rp, g, m, tri, t, v);
-        if (r == 1) {
-          ++res.degenerate;
-          continue;
-        }
-        if (r == 2) {
-          ++res.culled_backfacing;
-          continue;
-        }
-        tris.push_back({g, m, uint8_t(tri)});
-        for (int k = 0; k < 3; ++k) index.push_back(uint32_t(v[k]));
-      }
-    }
-  }
-  res.triangles = tris.size();
-
-  // Embree scene: one vertex buffer per motion key (one key until motion blur arrives).
+  OracleGeometry g = collect_triangles(d, res);
   const auto t_build = Clock::now();
   RTCDevice device = rtcNewDevice(nullptr);
   if (!device) throw std::runtime_error("oracle: cannot create an Embree device");
-  RTCScene scene = rtcNewScene(device);
-  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
-  if (!tris.empty()) {
-    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
-    const int keys = res.motion_keys;
-    rtcSetGeometryTimeStepCount(geom, unsigned(keys));
-    for (int key = 0; key < keys; ++key) {
-      float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX,
-                                                              unsigned(key), RTC_FORMAT_FLOAT3,
-                                                              3 * sizeof(float), rp.size()));
-      for (size_t i = 0; i < rp.size(); ++i) {
-        // Exact for |X| < 2^24 fixed-point units (65536 px); see docs/verification.md.
-        vb[i * 3 + 0] = rp[i].valid ? float(double(rp[i].x) / kSubpixel) : 0.0f;
-        vb[i * 3 + 1] = rp[i].valid ? float(double(rp[i].y) / kSubpixel) : 0.0f;
-        vb[i * 3 + 2] = rp[i].valid ? float(rp[i].z) : 0.0f;
-      }
-    }
-    uint32_t* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), tris.size()));
-    std::copy(index.begin(), index.end(), ib);
-    rtcCommitGeometry(geom);
-    rtcAttachGeometry(scene, geom);
-    rtcReleaseGeometry(geom);
-  }
-  rtcCommitScene(scene);
+  RTCScene scene = build_embree_scene(device, g, res.motion_keys);
   res.build_ms = ms_since(t_build);
-  std::vector<uint32_t>().swap(index);
+  std::vector<uint32_t>().swap(g.index);
 
-  Classifier cl{d, rp, tris, grid_leaf_hash, opt, is_float, near_clip, far_clip};
+  const Classifier cl{d,         g.rp,    g.tris, g.grid_leaf_hash, opt, info.precision != "double",
+                      near_clip, far_clip};
   if (opt.keep_sample_categories) res.sample_flags.assign(d.samples.size(), 0);
-
-  struct Local {
-    std::array<uint64_t, kOracleCategoryCount> count{}, band{}, viol{};
-    uint64_t illegal = 0;
-    double max_agree = 0;
-    std::vector<OracleExample> examples;
-  };
-  tbb::enumerable_thread_specific<Local> locals;
-  const int W = info.width, spp = res.spp;
-  const size_t row_samples = size_t(W) * size_t(spp);
+  tbb::enumerable_thread_specific<OracleTally> tallies;
+  const int spp = res.spp;
+  const size_t row_samples = size_t(info.width) * size_t(spp);
   const auto t_trace = Clock::now();
-
+  // Rows in parallel; rays in packets of 16 consecutive samples of a row.
   tbb::parallel_for(
       tbb::blocked_range<int>(0, info.height), [&](const tbb::blocked_range<int>& rows) {
-        Local& L = locals.local();
+        OracleTally& L = tallies.local();
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
         ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -353,122 +479,21 @@ OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
             }
             rtcIntersect16(valid, scene, &ctx, &rh);
             for (int k = 0; k < n; ++k) {
-              const size_t si = row0 + c0 + size_t(k);
-              const SampleDumpRecord& smp = d.samples[si];
-              const bool r_hit = smp.key != kEmptyKey;
-              const bool e_hit = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
-              const int64_t sx = sxs[k], sy = sys[k];
-              OracleCategory cat = OracleCategory::kAgree;
-              const float zr = r_hit ? key_depth(smp.key) : 0.0f;
-              const float ze = e_hit ? rh.ray.tfar[k] : 0.0f;
-              TriangleRef et{~0u, ~0u, 0};
-              if (e_hit) et = tris[rh.hit.primID[k]];
-              double rel = 0;
-              if (r_hit && e_hit)
-                rel = std::fabs(double(zr) - double(ze)) / std::max(double(zr), double(ze));
-              if (r_hit && !e_hit)
-                cat = OracleCategory::kOverCoverage;
-              else if (!r_hit && e_hit)
-                cat = OracleCategory::kHole;
-              else if (r_hit && e_hit) {
-                const bool same = smp.grid == et.grid && smp.mp == et.mp;
-                if (same)
-                  cat = rel <= opt.depth_tolerance ? OracleCategory::kAgree
-                                                   : OracleCategory::kDepthMismatch;
-                else
-                  cat = rel <= opt.depth_tolerance ? OracleCategory::kDepthTie
-                                                   : OracleCategory::kWrongWinner;
-                if (cat == OracleCategory::kAgree) L.max_agree = std::max(L.max_agree, rel);
+              const size_t local = c0 + size_t(k), si = row0 + local;
+              EmbreeHit e{rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID, 0.0f, {~0u, ~0u, 0}};
+              if (e.hit) {
+                e.depth = rh.ray.tfar[k];
+                e.tri = g.tris[rh.hit.primID[k]];
               }
-              // Every rasterizer winner must own its sample under the exact fill rule.
-              bool illegal = false;
-              if (r_hit) {
-                if (smp.grid >= d.grids.size() ||
-                    smp.mp >= uint32_t(d.grids[smp.grid].nu) * d.grids[smp.grid].nv) {
-                  illegal = true;
-                } else {
-                  illegal = !cl.mp_owns(smp.grid, smp.mp, sx, sy);
-                }
-              }
-              if (illegal) {
-                ++L.illegal;
-                if (cat == OracleCategory::kAgree || cat == OracleCategory::kDepthTie)
-                  cat = OracleCategory::kOverCoverage;
-              }
-              bool in_band = false, violation = illegal;
-              double dist = 1e300;
-              if (cat != OracleCategory::kAgree) {
-                const bool r_ok = r_hit && smp.grid < d.grids.size() &&
-                                  smp.mp < uint32_t(d.grids[smp.grid].nu) * d.grids[smp.grid].nv;
-                if (r_ok) cl.band_of_mp(smp.grid, smp.mp, sx, sy, dist, in_band);
-                if (e_hit) cl.band_of_tri(et.grid, et.mp, et.tri, sx, sy, dist, in_band);
-                if (in_band && e_hit && !violation &&
-                    (cat == OracleCategory::kHole || cat == OracleCategory::kWrongWinner ||
-                     cat == OracleCategory::kDepthTie)) {
-                  // Does the triangle Embree hit own the sample exactly, with a smaller key?
-                  uint64_t k2;
-                  if (cl.exact_key(et.grid, et.mp, et.tri, sx, sy, k2) && k2 < smp.key)
-                    violation = true;
-                }
-              }
-              L.count[size_t(cat)]++;
-              if (in_band) L.band[size_t(cat)]++;
-              if (in_band && violation) L.viol[size_t(cat)]++;
-              // An illegal winner outside the band is already gated as a mismatch.
-              if (opt.keep_sample_categories)
-                res.sample_flags[si] =
-                    uint8_t(uint8_t(cat) | (in_band ? kOracleEdgeBand : 0) |
-                            (violation ? kOracleRuleViolation : 0) | (r_hit ? kCoveredFlag : 0));
-              if (cat != OracleCategory::kAgree) {
-                size_t have = 0;
-                for (const OracleExample& ex : L.examples) have += ex.category == cat;
-                if (have < opt.max_examples) {
-                  OracleExample ex{};
-                  ex.sample = si;
-                  ex.px = int((c0 + size_t(k)) / size_t(spp));
-                  ex.py = py;
-                  ex.s = int((c0 + size_t(k)) % size_t(spp));
-                  ex.category = cat;
-                  ex.edge_band = in_band;
-                  ex.rule_violation = violation;
-                  ex.raster_grid = r_hit ? smp.grid : ~0u;
-                  ex.raster_mp = r_hit ? smp.mp : ~0u;
-                  ex.embree_grid = et.grid;
-                  ex.embree_mp = et.mp;
-                  ex.embree_tri = e_hit ? et.tri : ~0u;
-                  ex.raster_depth = zr;
-                  ex.embree_depth = ze;
-                  ex.edge_distance_units = dist;
-                  L.examples.push_back(ex);
-                }
-              }
+              classify_sample(cl, d, opt, si, int(local / size_t(spp)), py,
+                              int(local % size_t(spp)), sxs[k], sys[k], e, L,
+                              opt.keep_sample_categories ? &res.sample_flags[si] : nullptr);
             }
           }
         }
       });
   res.trace_ms = ms_since(t_trace);
-  for (const Local& L : locals) {
-    for (int c = 0; c < kOracleCategoryCount; ++c) {
-      res.count[size_t(c)] += L.count[size_t(c)];
-      res.edge_band[size_t(c)] += L.band[size_t(c)];
-      res.rule_violations[size_t(c)] += L.viol[size_t(c)];
-    }
-    res.illegal_winners += L.illegal;
-    res.max_depth_error_agree = std::max(res.max_depth_error_agree, L.max_agree);
-    res.examples.insert(res.examples.end(), L.examples.begin(), L.examples.end());
-  }
-  std::sort(res.examples.begin(), res.examples.end(),
-            [](const OracleExample& a, const OracleExample& b) {
-              return a.category != b.category ? a.category < b.category : a.sample < b.sample;
-            });
-  // Keep max_examples per category after merging thread-local lists.
-  std::vector<OracleExample> kept;
-  for (const OracleExample& ex : res.examples) {
-    size_t have = 0;
-    for (const OracleExample& k : kept) have += k.category == ex.category;
-    if (have < opt.max_examples) kept.push_back(ex);
-  }
-  res.examples.swap(kept);
+  merge_tallies(tallies, opt, res);
   rtcReleaseScene(scene);
   rtcReleaseDevice(device);
   res.total_ms = ms_since(t_start);

@@ -31,13 +31,6 @@ std::string num(uint64_t v) {
   return std::to_string(v);
 }
 
-unsigned char srgb8(float v) {
-  if (!(v > 0)) return 0;
-  if (v >= 1) return 255;
-  const float s = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1 / 2.4f) - 0.055f;
-  return (unsigned char)(s * 255.0f + 0.5f);
-}
-
 ReportImage preview(const Image& im, const std::string& label) {
   ReportImage r{label, im.width, im.height, {}};
   r.rgb.resize(size_t(im.width) * size_t(im.height) * 3);
@@ -46,7 +39,7 @@ ReportImage preview(const Image& im, const std::string& label) {
     for (int x = 0; x < im.width; ++x)
       for (int c = 0; c < 3; ++c)
         r.rgb[(size_t(y) * size_t(im.width) + size_t(x)) * 3 + size_t(c)] =
-            ch[c] >= 0 ? srgb8(im.at(x, y, ch[c])) : 0;
+            ch[c] >= 0 ? srgb_byte(im.at(x, y, ch[c])) : 0;
   return r;
 }
 

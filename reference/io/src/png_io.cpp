@@ -68,6 +68,8 @@ void write_png_atomic(const std::string& path, int width, int height, const unsi
   io_detail::commit_temp(temp, path);
 }
 
+}  // namespace
+
 unsigned char srgb_byte(float linear) {
   // NaN and negatives map to 0; values above 1 clamp to 1.
   float v = linear > 0.0f ? (linear < 1.0f ? linear : 1.0f) : 0.0f;
@@ -75,8 +77,6 @@ unsigned char srgb_byte(float linear) {
   int b = int(s * 255.0f + 0.5f);
   return (unsigned char)(b < 0 ? 0 : (b > 255 ? 255 : b));
 }
-
-}  // namespace
 
 void write_png_preview(const std::string& path, const Image& image, float gain) {
   if (image.width <= 0 || image.height <= 0)

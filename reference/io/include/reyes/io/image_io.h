@@ -23,6 +23,10 @@ void write_exr(const std::string& path, const Image& image,
                ExrPixelType pixel_type = ExrPixelType::kFloat);
 Image read_exr(const std::string& path);
 
+// The sRGB transfer function of a linear value in [0, 1] to a byte (NaN and negatives give 0,
+// values above 1 clamp to 255): what every preview, report thumbnail and heatmap encodes with.
+unsigned char srgb_byte(float linear);
+
 // An 8-bit sRGB preview of R G B (alpha ignored, values clamped to [0,1] after `gain`).
 void write_png_preview(const std::string& path, const Image& image, float gain = 1.0f);
 // An 8-bit RGB PNG from interleaved bytes (heatmaps, category maps).
