@@ -33,12 +33,15 @@ struct BufferSamples {
     oy = int(offsets[si * 2 + 1]);
     is_covered = keys[si] != kEmptyKey;
   }
-  __device__ bool covered(int px, int py, int s) const {
-    return keys[index(px, py, s)] != kEmptyKey;
+  __device__ bool coverage(int px, int py, int s, float& depth) const {
+    const unsigned long long key = keys[index(px, py, s)];
+    if (key == kEmptyKey) return false;
+    depth = key_depth(key);
+    return true;
   }
-  __device__ float depth(int px, int py, int s) const { return key_depth(keys[index(px, py, s)]); }
-  __device__ float color(int px, int py, int s, int c) const {
-    return color_buffer[index(px, py, s) * 3 + size_t(c)];
+  __device__ void color(int px, int py, int s, float rgb[3]) const {
+    const float* c = color_buffer + index(px, py, s) * 3;
+    rgb[0] = c[0], rgb[1] = c[1], rgb[2] = c[2];
   }
 };
 
@@ -91,7 +94,7 @@ struct TileSamples {
     oy = int((word >> 8) & 0xffu);
     covered = (word & kCoveredBit) != 0;
   }
-  __device__ float color(int px, int py, int s, int c) const { return buffer.color(px, py, s, c); }
+  __device__ void color(int px, int py, int s, float rgb[3]) const { buffer.color(px, py, s, rgb); }
 };
 
 __global__ void __launch_bounds__(kTileW* kTileH) filter_tiles(DeviceFrame f) {

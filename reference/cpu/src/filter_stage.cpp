@@ -26,9 +26,16 @@ struct SampleView {
     oy = xy[si * 2 + 1] - py * kSubpixel;
     is_covered = rs.keys[si] != kEmptyKey;
   }
-  bool covered(int px, int py, int s) const { return rs.keys[index(px, py, s)] != kEmptyKey; }
-  float depth(int px, int py, int s) const { return key_depth(rs.keys[index(px, py, s)]); }
-  float color(int px, int py, int s, int c) const { return rs.color[index(px, py, s) * 3 + c]; }
+  bool coverage(int px, int py, int s, float& depth) const {
+    const uint64_t key = rs.keys[index(px, py, s)];
+    if (key == kEmptyKey) return false;
+    depth = key_depth(key);
+    return true;
+  }
+  void color(int px, int py, int s, float rgb[3]) const {
+    const float* c = &rs.color[index(px, py, s) * 3];
+    rgb[0] = c[0], rgb[1] = c[1], rgb[2] = c[2];
+  }
 };
 
 }  // namespace

@@ -30,7 +30,7 @@ struct PixelSums {
 // `samples` answers, for sample s of pixel (nx, ny):
 //   offset(nx, ny, s, ox, oy, covered): its position inside the pixel (0..255 in x and y) and
 //     whether a micropolygon covers it;
-//   color(nx, ny, s, c): its colour channel c (asked only for covered samples of non-zero weight).
+//   color(nx, ny, s, rgb): its colour (asked only for covered samples of non-zero weight).
 template <typename Samples>
 REYES_HDI PixelSums filter_pixel(const FilterTableView& t, int x, int y, int width, int height,
                                  int spp, const Samples& samples) {
@@ -51,9 +51,11 @@ REYES_HDI PixelSums filter_pixel(const FilterTableView& t, int x, int y, int wid
         if (w == 0.0f) continue;
         p.wsum += w;
         if (!covered) continue;
-        p.acc[0] += double(w) * samples.color(nx, ny, s, 0);
-        p.acc[1] += double(w) * samples.color(nx, ny, s, 1);
-        p.acc[2] += double(w) * samples.color(nx, ny, s, 2);
+        float rgb[3];
+        samples.color(nx, ny, s, rgb);
+        p.acc[0] += double(w) * rgb[0];
+        p.acc[1] += double(w) * rgb[1];
+        p.acc[2] += double(w) * rgb[2];
         p.acc[3] += w;
       }
     }
@@ -71,8 +73,8 @@ REYES_HDI float expose(float v, float gain, float gamma) {
 // Writes the pixel to out[]: R G B A, Z (the nearest covered sample of the pixel, FLT_MAX when
 // none), then with `moments` R.sum R.sumsq G.sum G.sumsq B.sum B.sumsq count over the pixel's
 // own samples, of the exposed values (the quantity the image shows; uncovered samples are 0).
-// `samples` answers covered(x, y, s), depth(x, y, s) and color(x, y, s, c). Returns the number
-// of covered samples in the pixel.
+// `samples` answers coverage(x, y, s, depth) (covered, and then its depth) and
+// color(x, y, s, rgb). Returns the number of covered samples in the pixel.
 template <typename Samples>
 REYES_HDI unsigned finish_pixel(const PixelSums& p, int x, int y, int spp, float gain, float gamma,
                                 bool moments, const Samples& samples, float* out) {
@@ -82,15 +84,15 @@ REYES_HDI unsigned finish_pixel(const PixelSums& p, int x, int y, int spp, float
   float zmin = FLT_MAX;
   double sum[3] = {0, 0, 0}, sumsq[3] = {0, 0, 0};
   for (int s = 0; s < spp; ++s) {
-    const bool covered = samples.covered(x, y, s);
+    float d = 0.0f;
+    const bool covered = samples.coverage(x, y, s, d);
     covered_count += covered ? 1u : 0u;
-    if (covered) {
-      const float d = samples.depth(x, y, s);
-      if (d < zmin) zmin = d;
-    }
+    if (covered && d < zmin) zmin = d;
     if (!moments) continue;
+    float rgb[3] = {0.0f, 0.0f, 0.0f};
+    if (covered) samples.color(x, y, s, rgb);
     for (int c = 0; c < 3; ++c) {
-      const double v = covered ? expose(samples.color(x, y, s, c), gain, gamma) : 0.0f;
+      const double v = covered ? expose(rgb[c], gain, gamma) : 0.0f;
       sum[c] += v;
       sumsq[c] += v * v;
     }
