@@ -1,0 +1,38 @@
+// A sweep point's error against the converged reference: the global metrics (RMSE, PSNR,
+// SSIM, mean absolute error) and the error split into the silhouette band and the interior,
+// because a coarse rasterizer errs at edges (the nearest-neighbour fill) while a coarse
+// shading rate or too few samples err everywhere. All over R G B. docs/tradeoffs.md.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json_fwd.hpp>
+#include <vector>
+
+#include "reyes/frame/image.h"
+
+namespace reyes {
+
+// Per pixel, 1 where the pixel is within `radius` pixels (a square) of a silhouette of the
+// reference: a pixel whose alpha is partial, or differs from a 4-neighbour's by more than
+// 0.01, or whose depth differs from a covered 4-neighbour's by more than `depth_jump`
+// relative (one surface in front of another). Needs channels A and Z.
+std::vector<uint8_t> silhouette_band(const Image& reference, int radius = 1,
+                                     double depth_jump = 0.05);
+
+struct PointError {
+  double rmse = 0, psnr = 0, ssim = 1, mean_abs_error = 0, max_abs_error = 0;
+  double rmse_band = 0, rmse_interior = 0;  // RMSE over the band's pixels and the others'
+  double mae_band = 0, mae_interior = 0;
+  int64_t band_pixels = 0, interior_pixels = 0;
+  // Pixels the reference covers fully (alpha >= 0.999) that the test leaves see-through by more
+  // than 0.1 in alpha: holes.
+  int64_t see_through_pixels = 0;
+};
+
+// Throws std::invalid_argument when the sizes differ or a channel (R G B A) is missing.
+PointError point_error(const Image& test, const Image& reference, const std::vector<uint8_t>& band);
+
+void to_json(nlohmann::json& j, const PointError& e);  // PSNR of identical images: null
+void from_json(const nlohmann::json& j, PointError& e);
+
+}  // namespace reyes
