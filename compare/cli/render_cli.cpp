@@ -101,13 +101,6 @@ void add_gpu_cli_options(CLI::App* app, RenderCliOptions& o, bool with_schedule)
           ->capture_default_str());
 }
 
-void strata_for_spp(int spp, int& sx, int& sy) {
-  int x = int(std::floor(std::sqrt(double(spp))));
-  while (x > 1 && spp % x != 0) --x;
-  sx = x;
-  sy = spp / x;
-}
-
 void apply_overrides(Scene& scene, const RenderCliOptions& o) {
   RenderOptions& opt = scene.options;
   if (!o.resolution.empty()) {

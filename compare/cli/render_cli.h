@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "reyes/compare/pixel_samples.h"  // strata_for_spp, for --spp
 #include "reyes/frame/render_settings.h"
 #include "reyes/scene/scene.h"
 
@@ -62,9 +63,6 @@ int load_scene_or_report(const std::string& path, const RenderCliOptions& o, con
 RenderSettings render_settings_for(const RenderCliOptions& o, Backend backend);
 // The backends named by --backend ("both": cpu, then gpu).
 std::vector<Backend> backends_of(const std::string& name);
-
-// Picks strata for N samples per pixel: the most square factorisation.
-void strata_for_spp(int spp, int& strata_x, int& strata_y);
 
 // Writes "stage ... 42%" progress lines to stderr (nothing when quiet).
 void attach_progress(RenderSettings& settings, bool quiet);
