@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
       reyes::add_render_command(app),    reyes::add_diff_command(app),
       reyes::add_dump_diff_command(app), reyes::add_oracle_command(app),
       reyes::add_verify_command(app),    reyes::add_bench_command(app),
+      reyes::add_sweep_command(app),
   };
   for (const reyes::Command& c : commands) c.app->footer(reyes::exit_code_table());
   if (argc > 1 && argv[1][0] != '-') {

@@ -21,5 +21,6 @@ Command add_dump_diff_command(CLI::App& parent);
 Command add_oracle_command(CLI::App& parent);
 Command add_verify_command(CLI::App& parent);
 Command add_bench_command(CLI::App& parent);
+Command add_sweep_command(CLI::App& parent);
 
 }  // namespace reyes
