@@ -248,6 +248,8 @@ int submit_to_slurm(const SweepArgs& a, const SweepPlan& plan) {
           report_id.c_str(), dir.c_str());
       return kExitOk;
     }
+  } catch (const SlurmJobExited&) {
+    // The assembling job exits 1 when a point failed: the summary below says which.
   } catch (const SlurmError& e) {
     std::cerr << "reyes sweep: " << e.what() << "\n";
     return kExitUnavailable;

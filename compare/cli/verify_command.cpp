@@ -1,12 +1,17 @@
-// `reyes verify SCENE.rib`: every check on one scene, with report.json and report.html.
+// `reyes verify SCENE.rib...`: every check on one scene, with report.json and report.html; over
+// several scenes, one report each and an index, here or as a Slurm job array.
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "render_cli.h"
 #include "reyes/backend/render.h"
 #include "reyes/compare/commands.h"
+#include "reyes/compare/exit_codes.h"
+#include "reyes/compare/slurm.h"
 #include "reyes/compare/verify.h"
+#include "reyes/compare/verify_index.h"
 #include "reyes/scene/rib_parser.h"
 
 namespace reyes {
@@ -18,6 +23,12 @@ struct VerifyArgs {
   bool no_drift = false, no_physical = false;
   int tessellation = 32;
   RenderCliOptions render;
+  // Several scenes, or Slurm (verify_scenes below).
+  std::vector<std::string> scenes;
+  std::string scheduler = "local";
+  std::vector<std::string> sbatch_args;
+  bool wait = false, assemble_index = false;
+  int run_scene = -1;
 };
 
 std::string overrides_text(const RenderCliOptions& o) {
@@ -68,6 +79,141 @@ int run_verify_command(const VerifyArgs& a) {
   return int(rep.verdict());
 }
 
+// The options of this run as a job re-types them (the scene and --report aside).
+std::string job_options(const VerifyArgs& a) {
+  std::string s = overrides_text(a.render);
+  const auto add = [&s](const std::string& word) { s += (s.empty() ? "" : " ") + word; };
+  if (a.render.backend != "cpu") add("--backend " + a.render.backend);
+  if (a.render.threads) add("--threads " + std::to_string(a.render.threads));
+  if (a.render.backend != "cpu") {
+    add("--gpu-schedule " + a.render.gpu_schedule + " --gpu-device " +
+        std::to_string(a.render.gpu_device) + " --gpu-min-blocks " +
+        std::to_string(a.render.gpu_min_blocks) + " --gpu-sample-table " +
+        a.render.gpu_sample_table + " --gpu-resolve " + a.render.gpu_resolve + " --gpu-filter " +
+        a.render.gpu_filter);
+  }
+  if (!a.ref_dir.empty()) add("--ref-dir " + shell_quote(a.ref_dir));
+  if (a.no_drift) add("--no-drift");
+  if (a.no_physical) add("--no-physical");
+  if (a.tessellation != 32) add("--tessellation " + std::to_string(a.tessellation));
+  return s;
+}
+
+int assemble_index(const VerifyArgs& a) {
+  nlohmann::json index;
+  try {
+    index = assemble_verify_index(a.report, "reyes verify " + job_options(a) + " --report " +
+                                                shell_quote(a.report) + " SCENES...");
+  } catch (const std::exception& e) {
+    std::cerr << "reyes verify: " << e.what() << "\n";
+    return kExitNoInput;
+  }
+  for (const auto& s : index["scenes"])
+    std::printf("%-40s %s\n", s["scene"].get<std::string>().c_str(),
+                s["verdict"].get<std::string>().c_str());
+  std::printf("verdict: %s; index in %s/index.html\n", index["verdict"].get<std::string>().c_str(),
+              a.report.c_str());
+  return index["exit_status"].get<int>();
+}
+
+// Scene K of the list in DIR/scenes.json, into its folder (what a Slurm array task runs).
+int run_listed_scene(const VerifyArgs& a) {
+  std::vector<std::string> scenes;
+  try {
+    scenes = read_verify_scene_list(a.report);
+  } catch (const std::exception& e) {
+    std::cerr << "reyes verify: " << e.what() << "\n";
+    return kExitNoInput;
+  }
+  if (size_t(a.run_scene) >= scenes.size()) {
+    std::cerr << "reyes verify: --run-scene " << a.run_scene << ": the list has " << scenes.size()
+              << " scenes\n";
+    return kExitUsage;
+  }
+  VerifyArgs one = a;
+  one.scene = scenes[size_t(a.run_scene)];
+  one.report = (std::filesystem::path(a.report) / verify_scene_folders(scenes)[size_t(a.run_scene)])
+                   .string();
+  return run_verify_command(one);
+}
+
+int submit_scenes_to_slurm(const VerifyArgs& a) {
+  std::string reason;
+  if (!slurm_available(&reason)) {
+    std::cerr << "reyes verify: --scheduler slurm: " << reason << "\n";
+    return kExitUnavailable;
+  }
+  namespace fs = std::filesystem;
+  const std::string dir = fs::absolute(a.report).lexically_normal().string();
+  fs::create_directories(fs::path(dir) / "slurm");
+  const std::string base = shell_quote(current_executable()) + " verify --report " +
+                           shell_quote(dir) + " " + job_options(a);
+  try {
+    const std::string array = submit_slurm_job({"reyes-verify-scene",
+                                                base + " --run-scene \"$SLURM_ARRAY_TASK_ID\"",
+                                                "0-" + std::to_string(a.scenes.size() - 1),
+                                                {},
+                                                false,
+                                                dir + "/slurm/scene-%a.out",
+                                                dir,
+                                                a.sbatch_args,
+                                                false});
+    std::fprintf(stderr, "[verify] submitted %zu scenes as job array %s\n", a.scenes.size(),
+                 array.c_str());
+    // The index job runs whatever the scenes' verdicts (a failing scene exits 2).
+    const std::string index = submit_slurm_job({"reyes-verify-index",
+                                                base + " --assemble-index",
+                                                "",
+                                                {array},
+                                                true,
+                                                dir + "/slurm/index-%j.out",
+                                                dir,
+                                                a.sbatch_args,
+                                                a.wait});
+    if (!a.wait) {
+      std::printf("submitted; job %s writes %s/index.html when the scenes are done\n",
+                  index.c_str(), dir.c_str());
+      return kExitOk;
+    }
+  } catch (const SlurmJobExited&) {
+    // The index job's exit status is the worst verdict: the index below says which scenes.
+  } catch (const SlurmError& e) {
+    std::cerr << "reyes verify: " << e.what() << "\n";
+    return kExitUnavailable;
+  }
+  VerifyArgs local = a;
+  local.report = dir;
+  return assemble_index(local);
+}
+
+int run_verify_scenes(VerifyArgs a) {
+  if (a.assemble_index) return assemble_index(a);
+  if (a.run_scene >= 0) return run_listed_scene(a);
+  if (a.scenes.empty()) {
+    std::cerr << "reyes verify: a SCENE.rib is needed\n";
+    return kExitUsage;
+  }
+  if (a.scenes.size() == 1 && a.scheduler == "local") {
+    a.scene = a.scenes[0];
+    return run_verify_command(a);
+  }
+  for (std::string& s : a.scenes) s = std::filesystem::absolute(s).lexically_normal().string();
+  try {
+    write_verify_scene_list(a.report, a.scenes);
+  } catch (const std::exception& e) {
+    std::cerr << "reyes verify: " << e.what() << "\n";
+    return kExitCannotWrite;
+  }
+  if (a.scheduler == "slurm") return submit_scenes_to_slurm(a);
+  for (size_t i = 0; i < a.scenes.size(); ++i) {
+    VerifyArgs one = a;
+    one.run_scene = int(i);
+    const int rc = run_listed_scene(one);
+    if (rc > kExitNotComparable) return rc;  // an error, not a verdict: stop here
+  }
+  return assemble_index(a);
+}
+
 }  // namespace
 
 Command add_verify_command(CLI::App& parent) {
@@ -77,8 +223,21 @@ Command add_verify_command(CLI::App& parent) {
       "Render a scene with dumps and run every check: the Embree oracle per backend, dump-diff\n"
       "between backends, image metrics against <scene dir>/ref/<stem>.exr, float-vs-double\n"
       "drift. Writes DIR/report.json and DIR/report.html. Exit status: the worst verdict\n"
-      "(0 pass, 1 warn, 2 fail), or an error code of the table in 'reyes --help'.");
-  app->add_option("scene", a->scene, "RIB file")->required();
+      "(0 pass, 1 warn, 2 fail), or an error code of the table in 'reyes --help'.\n"
+      "Several scenes: one report each in DIR/<scene stem>/ and DIR/index.html; with\n"
+      "--scheduler slurm they run as a Slurm job array and a last job writes the index.");
+  app->add_option("scenes", a->scenes, "RIB file(s)");
+  app->add_option("--scheduler", a->scheduler,
+                  "local: run here; slurm: one job per scene (sbatch job array), then the index")
+      ->check(CLI::IsMember({"local", "slurm"}))
+      ->capture_default_str();
+  app->add_flag("--wait", a->wait, "With --scheduler slurm: return when the index is written");
+  app->add_option("--sbatch-arg", a->sbatch_args,
+                  "An extra sbatch argument for every job (repeat)");
+  app->add_flag("--assemble-index", a->assemble_index,
+                "Write DIR/index.html from the scene reports in DIR");
+  app->add_option("--run-scene", a->run_scene, "(Slurm jobs) verify scene K of DIR/scenes.json")
+      ->group("");
   app->add_option("--report", a->report, "Report directory")->capture_default_str();
   app->add_option("--ref-dir", a->ref_dir, "Reference images (default: <scene dir>/ref)");
   app->add_flag("--no-drift", a->no_drift, "Skip the float-vs-double drift render");
@@ -88,7 +247,7 @@ Command add_verify_command(CLI::App& parent) {
   add_render_cli_options(app, a->render);
   add_backend_option(app, a->render, true);
   add_gpu_cli_options(app, a->render, true);
-  return {app, [a] { return run_verify_command(*a); }};
+  return {app, [a] { return run_verify_scenes(*a); }};
 }
 
 }  // namespace reyes

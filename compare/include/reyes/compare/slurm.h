@@ -15,6 +15,15 @@ struct SlurmError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A job submitted with `wait` ended with a non-zero exit status (the job's own, e.g. a
+// verdict), as opposed to Slurm refusing it.
+struct SlurmJobExited : SlurmError {
+  SlurmJobExited(const std::string& message, std::string id, int status)
+      : SlurmError(message), job_id(std::move(id)), exit_status(status) {}
+  std::string job_id;
+  int exit_status;
+};
+
 struct SlurmJob {
   std::string name;                // --job-name
   std::string command;             // run by sh in the job (--wrap); $SLURM_ARRAY_TASK_ID is set
@@ -31,7 +40,7 @@ struct SlurmJob {
 bool slurm_available(std::string* reason);
 
 // Submits with sbatch --parsable; returns the job id. With `wait`, returns when the job has
-// ended and throws SlurmError when it failed.
+// ended and throws SlurmJobExited when the job exited non-zero.
 std::string submit_slurm_job(const SlurmJob& job);
 
 // A word quoted for sh (used for the commands jobs run).
