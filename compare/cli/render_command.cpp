@@ -10,6 +10,7 @@
 #include "reyes/backend/render.h"
 #include "reyes/compare/commands.h"
 #include "reyes/compare/exit_codes.h"
+#include "reyes/compare/rasterizer_soundness.h"
 #include "reyes/compare/stats_json.h"
 #include "reyes/io/dump.h"
 #include "reyes/io/image_io.h"
@@ -50,6 +51,9 @@ int run_render(const RenderArgs& a) {
     settings.moments = a.moments;
     settings.keep_stage_data = !a.dump_dir.empty();
     attach_progress(settings, a.render.quiet);
+    if (const std::string w = rasterizer_soundness_warning(scene, settings);
+        !w.empty() && !a.render.quiet)
+      std::cerr << "reyes render: warning: " << w << "\n";
     frame = render_frame(scene, settings);
   } catch (const std::exception& e) {
     return report_error("render", e);

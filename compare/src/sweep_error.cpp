@@ -87,7 +87,7 @@ PointError point_error(const Image& test, const Image& ref, const std::vector<ui
         ++values[in_band];
       }
       const float r_alpha = ref.at(x, y, ra), t_alpha = test.at(x, y, ta);
-      if (r_alpha >= 0.999f && !(t_alpha >= r_alpha - 0.1f)) ++e.see_through_pixels;
+      if (!in_band && r_alpha >= 0.999f && !(t_alpha >= r_alpha - 0.1f)) ++e.see_through_pixels;
     }
   e.interior_pixels = pixels[0];
   e.band_pixels = pixels[1];

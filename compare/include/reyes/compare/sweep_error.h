@@ -24,8 +24,9 @@ struct PointError {
   double rmse_band = 0, rmse_interior = 0;  // RMSE over the band's pixels and the others'
   double mae_band = 0, mae_interior = 0;
   int64_t band_pixels = 0, interior_pixels = 0;
-  // Pixels the reference covers fully (alpha >= 0.999) that the test leaves see-through by more
-  // than 0.1 in alpha: holes.
+  // Interior pixels (outside the band) the reference covers fully (alpha >= 0.999) that the
+  // test leaves see-through by more than 0.1 in alpha: holes. (In the band, too few samples
+  // alone move alpha that much.)
   int64_t see_through_pixels = 0;
 };
 
