@@ -42,6 +42,7 @@ struct SingleNodeSlurm {
 
 TEST(Slurm, SweepAndVerifyRunAsJobArrays) {
   const std::string scratch = ::testing::TempDir() + "/slurm_e2e";
+  fs::remove_all(scratch);  // a previous run's points would be cached, and nothing submitted
   SingleNodeSlurm slurm(scratch + "/cluster");
   if (!slurm.running) GTEST_SKIP() << "single-node Slurm did not start: " << slurm.reason;
 
