@@ -101,6 +101,7 @@ SweepPlan make_plan(const SweepArgs& a) {
   if (!a.reference.empty())
     plan.reference_file = fs::absolute(a.reference).lexically_normal().string();
   plan.points = expand_sweep(plan.axes, plan.backends);
+  plan.command = a.command_line;
   return plan;
 }
 
@@ -169,7 +170,7 @@ int run_points(const PlanContext& c, const std::string& dir, const std::vector<s
 int assemble(const SweepArgs& a) {
   nlohmann::json report;
   try {
-    report = assemble_sweep_report(a.report, a.command_line);
+    report = assemble_sweep_report(a.report);
   } catch (const std::exception& e) {
     std::cerr << "reyes sweep: cannot assemble the report: " << e.what() << "\n";
     return kExitCannotWrite;

@@ -160,6 +160,7 @@ nlohmann::json plan_to_json(const SweepPlan& p) {
   for (const SweepAxisValues& a : p.axes)
     j["axes"].push_back({{"name", a.name}, {"values", a.values}});
   j["reference_file"] = p.reference_file;
+  j["command"] = p.command;
   j["points"] = nlohmann::json::array();
   for (const SweepPoint& pt : p.points) {
     nlohmann::json jp;
@@ -185,6 +186,7 @@ SweepPlan plan_from_json(const nlohmann::json& j) {
     p.axes.push_back(
         {a.at("name").get<std::string>(), a.at("values").get<std::vector<std::string>>()});
   p.reference_file = j.at("reference_file").get<std::string>();
+  p.command = j.value("command", "");
   for (const auto& jp : j.at("points")) {
     SweepPoint pt;
     pt.backend = backend_from_name(jp.at("backend").get<std::string>());

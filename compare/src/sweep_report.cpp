@@ -162,10 +162,10 @@ void write_file(const fs::path& path, const std::string& text) {
 
 }  // namespace
 
-nlohmann::json assemble_sweep_report(const std::string& dir, const std::string& command) {
+nlohmann::json assemble_sweep_report(const std::string& dir) {
   const SweepPlan plan = read_plan(dir);
   nlohmann::json report;
-  report["command"] = command;
+  report["command"] = plan.command;
   report["plan"] = plan_to_json(plan);
   report["plan"].erase("points");
   report["reference"] = plan.reference_file.empty() ? "rendered: " + reference_settings_text()

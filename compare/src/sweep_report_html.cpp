@@ -22,8 +22,8 @@ code{font-family:ui-monospace,monospace;font-size:12px}
 .plot .grid{stroke:#eee} .plot .axis{stroke:#888}
 .pt{cursor:pointer;stroke-width:1.5} .pt.sel{stroke:#000;stroke-width:3}
 .front{fill:none;stroke-width:1.5;stroke-dasharray:4 2}
-#panel{position:sticky;top:10px;width:420px;background:#fff;border:1px solid #ddd;border-radius:4px;padding:10px}
-#panel img{image-rendering:pixelated;border:1px solid #ccc;width:192px;height:auto;background:#000}
+#panel{position:sticky;top:10px;width:380px;background:#fff;border:1px solid #ddd;border-radius:4px;padding:10px}
+#panel img{image-rendering:pixelated;border:1px solid #ccc;width:172px;height:auto;background:#000}
 #panel .imgs{display:flex;gap:8px} figure{margin:0} figcaption{font-size:11px;color:#555}
 table{border-collapse:collapse;margin:8px 0;font-size:12px} td,th{border:1px solid #ddd;padding:2px 6px;text-align:right}
 th{background:#f0f0f0} td.l{text-align:left} tr.sel td{background:#fff4c2} tr.row{cursor:pointer}
@@ -55,7 +55,7 @@ function range(vals, log){
   return [lo,hi];
 }
 function scale(lo,hi,log,a,b){ return v=>{ if(log){ v=Math.max(v,lo); return a+(Math.log10(v)-Math.log10(lo))/(Math.log10(hi)-Math.log10(lo))*(b-a);} return a+(v-lo)/(hi-lo)*(b-a);}; }
-const W=430,H=300,L=58,R=12,T=24,B=40;
+const W=380,H=280,L=58,R=12,T=24,B=40;
 const ok = points.map((p,i)=>i).filter(i=>points[i].status==='ok');
 const selectFns=[];
 function select(i){ for(const f of selectFns) f(i); }
@@ -65,7 +65,7 @@ for(const m of metrics){
   const xs=ok.map(i=>points[i].median_ms), ys=ok.map(i=>value(points[i],m.key));
   const [x0,x1]=range(xs,true), [y0,y1]=range(ys,m.log_axis);
   const sx=scale(x0,x1,true,L,W-R), sy=scale(y0,y1,m.log_axis,H-B,T);
-  el('text',{x:L,y:15,class:'title'},svg).textContent=m.label+' vs frame time'+(m.lower_is_better?' (lower is better)':' (higher is better)');
+  el('text',{x:L,y:15,class:'title'},svg).textContent=m.label+(m.lower_is_better?' (lower is better)':' (higher is better)');
   for(let d=Math.log10(x0); d<=Math.log10(x1)+1e-9; d+=1){const v=Math.pow(10,d),x=sx(v);
     el('line',{x1:x,x2:x,y1:T,y2:H-B,class:'grid'},svg); el('text',{x:x,y:H-B+14,'text-anchor':'middle'},svg).textContent=tick(v);}
   const yt=[]; if(m.log_axis){for(let d=Math.log10(y0); d<=Math.log10(y1)+1e-9; d+=1) yt.push(Math.pow(10,d));} else {for(let k=0;k<=4;k++) yt.push(y0+(y1-y0)*k/4);}

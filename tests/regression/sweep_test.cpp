@@ -143,7 +143,7 @@ TEST(Sweep, AFailingPointIsReportedNotFatal) {
       EXPECT_EQ(r.status, "ok") << r.message;
     }
   }
-  const nlohmann::json report = reyes::assemble_sweep_report(dir, "test");
+  const nlohmann::json report = reyes::assemble_sweep_report(dir);
   EXPECT_EQ(report["counts"]["ok"], 3);
   EXPECT_EQ(report["counts"]["failed"], 1);
   EXPECT_NE(read_text(dir + "/points.csv").find("planted failure for the test"), std::string::npos);

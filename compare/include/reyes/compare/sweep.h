@@ -53,6 +53,7 @@ struct SweepPlan {
   std::vector<SweepAxisValues> axes;
   std::string reference_file;  // --reference FILE.exr; empty: render the converged reference
   std::vector<SweepPoint> points;
+  std::string command;  // the command that reproduces the sweep, for the report
 };
 
 nlohmann::json plan_to_json(const SweepPlan& plan);
@@ -110,6 +111,6 @@ constexpr double kSweepHeatmapScale = 0.1;
 // Reads the plan and every point result in DIR, computes the Pareto fronts and writes
 // report.json, points.csv and report.html. A point with no result file is listed as
 // "missing". Returns report.json's content.
-nlohmann::json assemble_sweep_report(const std::string& dir, const std::string& command);
+nlohmann::json assemble_sweep_report(const std::string& dir);
 
 }  // namespace reyes
