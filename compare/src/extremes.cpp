@@ -10,6 +10,7 @@
 
 #include "reyes/compare/dump_diff.h"
 #include "reyes/compare/image_metrics.h"
+#include "reyes/compare/report_files.h"
 #include "reyes/scene/rib_parser.h"
 
 namespace reyes {
@@ -291,7 +292,7 @@ nlohmann::json run_extremes(const std::string& dir, int threads, const ExtremeRe
       const std::filesystem::path rib =
           std::filesystem::path(dir) / "scenes" / (f.name + "-" + short_num(v) + ".rib");
       std::filesystem::create_directories(rib.parent_path());
-      std::ofstream(rib) << f.scene_rib(v);
+      write_file_atomically(rib.string(), f.scene_rib(v));
       nlohmann::json p = measure_extreme(f, v, threads, render);
       p["scene"] = rib.string();
       if (progress)
@@ -303,10 +304,10 @@ nlohmann::json run_extremes(const std::string& dir, int threads, const ExtremeRe
     report["families"].push_back(jf);
   }
   std::filesystem::create_directories(dir);
-  std::ofstream(std::filesystem::path(dir) / "extremes.json") << report.dump(2) << "\n";
-  std::ofstream html(std::filesystem::path(dir) / "extremes.html");
-  html << extremes_report_html(report);
-  if (!html.flush()) throw std::runtime_error(dir + "/extremes.html: cannot write");
+  write_file_atomically((std::filesystem::path(dir) / "extremes.json").string(),
+                        report.dump(2) + "\n");
+  write_file_atomically((std::filesystem::path(dir) / "extremes.html").string(),
+                        extremes_report_html(report));
   return report;
 }
 

@@ -6,27 +6,11 @@
 #include <sstream>
 
 #include "reyes/compare/extremes.h"
+#include "reyes/compare/report_files.h"
 
 namespace reyes {
 
 namespace {
-
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '&')
-      o += "&amp;";
-    else if (c == '<')
-      o += "&lt;";
-    else if (c == '>')
-      o += "&gt;";
-    else if (c == '"')
-      o += "&quot;";
-    else
-      o += c;
-  }
-  return o;
-}
 
 std::string num(double v) {
   char b[64];
@@ -52,10 +36,10 @@ std::string family_plot(const nlohmann::json& f, double bound) {
     return H - B - (std::min(l, ly1) - ly0) / (ly1 - ly0) * (H - T - B);
   };
   std::ostringstream s;
-  s << "<svg class=\"plot\" id=\"extreme-" << esc(f["name"].get<std::string>()) << "\" width=\""
-    << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << " " << H << "\">";
-  s << "<text x=\"" << L << "\" y=\"16\" class=\"title\">" << esc(f["name"].get<std::string>())
-    << ": float vs double mean abs error</text>";
+  s << "<svg class=\"plot\" id=\"extreme-" << html_escape(f["name"].get<std::string>())
+    << "\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << " " << H << "\">";
+  s << "<text x=\"" << L << "\" y=\"16\" class=\"title\">"
+    << html_escape(f["name"].get<std::string>()) << ": float vs double mean abs error</text>";
   for (double d = lx0; d <= lx1 + 1e-9; d += 1) {
     const double x = sx(std::pow(10, d));
     s << "<line class=\"grid\" x1=\"" << x << "\" x2=\"" << x << "\" y1=\"" << T << "\" y2=\""
@@ -69,7 +53,7 @@ std::string family_plot(const nlohmann::json& f, double bound) {
       << (d == ly0 ? "&lt;=1e" : "1e") << int(d) << "</text>";
   }
   s << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 6 << "\" text-anchor=\"middle\">"
-    << esc(f["parameter"].get<std::string>()) << " (log)</text>";
+    << html_escape(f["parameter"].get<std::string>()) << " (log)</text>";
   s << "<line class=\"bound\" x1=\"" << L << "\" x2=\"" << W - R << "\" y1=\"" << sy(bound)
     << "\" y2=\"" << sy(bound) << "\"/><text class=\"boundlabel\" x=\"" << W - R - 2 << "\" y=\""
     << sy(bound) - 4 << "\" text-anchor=\"end\">acceptable &lt;= " << num(bound) << "</text>";
@@ -84,16 +68,16 @@ std::string family_plot(const nlohmann::json& f, double bound) {
     const double x = sx(p["value"].get<double>());
     if (!p.contains("error")) {
       const double y = T + 6;
-      s << "<g class=\"failed\"><title>" << esc(p.value("message", "")) << "</title><path d=\"M"
-        << x - 5 << " " << y - 5 << "L" << x + 5 << " " << y + 5 << "M" << x - 5 << " " << y + 5
-        << "L" << x + 5 << " " << y - 5 << "\"/></g>";
+      s << "<g class=\"failed\"><title>" << html_escape(p.value("message", ""))
+        << "</title><path d=\"M" << x - 5 << " " << y - 5 << "L" << x + 5 << " " << y + 5 << "M"
+        << x - 5 << " " << y + 5 << "L" << x + 5 << " " << y - 5 << "\"/></g>";
       continue;
     }
     const double e = p["error"]["mean_abs_error"].get<double>();
     path += (path.empty() ? "M" : "L") + num(x) + " " + num(sy(e));
     s << "<circle class=\"pt " << (p.value("acceptable", false) ? "ok" : "bad") << "\" cx=\"" << x
       << "\" cy=\"" << sy(e) << "\" r=\"4\"><title>" << num(p["value"].get<double>()) << ": "
-      << esc(p.value("message", "")) << "</title></circle>";
+      << html_escape(p.value("message", "")) << "</title></circle>";
   }
   if (!path.empty()) s << "<path class=\"series\" d=\"" << path << "\"/>";
   s << "</svg>";
@@ -118,22 +102,23 @@ std::string extremes_report_html(const nlohmann::json& r) {
        "code{font-family:ui-monospace,monospace;font-size:12px}</style></head><body>\n";
   h << "<h1>Float against double at the extremes</h1><p>Acceptable: rendered, no NaN/Inf, mean "
        "abs error over R G B at most "
-    << num(bound) << ". Reproduce: <code>" << esc(r.value("command", "")) << "</code></p>\n";
+    << num(bound) << ". Reproduce: <code>" << html_escape(r.value("command", ""))
+    << "</code></p>\n";
   h << "<div class=\"plots\">";
   for (const auto& f : r["families"]) h << family_plot(f, bound);
   h << "</div>\n";
   for (const auto& f : r["families"]) {
-    h << "<h2>" << esc(f["name"].get<std::string>()) << "</h2><p>"
-      << esc(f["description"].get<std::string>()) << ". Breakdown: "
+    h << "<h2>" << html_escape(f["name"].get<std::string>()) << "</h2><p>"
+      << html_escape(f["description"].get<std::string>()) << ". Breakdown: "
       << (f["breakdown"].is_null() ? std::string("none in the range")
                                    : num(f["breakdown"].get<double>()))
-      << "</p>\n<table><tr><th>" << esc(f["parameter"].get<std::string>())
+      << "</p>\n<table><tr><th>" << html_escape(f["parameter"].get<std::string>())
       << "</th><th>verdict</th><th>mean abs</th><th>max abs</th><th>covered mean abs</th>"
          "<th>leaves only float / double</th><th>grid max rel P</th><th>coverage float-only / "
          "double-only</th><th>winners differ</th><th>message</th></tr>\n";
     for (const auto& p : f["points"]) {
       h << "<tr><td>" << num(p["value"].get<double>()) << "</td><td class=\"l\">"
-        << esc(p.value("verdict", "")) << "</td>";
+        << html_escape(p.value("verdict", "")) << "</td>";
       if (p.contains("error")) {
         const auto& e = p["error"];
         h << "<td>" << num(e["mean_abs_error"].get<double>()) << "</td><td>"
@@ -148,7 +133,7 @@ std::string extremes_report_html(const nlohmann::json& r) {
       } else {
         h << "<td></td><td></td><td></td><td></td><td></td><td></td><td></td>";
       }
-      h << "<td class=\"l\">" << esc(p.value("message", "")) << "</td></tr>\n";
+      h << "<td class=\"l\">" << html_escape(p.value("message", "")) << "</td></tr>\n";
     }
     h << "</table>\n";
   }

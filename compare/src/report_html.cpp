@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "reyes/compare/report.h"
+#include "reyes/compare/report_files.h"
 
 #define STB_IMAGE_WRITE_STATIC
 #define STB_IMAGE_WRITE_IMPLEMENTATION
@@ -63,26 +64,7 @@ std::vector<unsigned char> encode_png(const ReportImage& im) {
 namespace {
 
 std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
+  return html_escape(s);
 }
 
 int rank(Verdict v) {  // failures first

@@ -13,6 +13,7 @@
 #include "reyes/compare/image_metrics.h"
 #include "reyes/compare/peak_memory.h"
 #include "reyes/compare/pixel_samples.h"
+#include "reyes/compare/report_files.h"
 #include "reyes/frame/render_stats.h"
 #include "reyes/io/image_io.h"
 
@@ -33,18 +34,6 @@ std::string hex16(uint64_t v) {
   char b[17];
   std::snprintf(b, sizeof b, "%016llx", (unsigned long long)v);
   return b;
-}
-
-// Writes beside `path` and renames, so an interrupted sweep never leaves half a file that a
-// rerun would take for a result.
-void write_text_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!(out.flush())) throw std::runtime_error(tmp + ": cannot write");
-  }
-  fs::rename(tmp, path);
 }
 
 Backend backend_from_name(const std::string& name) {
@@ -199,7 +188,7 @@ SweepPlan plan_from_json(const nlohmann::json& j) {
 
 void write_plan(const std::string& dir, const SweepPlan& plan) {
   fs::create_directories(fs::path(dir) / "points");
-  write_text_atomically((fs::path(dir) / "plan.json").string(), plan_to_json(plan).dump(2) + "\n");
+  write_file_atomically((fs::path(dir) / "plan.json").string(), plan_to_json(plan).dump(2) + "\n");
 }
 
 SweepPlan read_plan(const std::string& dir) {
@@ -283,7 +272,7 @@ Image prepare_reference(const SweepPlan& plan, const Scene& scene,
       throw std::invalid_argument("the reference image has no " + std::string(c) + " channel");
   fs::create_directories(dir);
   write_exr(exr.string(), image);
-  write_text_atomically(key_file.string(), key);
+  write_file_atomically(key_file.string(), key);
   return image;
 }
 
@@ -437,7 +426,7 @@ SweepPointResult run_sweep_point(const SweepPlan& plan, size_t index, const Scen
     r.status = "failed";
     r.message = e.what();
   }
-  write_text_atomically(stem + ".json", point_to_json(r).dump(2) + "\n");
+  write_file_atomically(stem + ".json", point_to_json(r).dump(2) + "\n");
   return r;
 }
 

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "reyes/compare/pareto.h"
+#include "reyes/compare/report_files.h"
 #include "reyes/compare/sweep.h"
 
 namespace reyes {
@@ -150,16 +151,6 @@ std::vector<unsigned char> read_bytes(const fs::path& path) {
                                     std::istreambuf_iterator<char>());
 }
 
-void write_file(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out.flush()) throw std::runtime_error(tmp.string() + ": cannot write");
-  }
-  fs::rename(tmp, path);
-}
-
 }  // namespace
 
 nlohmann::json assemble_sweep_report(const std::string& dir) {
@@ -209,9 +200,10 @@ nlohmann::json assemble_sweep_report(const std::string& dir) {
                                  {"label", m.label},
                                  {"lower_is_better", m.lower_is_better},
                                  {"log_axis", m.log_axis}});
-  write_file(fs::path(dir) / "report.json", report.dump(2) + "\n");
-  write_file(fs::path(dir) / "points.csv", sweep_points_csv(report));
-  write_file(fs::path(dir) / "report.html", sweep_report_html(report, images));
+  write_file_atomically((fs::path(dir) / "report.json").string(), report.dump(2) + "\n");
+  write_file_atomically((fs::path(dir) / "points.csv").string(), sweep_points_csv(report));
+  write_file_atomically((fs::path(dir) / "report.html").string(),
+                        sweep_report_html(report, images));
   return report;
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "reyes/compare/report.h"
+#include "reyes/compare/report_files.h"
 #include "reyes/compare/sweep_report.h"
 
 namespace reyes {
@@ -107,23 +108,6 @@ selectFns.push(i=>{ const p=points[i]; const im=data.images[p.key]||{};
 if(ok.length) select(ok[0]);
 })();
 )JS";
-
-std::string html_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '&')
-      o += "&amp;";
-    else if (c == '<')
-      o += "&lt;";
-    else if (c == '>')
-      o += "&gt;";
-    else if (c == '"')
-      o += "&quot;";
-    else
-      o += c;
-  }
-  return o;
-}
 
 // JSON inside <script>: "</" must not appear (it would close the element).
 std::string script_safe(std::string json) {

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "reyes/compare/report_files.h"
+
 namespace reyes {
 
 namespace fs = std::filesystem;
@@ -27,9 +29,7 @@ void write_verify_scene_list(const std::string& dir, const std::vector<std::stri
   nlohmann::json j;
   j["scenes"] = scenes;
   j["folders"] = verify_scene_folders(scenes);
-  std::ofstream out(fs::path(dir) / "scenes.json");
-  out << j.dump(2) << "\n";
-  if (!out.flush()) throw std::runtime_error(dir + "/scenes.json: cannot write");
+  write_file_atomically((fs::path(dir) / "scenes.json").string(), j.dump(2) + "\n");
 }
 
 std::vector<std::string> read_verify_scene_list(const std::string& dir) {
@@ -43,23 +43,6 @@ std::vector<std::string> read_verify_scene_list(const std::string& dir) {
 }
 
 namespace {
-
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '&')
-      o += "&amp;";
-    else if (c == '<')
-      o += "&lt;";
-    else if (c == '>')
-      o += "&gt;";
-    else if (c == '"')
-      o += "&quot;";
-    else
-      o += c;
-  }
-  return o;
-}
 
 int verdict_rank(const std::string& v) {
   if (v == "pass" || v == "skip") return 0;
@@ -102,11 +85,7 @@ nlohmann::json assemble_verify_index(const std::string& dir, const std::string& 
   }
   index["exit_status"] = worst;
   index["verdict"] = worst == 0 ? "pass" : worst == 1 ? "warn" : "fail";
-  {
-    std::ofstream out(fs::path(dir) / "index.json");
-    out << index.dump(2) << "\n";
-    if (!out.flush()) throw std::runtime_error(dir + "/index.json: cannot write");
-  }
+  write_file_atomically((fs::path(dir) / "index.json").string(), index.dump(2) + "\n");
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>reyes verify: "
     << scenes.size() << " scenes</title><style>body{font:14px/1.4 system-ui,sans-serif;margin:24px}"
@@ -114,24 +93,23 @@ nlohmann::json assemble_verify_index(const std::string& dir, const std::string& 
     << ".pass{color:#2e7d32}.warn{color:#ef8f00}.fail,.missing{color:#c62828;font-weight:600}"
     << "</style></head><body><h1>reyes verify: " << scenes.size() << " scenes, <span class=\""
     << index["verdict"].get<std::string>() << "\">" << index["verdict"].get<std::string>()
-    << "</span></h1><p>Reproduce: <code>" << esc(command) << "</code></p><table><tr><th>scene"
+    << "</span></h1><p>Reproduce: <code>" << html_escape(command)
+    << "</code></p><table><tr><th>scene"
     << "</th><th>verdict</th><th>checks (failed / warned)</th><th>report</th></tr>\n";
   for (const auto& s : index["scenes"]) {
     const std::string v = s["verdict"].get<std::string>();
-    h << "<tr><td>" << esc(s["scene"].get<std::string>()) << "</td><td class=\"" << v << "\">" << v
-      << "</td><td>";
+    h << "<tr><td>" << html_escape(s["scene"].get<std::string>()) << "</td><td class=\"" << v
+      << "\">" << v << "</td><td>";
     if (s.contains("checks"))
       h << s["checks"].get<int>() << " (" << s["failed_checks"].get<int>() << " / "
         << s["warned_checks"].get<int>() << ")";
     else
-      h << esc(s.value("message", ""));
-    h << "</td><td><a href=\"" << esc(s["report"].get<std::string>())
+      h << html_escape(s.value("message", ""));
+    h << "</td><td><a href=\"" << html_escape(s["report"].get<std::string>())
       << "\">report</a></td></tr>\n";
   }
   h << "</table></body></html>\n";
-  std::ofstream html(fs::path(dir) / "index.html");
-  html << h.str();
-  if (!html.flush()) throw std::runtime_error(dir + "/index.html: cannot write");
+  write_file_atomically((fs::path(dir) / "index.html").string(), h.str());
   return index;
 }
 
