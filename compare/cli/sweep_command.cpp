@@ -152,14 +152,15 @@ int run_points(const PlanContext& c, const std::string& dir, const std::vector<s
   }
   for (size_t k = 0; k < which.size(); ++k) {
     const size_t i = which[k];
-    RenderSettings base;
+    SweepPointResult r;
     try {
-      base = render_settings_for(c.options, c.plan.points[i].backend);
-    } catch (const std::exception&) {
-      base.backend = c.plan.points[i].backend;  // refused settings are the point's to report
+      const RenderSettings base = render_settings_for(c.options, c.plan.points[i].backend);
+      r = run_sweep_point(c.plan, i, c.scene, base, reference, render_for_sweep, dir);
+    } catch (const SettingRefused& e) {
+      // A command-line setting this point's backend refuses (--precision double with --backend
+      // both): the point is not applicable, never rendered with the setting dropped.
+      r = record_sweep_point_not_applicable(c.plan, i, e.what(), dir);
     }
-    const SweepPointResult r =
-        run_sweep_point(c.plan, i, c.scene, base, reference, render_for_sweep, dir);
     if (!quiet)
       std::fprintf(stderr, "[sweep %zu/%zu] %s: %s\n", k + 1, which.size(), r.point.label().c_str(),
                    point_summary(r).c_str());

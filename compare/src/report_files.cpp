@@ -39,7 +39,11 @@ void write_file_atomically(const std::string& path, const std::string& contents)
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error(path + ": cannot write (" + ec.message() + ")");
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);  // leave nothing behind
+    throw std::runtime_error(path + ": cannot write (" + ec.message() + ")");
+  }
 }
 
 }  // namespace reyes

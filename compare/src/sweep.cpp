@@ -255,6 +255,10 @@ Image prepare_reference(const SweepPlan& plan, const Scene& scene,
     RenderSettings s = cpu_settings;
     apply_reference_settings(ref_scene, s);
     s.progress = nullptr;
+    if (progress)  // the reference is the sweep's longest render: show its stages
+      s.progress = [progress](const char* stage, double fraction) {
+        progress("reference: " + std::to_string(int(fraction * 100 + 0.5)) + "% " + stage);
+      };
     if (progress) progress("reference: rendering (" + reference_settings_text() + ")");
     const auto t0 = std::chrono::steady_clock::now();
     FrameOutput out = render(ref_scene, s);
@@ -427,6 +431,20 @@ SweepPointResult run_sweep_point(const SweepPlan& plan, size_t index, const Scen
     r.message = e.what();
   }
   write_file_atomically(stem + ".json", point_to_json(r).dump(2) + "\n");
+  return r;
+}
+
+SweepPointResult record_sweep_point_not_applicable(const SweepPlan& plan, size_t index,
+                                                   const std::string& reason,
+                                                   const std::string& dir) {
+  SweepPointResult r;
+  r.point = plan.points.at(index);
+  r.key = point_key(plan, r.point);
+  r.status = "not_applicable";
+  r.message = reason;
+  fs::create_directories(fs::path(dir) / "points");
+  write_file_atomically((fs::path(dir) / "points" / (r.key + ".json")).string(),
+                        point_to_json(r).dump(2) + "\n");
   return r;
 }
 

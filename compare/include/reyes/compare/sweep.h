@@ -104,6 +104,12 @@ SweepPointResult run_sweep_point(const SweepPlan& plan, size_t index, const Scen
                                  const RenderSettings& base, const Image& reference,
                                  const SweepRenderer& render, const std::string& dir);
 
+// Records plan.points[index] as not applicable, with the reason (the command line gave the
+// point's backend a setting it refuses, e.g. --precision double with --backend both).
+SweepPointResult record_sweep_point_not_applicable(const SweepPlan& plan, size_t index,
+                                                   const std::string& reason,
+                                                   const std::string& dir);
+
 // The heatmap's fixed scale: per-pixel max |error| over R G B at or above it is pale yellow,
 // the same for every point so their maps compare.
 constexpr double kSweepHeatmapScale = 0.1;
