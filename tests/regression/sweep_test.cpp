@@ -10,6 +10,9 @@
 #include <string>
 
 #include "process_helpers.h"
+// Declarations only: report_html_test.cpp, in the same executable, defines the implementation.
+#include <stb/stb_image.h>
+
 #include "reyes/backend/render.h"
 #include "reyes/compare/sweep_report.h"
 #include "reyes/scene/rib_parser.h"
@@ -155,6 +158,17 @@ TEST(Sweep, AFailingPointIsReportedNotFatal) {
   EXPECT_TRUE(
       reyes::run_sweep_point(plan, 0, scene, reyes::RenderSettings{}, reference, render, dir)
           .cached);
+
+  // A setting the backend refuses makes the point not applicable (not failed), with the reason.
+  fs::remove(dir + "/points/" + reyes::point_key(plan, plan.points[1]) + ".json");
+  const auto refuses = [](const reyes::Scene&, const reyes::RenderSettings&) -> reyes::FrameOutput {
+    throw reyes::SweepPointNotApplicable("--precision double: the GPU renders in float only");
+  };
+  const reyes::SweepPointResult na =
+      reyes::run_sweep_point(plan, 1, scene, reyes::RenderSettings{}, reference, refuses, dir);
+  EXPECT_EQ(na.status, "not_applicable");
+  EXPECT_NE(na.message.find("float only"), std::string::npos);
+  EXPECT_EQ(reyes::assemble_sweep_report(dir)["counts"]["not_applicable"], 1);
 }
 
 // The page draws its plots with its own script: in headless Chromium it must run without a
@@ -187,6 +201,20 @@ TEST(Sweep, ReportHtmlPlotsEveryPointInHeadlessChromium) {
   }
   EXPECT_EQ(count_of(d, "<tr class=\"row ok"), 4u);               // the table, one row a point
   EXPECT_NE(d.find("alt=\"error heatmap\""), std::string::npos);  // the panel shows a point
+
+  // It renders: the screenshot holds the drawn plots (the cpu series' colour), not a blank page.
+  const std::string shot = dir + "/screenshot.png";
+  ASSERT_EQ(reyes::test::chromium_screenshot(dir + "/report.html", dir, shot, 1200, 900, log), 0)
+      << read_text(log);
+  int w = 0, h = 0, n = 0;
+  unsigned char* px = stbi_load(shot.c_str(), &w, &h, &n, 3);
+  ASSERT_NE(px, nullptr) << read_text(log);
+  size_t series_blue = 0;  // #1f77b4
+  for (int i = 0; i < w * h; ++i)
+    series_blue += std::abs(px[i * 3] - 0x1f) < 12 && std::abs(px[i * 3 + 1] - 0x77) < 12 &&
+                   std::abs(px[i * 3 + 2] - 0xb4) < 12;
+  stbi_image_free(px);
+  EXPECT_GT(series_blue, 200u) << "no plotted points in the screenshot";
 }
 
 }  // namespace

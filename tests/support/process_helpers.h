@@ -47,4 +47,18 @@ inline int chromium_dump_dom(const std::string& html, const std::string& scratch
                      std::filesystem::absolute(html).string() + " > " + dom + " 2> " + log);
 }
 
+// Like chromium_dump_dom, but a screenshot of a `width` x `height` window to `png`.
+inline int chromium_screenshot(const std::string& html, const std::string& scratch,
+                               const std::string& png, int width, int height,
+                               const std::string& log) {
+  const std::string profile = scratch + "/chromium-profile";
+  std::filesystem::create_directories(profile);
+  return run_command(
+      "timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-background-networking "
+      "--disable-component-update --disable-sync --no-first-run --user-data-dir=" +
+      profile + " --screenshot=" + png + " --window-size=" + std::to_string(width) + "," +
+      std::to_string(height) + " file://" + std::filesystem::absolute(html).string() + " > " + log +
+      " 2>&1");
+}
+
 }  // namespace reyes::test
