@@ -12,6 +12,7 @@
 #include "reyes/compare/commands.h"
 #include "reyes/compare/exit_codes.h"
 #include "reyes/compare/extremes.h"
+#include "reyes/compare/report_files.h"
 #include "reyes/compare/slurm.h"
 #include "reyes/compare/sweep.h"
 #include "reyes/compare/sweep_axes.h"
@@ -81,6 +82,16 @@ FrameOutput render_for_sweep(const Scene& scene, const RenderSettings& settings)
   }
 }
 
+// report_error, but an output that cannot be written is 73 (the report directory is the
+// sweep's output), not an internal error.
+int sweep_error(const std::exception& e) {
+  if (dynamic_cast<const ReportWriteError*>(&e) || dynamic_cast<const fs::filesystem_error*>(&e)) {
+    std::cerr << "reyes sweep: cannot write the report: " << e.what() << "\n";
+    return kExitCannotWrite;
+  }
+  return report_error("sweep", e);
+}
+
 SweepProgress progress_printer(bool quiet) {
   if (quiet) return nullptr;
   return [](const std::string& line) { std::cerr << "[sweep] " << line << "\n"; };
@@ -128,7 +139,7 @@ int run_reference_job(const PlanContext& c, const std::string& dir, bool quiet) 
     prepare_reference(c.plan, c.scene, render_settings_for(c.options, Backend::kCpu),
                       render_for_sweep, dir, progress_printer(quiet));
   } catch (const std::exception& e) {
-    return report_error("sweep", e);
+    return sweep_error(e);
   }
   return kExitOk;
 }
@@ -272,7 +283,7 @@ int run_extremes_report(const SweepArgs& a) {
     report = run_extremes(a.report, a.render.threads, render_frame,
                           progress_printer(a.render.quiet), a.command_line);
   } catch (const std::exception& e) {
-    return report_error("sweep", e);
+    return sweep_error(e);
   }
   for (const auto& f : report["families"]) {
     std::printf("%-14s breakdown: %s\n", f["name"].get<std::string>().c_str(),
@@ -337,7 +348,7 @@ int run_sweep(SweepArgs a) {
     }
     write_plan(a.report, c.plan);
   } catch (const std::exception& e) {
-    return report_error("sweep", e);
+    return sweep_error(e);
   }
   if (!a.render.quiet)
     std::fprintf(stderr,

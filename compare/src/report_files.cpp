@@ -35,14 +35,14 @@ void write_file_atomically(const std::string& path, const std::string& contents)
   {
     std::ofstream out(tmp, std::ios::binary);
     out << contents;
-    if (!out.flush()) throw std::runtime_error(tmp + ": cannot write");
+    if (!out.flush()) throw ReportWriteError(tmp + ": cannot write");
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);  // leave nothing behind
-    throw std::runtime_error(path + ": cannot write (" + ec.message() + ")");
+    throw ReportWriteError(path + ": cannot write (" + ec.message() + ")");
   }
 }
 

@@ -100,7 +100,7 @@ TEST(Sweep, TwoByTwoOnASmallScene) {
   EXPECT_EQ(count_of(read_text(log), "(cached)"), 2u) << read_text(log);
 }
 
-TEST(Sweep, BadAxisAndMissingSceneAreUsageErrors) {
+TEST(Sweep, BadInputAndAnUnwritableReportAreClearErrors) {
   const std::string dir = ::testing::TempDir() + "/sweep_bad";
   const std::string log = dir + ".log";
   EXPECT_EQ(run_command(std::string(REYES_BIN) + " sweep " + kScene + " --axis spp=0 --report " +
@@ -111,6 +111,14 @@ TEST(Sweep, BadAxisAndMissingSceneAreUsageErrors) {
                         log + " 2>&1"),
             66)
       << read_text(log);
+  // /proc cannot hold a report directory: "cannot write" (73), for the sweep and --extremes.
+  EXPECT_EQ(run_command(std::string(REYES_BIN) + " sweep " + kScene +
+                        " --axis spp=1 -q --report /proc/reyes-sweep > " + log + " 2>&1"),
+            73);
+  EXPECT_NE(read_text(log).find("cannot write the report"), std::string::npos) << read_text(log);
+  EXPECT_EQ(run_command(std::string(REYES_BIN) +
+                        " sweep --extremes -q --report /proc/reyes-sweep > " + log + " 2>&1"),
+            73);
 }
 
 // A point whose render throws is recorded as failed with the message; the others are measured
