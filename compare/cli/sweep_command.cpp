@@ -208,52 +208,38 @@ int submit_to_slurm(const SweepArgs& a, const SweepPlan& plan) {
   fs::create_directories(fs::path(dir) / "slurm");
   const std::string exe = shell_quote(current_executable());
   const std::string base = exe + " sweep --report " + shell_quote(dir);
-  std::string pending;
-  for (size_t i = 0; i < plan.points.size(); ++i) {
-    std::ifstream in(fs::path(dir) / "points" / (point_key(plan, plan.points[i]) + ".json"));
-    bool done = false;
-    try {
-      done = in && point_from_json(nlohmann::json::parse(in)).status != "failed";
-    } catch (const std::exception&) {
-    }
-    if (!done) pending += (pending.empty() ? "" : ",") + std::to_string(i);
-  }
+  std::string pending;  // the points a job must render: not cached already
+  for (size_t i = 0; i < plan.points.size(); ++i)
+    if (!cached_sweep_point(plan, i, dir))
+      pending += (pending.empty() ? "" : ",") + std::to_string(i);
   try {
-    SlurmJob ref{"reyes-sweep-reference",
-                 base + " --run-reference",
-                 "",
-                 {},
-                 false,
-                 dir + "/slurm/reference-%j.out",
-                 dir,
-                 a.sbatch_args,
-                 false};
-    const std::string ref_id = submit_slurm_job(ref);
+    const auto job = [&](const std::string& name, const std::string& args,
+                         const std::string& output) {
+      SlurmJob j;
+      j.name = name;
+      j.command = base + " " + args;
+      j.output = dir + "/slurm/" + output;
+      j.workdir = dir;
+      j.extra = a.sbatch_args;
+      return j;
+    };
+    const std::string ref_id =
+        submit_slurm_job(job("reyes-sweep-reference", "--run-reference", "reference-%j.out"));
     std::vector<std::string> before = {ref_id};
     if (!pending.empty()) {
-      SlurmJob points{"reyes-sweep-point",
-                      base + " --run-point \"$SLURM_ARRAY_TASK_ID\"",
-                      pending,
-                      {ref_id},
-                      false,
-                      dir + "/slurm/point-%a.out",
-                      dir,
-                      a.sbatch_args,
-                      false};
+      SlurmJob points =
+          job("reyes-sweep-point", "--run-point \"$SLURM_ARRAY_TASK_ID\"", "point-%a.out");
+      points.array = pending;
+      points.after = {ref_id};  // afterok: no point runs without its reference
       before = {submit_slurm_job(points)};
     }
     std::fprintf(stderr, "[sweep] submitted: reference job %s, %s\n", ref_id.c_str(),
                  pending.empty() ? "every point cached"
                                  : ("points array " + before[0] + " [" + pending + "]").c_str());
-    SlurmJob report{"reyes-sweep-report",
-                    base + " --assemble",
-                    "",
-                    before,
-                    true,
-                    dir + "/slurm/assemble-%j.out",
-                    dir,
-                    a.sbatch_args,
-                    a.wait};
+    SlurmJob report = job("reyes-sweep-report", "--assemble", "assemble-%j.out");
+    report.after = before;
+    report.after_any = true;  // assemble whatever became of the points: failures are listed
+    report.wait = a.wait;
     const std::string report_id = submit_slurm_job(report);
     if (!a.wait) {
       std::printf(

@@ -149,27 +149,25 @@ int submit_scenes_to_slurm(const VerifyArgs& a) {
   const std::string base = shell_quote(current_executable()) + " verify --report " +
                            shell_quote(dir) + " " + job_options(a);
   try {
-    const std::string array = submit_slurm_job({"reyes-verify-scene",
-                                                base + " --run-scene \"$SLURM_ARRAY_TASK_ID\"",
-                                                "0-" + std::to_string(a.scenes.size() - 1),
-                                                {},
-                                                false,
-                                                dir + "/slurm/scene-%a.out",
-                                                dir,
-                                                a.sbatch_args,
-                                                false});
+    SlurmJob scenes;
+    scenes.name = "reyes-verify-scene";
+    scenes.command = base + " --run-scene \"$SLURM_ARRAY_TASK_ID\"";
+    scenes.array = "0-" + std::to_string(a.scenes.size() - 1);
+    scenes.output = dir + "/slurm/scene-%a.out";
+    scenes.workdir = dir;
+    scenes.extra = a.sbatch_args;
+    const std::string array = submit_slurm_job(scenes);
     std::fprintf(stderr, "[verify] submitted %zu scenes as job array %s\n", a.scenes.size(),
                  array.c_str());
-    // The index job runs whatever the scenes' verdicts (a failing scene exits 2).
-    const std::string index = submit_slurm_job({"reyes-verify-index",
-                                                base + " --assemble-index",
-                                                "",
-                                                {array},
-                                                true,
-                                                dir + "/slurm/index-%j.out",
-                                                dir,
-                                                a.sbatch_args,
-                                                a.wait});
+    SlurmJob index_job = scenes;
+    index_job.name = "reyes-verify-index";
+    index_job.command = base + " --assemble-index";
+    index_job.array.clear();
+    index_job.output = dir + "/slurm/index-%j.out";
+    index_job.after = {array};
+    index_job.after_any = true;  // whatever the scenes' verdicts (a failing scene exits 2)
+    index_job.wait = a.wait;
+    const std::string index = submit_slurm_job(index_job);
     if (!a.wait) {
       std::printf("submitted; job %s writes %s/index.html when the scenes are done\n",
                   index.c_str(), dir.c_str());

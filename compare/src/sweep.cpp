@@ -381,6 +381,23 @@ void measure_point(const SweepPlan& plan, const Scene& point_scene, const Render
 
 }  // namespace
 
+bool cached_sweep_point(const SweepPlan& plan, size_t index, const std::string& dir,
+                        SweepPointResult* result) {
+  const std::string key = point_key(plan, plan.points.at(index));
+  std::ifstream in(fs::path(dir) / "points" / (key + ".json"));
+  if (!in) return false;
+  try {
+    SweepPointResult cached = point_from_json(nlohmann::json::parse(in));
+    // A failure is tried again (it may have been the machine); a result is kept.
+    if (cached.key != key || cached.status == "failed") return false;
+    cached.cached = true;
+    if (result) *result = cached;
+    return true;
+  } catch (const std::exception&) {
+    return false;  // an unreadable cache entry is rendered again
+  }
+}
+
 SweepPointResult run_sweep_point(const SweepPlan& plan, size_t index, const Scene& scene,
                                  const RenderSettings& base, const Image& reference,
                                  const SweepRenderer& render, const std::string& dir) {
@@ -393,21 +410,8 @@ SweepPointResult run_sweep_point(const SweepPlan& plan, size_t index, const Scen
   const fs::path points_dir = fs::path(dir) / "points";
   fs::create_directories(points_dir);
   const std::string stem = (points_dir / r.key).string();
-  {
-    std::ifstream in(stem + ".json");
-    if (in) {
-      try {
-        SweepPointResult cached = point_from_json(nlohmann::json::parse(in));
-        // A failure is tried again (it may have been the machine); a result is kept.
-        if (cached.key == r.key && cached.status != "failed") {
-          cached.cached = true;
-          return cached;
-        }
-      } catch (const std::exception&) {
-        // An unreadable cache entry is rendered again.
-      }
-    }
-  }
+  SweepPointResult cached;
+  if (cached_sweep_point(plan, index, dir, &cached)) return cached;
   Scene point_scene = scene;
   RenderSettings settings = base;
   settings.backend = r.point.backend;

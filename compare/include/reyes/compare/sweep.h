@@ -96,7 +96,12 @@ SweepPointResult point_from_json(const nlohmann::json& j);
 
 std::string point_key(const SweepPlan& plan, const SweepPoint& point);
 
-// Renders plan.points[index] (or loads it from DIR/points/ when its key is there and ok),
+// Whether DIR/points/ holds a result of plan.points[index] that a rerun keeps (its key, and not
+// "failed": failures are tried again); the result in `result` when so.
+bool cached_sweep_point(const SweepPlan& plan, size_t index, const std::string& dir,
+                        SweepPointResult* result = nullptr);
+
+// Renders plan.points[index] (or loads it from DIR/points/ when cached_sweep_point says so),
 // writes DIR/points/<key>.json, a thumbnail <key>.png and an error heatmap <key>.heat.png.
 // A render that throws, or an image with NaN/Inf, makes a "failed" result, never an exception.
 // `base` holds the command line's settings for the point's backend.
