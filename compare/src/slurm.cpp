@@ -69,9 +69,8 @@ std::string submit_slurm_job(const SlurmJob& job) {
   const bool numeric = !id.empty() && id.find_first_not_of("0123456789") == std::string::npos;
   if (!numeric) throw SlurmError("sbatch refused the job: " + (out.empty() ? "no output" : out));
   if (rc != 0)
-    throw SlurmJobExited("job " + id + " (" + job.name + ") exited with status " +
-                             std::to_string(rc),
-                         id, rc);
+    throw SlurmJobExited(
+        "job " + id + " (" + job.name + ") exited with status " + std::to_string(rc), id, rc);
   return id;
 }
 
