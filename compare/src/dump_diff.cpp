@@ -286,12 +286,27 @@ void diff_info(const FrameInfo& ia, const FrameInfo& ib, DumpDiffResult& r) {
   note(ia.rasterizer != ib.rasterizer, "rasterizer differs");
   note(ia.shading_rate != ib.shading_rate || ia.grid_size != ib.grid_size,
        "shading rate or grid size differs");
+  bool motion_differs = ia.motion.count != ib.motion.count;
+  for (int k = 0; k < ia.motion.count && !motion_differs; ++k)
+    motion_differs = ia.motion.time[k] != ib.motion.time[k];
+  note(motion_differs, "motion keys differ");
+  note(ia.camera.lens_radius != ib.camera.lens_radius ||
+           ia.camera.focal_distance != ib.camera.focal_distance,
+       "lens differs");
 }
 
 // Which grid of each dump belongs to each matched leaf, and how it compares.
 struct GridMatch {
   std::vector<char> differs_a, differs_b;  // 0 identical, 1 within tolerance, 2 beyond
 };
+
+// Component c of vertex v: which 0 is P, 1 is N, 2 + k is P at motion key k + 1.
+double vertex_value(const StageData& d, int which, size_t v, int c) {
+  if (which == 0) return d.P[v * 3 + size_t(c)];
+  if (which == 1) return d.N[v * 3 + size_t(c)];
+  const size_t vertices = d.P.size() / 3;
+  return d.P_later[(size_t(which - 2) * vertices + v) * 3 + size_t(c)];
+}
 
 // Grids of leaves present in both dumps: dice rates, P, N, u, v (ULPs) and Ci (tolerance).
 GridMatch diff_grids(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
@@ -333,20 +348,24 @@ GridMatch diff_grids(const StageData& a, const StageData& b, const DumpDiffOptio
       continue;
     }
     const size_t nverts = size_t(ha.nu + 1) * size_t(ha.nv + 1);
+    // P and N (key 0), then P at each later motion key both dumps have.
+    const int compared_keys = std::min(a.info.motion_slots(), b.info.motion_slots());
     for (size_t k = 0; k < nverts; ++k) {
       const size_t va = ha.vertex_offset + k, vb = hb.vertex_offset + k;
       ++g.vertices_compared;
       bool pd = false, nd = false, pov = false, nov = false, cd = false, cov = false;
       for (int c = 0; c < 3; ++c) {
-        for (int which = 0; which < 2; ++which) {
-          const double x = (which == 0 ? a.P : a.N)[va * 3 + size_t(c)];
-          const double y = (which == 0 ? b.P : b.N)[vb * 3 + size_t(c)];
+        // which: 0 P, 1 N, 2.. P at the later motion keys (compared like P).
+        for (int which = 0; which < 1 + compared_keys; ++which) {
+          const double x = vertex_value(a, which, va, c);
+          const double y = vertex_value(b, which, vb, c);
           if (x == y) continue;
           const double abs_err = std::fabs(x - y);
           // Relative to the vector's size (a component near 0 would exaggerate it).
-          const std::vector<double>& arr = which == 0 ? a.P : a.N;
-          const double mag = std::max({std::fabs(arr[va * 3]), std::fabs(arr[va * 3 + 1]),
-                                       std::fabs(arr[va * 3 + 2]), 1e-30});
+          const double mag =
+              std::max({std::fabs(vertex_value(a, which, va, 0)),
+                        std::fabs(vertex_value(a, which, va, 1)),
+                        std::fabs(vertex_value(a, which, va, 2)), 1e-30});
           const double rel = abs_err / mag;
           bool over;
           if (g.mixed_precision) {
@@ -354,10 +373,10 @@ GridMatch diff_grids(const StageData& a, const StageData& b, const DumpDiffOptio
           } else {
             const int64_t u = ulp_distance(x, y, as_float);
             over = u > opt.max_ulps;
-            (which == 0 ? g.max_p_ulps : g.max_n_ulps) =
-                std::max(which == 0 ? g.max_p_ulps : g.max_n_ulps, u);
+            (which != 1 ? g.max_p_ulps : g.max_n_ulps) =
+                std::max(which != 1 ? g.max_p_ulps : g.max_n_ulps, u);
           }
-          if (which == 0) {
+          if (which != 1) {
             pd = true;
             pov = pov || over;
             g.max_p_abs = std::max(g.max_p_abs, abs_err);

@@ -14,6 +14,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "oracle_internal.h"
 #include "reyes/core/dice.h"
@@ -33,11 +34,6 @@ double ms_since(Clock::time_point t0) {
 
 constexpr uint8_t kCategoryMask = 0x0f;
 constexpr uint8_t kCoveredFlag = 0x40;  // the rasterizer covered the sample (for the map)
-
-struct TriangleRef {
-  uint32_t grid, mp;
-  uint8_t tri;
-};
 
 // Raster vertices of every grid vertex, in the dump's precision.
 template <typename T>
@@ -70,22 +66,11 @@ void micropolygon_corners(const StageData& d, uint32_t grid, uint32_t mp, int co
   for (int q = 0; q < 4; ++q) corner[q] = int(h.vertex_offset + idx[q]);
 }
 
-// Triangle `tri` of a micropolygon exactly as rasterize_micropolygon sets it up.
-// Returns 0 when kept, 1 when degenerate, 2 when culled (Sides 1 back-facing).
-int micropolygon_triangle(const StageData& d, const std::vector<RasterPoint>& rp, uint32_t grid,
-                          uint32_t mp, int tri, EdgeTriangle& t, int vertex[3]) {
-  const GridHeader& h = d.grids[grid];
-  const bool sides_one = (h.flags & kGridSidesOne) != 0;
-  const bool flip = (h.flags & kGridFlipNormal) != 0;
-  int c[4];
-  micropolygon_corners(d, grid, mp, c);
-  int idx[3];
+int corner_triangle(const RasterPoint corner[4], bool sides_one, bool flip, int tri,
+                    EdgeTriangle& t, int idx[3]) {
   triangle_corners(tri, flip, idx);  // the rasterizer's winding (rasterize.h)
   FixedPoint2 p[3];
-  for (int k = 0; k < 3; ++k) {
-    vertex[k] = c[idx[k]];
-    p[k] = {rp[size_t(vertex[k])].x, rp[size_t(vertex[k])].y};
-  }
+  for (int k = 0; k < 3; ++k) p[k] = {corner[idx[k]].x, corner[idx[k]].y};
   const int64_t area = edge_function(p[0], p[1], p[2].x, p[2].y);
   if (area == 0) return 1;
   if (area < 0 && sides_one) return 2;
@@ -93,13 +78,120 @@ int micropolygon_triangle(const StageData& d, const std::vector<RasterPoint>& rp
   return 0;
 }
 
-bool micropolygon_valid(const StageData& d, const std::vector<RasterPoint>& rp, uint32_t grid,
-                        uint32_t mp) {
+namespace {
+
+// The micropolygon's corners at every key, in T.
+template <int K, typename T>
+void key_corners(const StageData& d, uint32_t grid, uint32_t mp, Vec3<T> (&P)[4][K]) {
+  const GridHeader& h = d.grids[grid];
+  uint32_t idx[4];
+  micropolygon_corner_indices(h.nu, mp, idx);
+  const size_t vertices = d.P.size() / 3;
+  for (int q = 0; q < 4; ++q)
+    for (int k = 0; k < K; ++k) {
+      const size_t vi = h.vertex_offset + idx[q];
+      const double* src =
+          k == 0 ? &d.P[vi * 3] : &d.P_later[(size_t(k - 1) * vertices + vi) * 3];
+      P[q][k] = Vec3<T>(T(src[0]), T(src[1]), T(src[2]));
+    }
+}
+
+template <int K, typename T>
+void moving_corner_points(const StageData& d, uint32_t grid, uint32_t mp, const SampleView& v,
+                          RasterPoint out[4]) {
+  Vec3<T> P[4][K];
+  key_corners<K>(d, grid, mp, P);
+  RasterVertex<T> c[4];
+  moving_corners<K>(d.info.camera.as<T>(), d.info.motion, P, v.tl, c);
+  for (int q = 0; q < 4; ++q) out[q] = {c[q].p.x, c[q].p.y, double(c[q].z), c[q].valid};
+}
+
+// Whether the moving rasterizer sampled the micropolygon at all (moving_region).
+template <int K, typename T>
+bool moving_valid(const StageData& d, uint32_t grid, uint32_t mp) {
+  Vec3<T> P[4][K];
+  key_corners<K>(d, grid, mp, P);
+  T x0, y0, x1, y1;
+  return moving_region<K>(d.info.camera.as<T>(), P, x0, y0, x1, y1);
+}
+
+// Calls fn.template operator()<K>() with the dump's compiled key count.
+template <typename Fn>
+auto with_slots(const StageData& d, Fn&& fn) {
+  switch (d.info.motion_slots()) {
+    case 1:
+      return fn(std::integral_constant<int, 1>());
+    case 2:
+      return fn(std::integral_constant<int, 2>());
+    default:
+      return fn(std::integral_constant<int, 4>());
+  }
+}
+
+}  // namespace
+
+CornerSource::CornerSource(const StageData& d)
+    : d_(d),
+      moving_(d.info.motion.count > 1 || d.info.camera.has_lens()),
+      is_float_(d.info.precision != "double") {
+  target_.width = d.info.width;
+  target_.height = d.info.height;
+  target_.sampler = d.info.sampler;
+  target_.near_clip = float(d.info.camera.near_clip);
+  target_.far_clip = float(std::fmin(d.info.camera.far_clip, 3.0e38));
+  target_.rasterizer = d.info.rasterizer;
+  if (!moving_) {
+    points_ = dump_raster_points(d);
+    return;
+  }
+  const uint64_t n = time_lens_count(d.info.sampler, d.info.width, d.info.height);
+  time_lens_.resize(size_t(n) * 3);
+  tbb::parallel_for(uint64_t(0), n, [&](uint64_t i) {
+    const SampleTimeLens e = time_lens_entry(d.info.sampler, d.info.width, i);
+    time_lens_[size_t(i) * 3] = e.time;
+    time_lens_[size_t(i) * 3 + 1] = e.lens_x;
+    time_lens_[size_t(i) * 3 + 2] = e.lens_y;
+  });
+  target_.time_lens = time_lens_.data();
+}
+
+bool CornerSource::micropolygon_valid(uint32_t grid, uint32_t mp) const {
+  if (moving_)
+    return with_slots(d_, [&](auto k) {
+      return is_float_ ? moving_valid<decltype(k)::value, float>(d_, grid, mp)
+                       : moving_valid<decltype(k)::value, double>(d_, grid, mp);
+    });
   int c[4];
-  micropolygon_corners(d, grid, mp, c);
+  micropolygon_corners(d_, grid, mp, c);
   for (int k = 0; k < 4; ++k)
-    if (!rp[size_t(c[k])].valid) return false;
+    if (!points_[size_t(c[k])].valid) return false;
   return true;
+}
+
+void CornerSource::corners(uint32_t grid, uint32_t mp, const SampleView& v,
+                           RasterPoint out[4]) const {
+  if (moving_) {
+    with_slots(d_, [&](auto k) {
+      if (is_float_)
+        moving_corner_points<decltype(k)::value, float>(d_, grid, mp, v, out);
+      else
+        moving_corner_points<decltype(k)::value, double>(d_, grid, mp, v, out);
+    });
+    return;
+  }
+  int c[4];
+  micropolygon_corners(d_, grid, mp, c);
+  for (int q = 0; q < 4; ++q) out[q] = points_[size_t(c[q])];
+}
+
+SampleView CornerSource::view(int px, int py, int s) const {
+  SampleView v;
+  v.px = px, v.py = py, v.s = s;
+  int32_t sx, sy;
+  sample_position(d_.info.sampler, px, py, s, sx, sy);
+  v.sx = sx, v.sy = sy;
+  v.tl = moving_ ? sample_time_lens(target_, px, py, s) : SampleTimeLens{0, 0, 0};
+  return v;
 }
 
 // Distance in fixed-point units from (sx, sy) to the nearest edge line of t, and whether it is
@@ -159,30 +251,43 @@ namespace {
 
 struct Classifier {
   const StageData& d;
-  const std::vector<RasterPoint>& rp;
-  const std::vector<TriangleRef>& tris;
+  const CornerSource& corners;
   const std::vector<uint32_t>& grid_leaf_hash;
   const OracleOptions& opt;
   bool is_float;
   float near_clip, far_clip;
 
+  // Triangle `tri` of micropolygon (grid, mp) as the rasterizer set it up for this sample, and
+  // its vertices' depths; false when it was not kept.
+  bool triangle(uint32_t grid, uint32_t mp, int tri, const SampleView& v, EdgeTriangle& t,
+                double z[3]) const {
+    const GridHeader& h = d.grids[grid];
+    RasterPoint c[4];
+    corners.corners(grid, mp, v, c);
+    if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) return false;
+    int idx[3];
+    if (corner_triangle(c, (h.flags & kGridSidesOne) != 0, (h.flags & kGridFlipNormal) != 0, tri,
+                        t, idx) != 0)
+      return false;
+    for (int k = 0; k < 3; ++k) z[k] = c[idx[k]].z;
+    return true;
+  }
+
   // Exact key of triangle (grid, mp, tri) at the sample, as the rasterizer computes it;
   // false when the triangle does not own the sample or the depth is clipped.
-  bool exact_key(uint32_t grid, uint32_t mp, int tri, int64_t sx, int64_t sy, uint64_t& key) const {
+  bool exact_key(uint32_t grid, uint32_t mp, int tri, const SampleView& v, uint64_t& key) const {
     EdgeTriangle t;
-    int v[3];
-    if (micropolygon_triangle(d, rp, grid, mp, tri, t, v) != 0) return false;
-    if (sx < t.min_x || sx > t.max_x || sy < t.min_y || sy > t.max_y) return false;
+    double zv[3];
+    if (!triangle(grid, mp, tri, v, t, zv)) return false;
+    if (v.sx < t.min_x || v.sx > t.max_x || v.sy < t.min_y || v.sy > t.max_y) return false;
     int64_t e[3];
-    if (!triangle_covers(t, sx, sy, e)) return false;
+    if (!triangle_covers(t, v.sx, v.sy, e)) return false;
     float z;
     if (is_float) {
-      const float z3[3] = {float(rp[size_t(v[0])].z), float(rp[size_t(v[1])].z),
-                           float(rp[size_t(v[2])].z)};
+      const float z3[3] = {float(zv[0]), float(zv[1]), float(zv[2])};
       z = interpolate(t, e, z3);
     } else {
-      const double z3[3] = {rp[size_t(v[0])].z, rp[size_t(v[1])].z, rp[size_t(v[2])].z};
-      const double zd = interpolate(t, e, z3);
+      const double zd = interpolate(t, e, zv);
       if (zd < double(near_clip) || zd > double(far_clip)) return false;
       z = float(zd);
     }
@@ -191,112 +296,28 @@ struct Classifier {
     return true;
   }
 
-  bool mp_owns(uint32_t grid, uint32_t mp, int64_t sx, int64_t sy) const {
+  bool mp_owns(uint32_t grid, uint32_t mp, const SampleView& v) const {
     uint64_t k;
-    return exact_key(grid, mp, 0, sx, sy, k) || exact_key(grid, mp, 1, sx, sy, k);
+    return exact_key(grid, mp, 0, v, k) || exact_key(grid, mp, 1, v, k);
   }
 
-  // Nearest edge of an involved triangle; both triangles of the rasterizer's micropolygon.
-  void band_of_mp(uint32_t grid, uint32_t mp, int64_t sx, int64_t sy, double& dist,
-                  bool& in_band) const {
-    for (int tri = 0; tri < 2; ++tri) {
-      EdgeTriangle t;
-      int v[3];
-      if (micropolygon_triangle(d, rp, grid, mp, tri, t, v) != 0) continue;
-      bool b;
-      dist = std::min(dist, edge_distance(t, sx, sy, opt.edge_band_units, b));
-      in_band = in_band || b;
-    }
-  }
-  void band_of_tri(uint32_t grid, uint32_t mp, int tri, int64_t sx, int64_t sy, double& dist,
+  void band_of_tri(uint32_t grid, uint32_t mp, int tri, const SampleView& v, double& dist,
                    bool& in_band) const {
     EdgeTriangle t;
-    int v[3];
-    if (micropolygon_triangle(d, rp, grid, mp, tri, t, v) != 0) return;
+    double z[3];
+    if (!triangle(grid, mp, tri, v, t, z)) return;
     bool b;
-    dist = std::min(dist, edge_distance(t, sx, sy, opt.edge_band_units, b));
+    dist = std::min(dist, edge_distance(t, v.sx, v.sy, opt.edge_band_units, b));
     in_band = in_band || b;
   }
+  // Nearest edge of an involved triangle; both triangles of the rasterizer's micropolygon.
+  void band_of_mp(uint32_t grid, uint32_t mp, const SampleView& v, double& dist,
+                  bool& in_band) const {
+    for (int tri = 0; tri < 2; ++tri) band_of_tri(grid, mp, tri, v, dist, in_band);
+  }
 };
 
-// The dump's micropolygons as the rasterizer saw them: raster vertices, the kept triangles
-// (guard band, zero-area and Sides-1 back-facing ones skipped and counted) and their indices.
-struct OracleGeometry {
-  std::vector<RasterPoint> rp;
-  std::vector<uint32_t> grid_leaf_hash;
-  std::vector<TriangleRef> tris;
-  std::vector<uint32_t> index;  // 3 per triangle, into rp
-};
-
-OracleGeometry collect_triangles(const StageData& d, OracleResult& res) {
-  OracleGeometry g;
-  g.rp = dump_raster_points(d);
-  g.grid_leaf_hash.resize(d.grids.size());
-  for (uint32_t gi = 0; gi < d.grids.size(); ++gi) {
-    const GridHeader& h = d.grids[gi];
-    const LeafRecord& leaf = d.leaves[h.leaf_index];
-    g.grid_leaf_hash[gi] = leaf_hash(leaf.prim_id, leaf.u0, leaf.u1, leaf.v0, leaf.v1);
-    const uint32_t mps = grid_micropolygon_count(h.nu, h.nv);
-    res.micropolygons += mps;
-    for (uint32_t m = 0; m < mps; ++m) {
-      if (!micropolygon_valid(d, g.rp, gi, m)) {
-        ++res.skipped_guard_band;
-        continue;
-      }
-      for (int tri = 0; tri < 2; ++tri) {
-        EdgeTriangle t;
-        int v[3];
-        const int r = micropolygon_triangle(d, g.rp, gi, m, tri, t, v);
-        if (r == 1) {
-          ++res.degenerate;
-          continue;
-        }
-        if (r == 2) {
-          ++res.culled_backfacing;
-          continue;
-        }
-        g.tris.push_back({gi, m, uint8_t(tri)});
-        for (int k = 0; k < 3; ++k) g.index.push_back(uint32_t(v[k]));
-      }
-    }
-  }
-  res.triangles = g.tris.size();
-  return g;
-}
-
-// An Embree scene (robust, high quality) of the triangles in raster space, one vertex buffer per
-// motion key.
-RTCScene build_embree_scene(RTCDevice device, const OracleGeometry& g, int motion_keys) {
-  RTCScene scene = rtcNewScene(device);
-  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
-  if (!g.tris.empty()) {
-    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
-    rtcSetGeometryTimeStepCount(geom, unsigned(motion_keys));
-    for (int key = 0; key < motion_keys; ++key) {
-      float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX,
-                                                              unsigned(key), RTC_FORMAT_FLOAT3,
-                                                              3 * sizeof(float), g.rp.size()));
-      for (size_t i = 0; i < g.rp.size(); ++i) {
-        // Exact for |X| < 2^24 fixed-point units (65536 px); see docs/verification.md.
-        const RasterPoint& p = g.rp[i];
-        vb[i * 3 + 0] = p.valid ? float(double(p.x) / kSubpixel) : 0.0f;
-        vb[i * 3 + 1] = p.valid ? float(double(p.y) / kSubpixel) : 0.0f;
-        vb[i * 3 + 2] = p.valid ? float(p.z) : 0.0f;
-      }
-    }
-    uint32_t* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), g.tris.size()));
-    std::copy(g.index.begin(), g.index.end(), ib);
-    rtcCommitGeometry(geom);
-    rtcAttachGeometry(scene, geom);
-    rtcReleaseGeometry(geom);
-  }
-  rtcCommitScene(scene);
-  return scene;
-}
-
+// The dump's micropolygons as the rasterizer saw them.
 // One thread's tallies.
 struct OracleTally {
   std::array<uint64_t, kOracleCategoryCount> count{}, band{}, viol{};
@@ -305,18 +326,136 @@ struct OracleTally {
   std::vector<OracleExample> examples;
 };
 
-// What Embree found for one sample's ray.
-struct EmbreeHit {
-  bool hit;
-  float depth;
-  TriangleRef tri;
+// The dump's micropolygons as the rasterizer saw them: the kept triangles and their vertex
+// indices (into the dump's vertices). A static frame skips and counts guard-band, zero-area and
+// Sides-1 back-facing triangles once (raster-space geometry); a moving one keeps every triangle
+// of every sampled micropolygon (orientation and area change per sample; the tracer decides).
+OracleGeometry collect_triangles(const StageData& d, const CornerSource& cs, OracleResult& res) {
+  OracleGeometry g;
+  g.grid_leaf_hash.resize(d.grids.size());
+  const SampleView any{0, 0, 0, 0, 0, {0, 0, 0}};
+  for (uint32_t gi = 0; gi < d.grids.size(); ++gi) {
+    const GridHeader& h = d.grids[gi];
+    const LeafRecord& leaf = d.leaves[h.leaf_index];
+    g.grid_leaf_hash[gi] = leaf_hash(leaf.prim_id, leaf.u0, leaf.u1, leaf.v0, leaf.v1);
+    const uint32_t mps = grid_micropolygon_count(h.nu, h.nv);
+    res.micropolygons += mps;
+    const bool sides_one = (h.flags & kGridSidesOne) != 0, flip = (h.flags & kGridFlipNormal) != 0;
+    for (uint32_t m = 0; m < mps; ++m) {
+      if (!cs.micropolygon_valid(gi, m)) {
+        ++res.skipped_guard_band;
+        continue;
+      }
+      int c[4];
+      micropolygon_corners(d, gi, m, c);
+      RasterPoint rc[4];
+      if (!cs.moving()) cs.corners(gi, m, any, rc);
+      for (int tri = 0; tri < 2; ++tri) {
+        int idx[3];
+        if (cs.moving()) {
+          triangle_corners(tri, flip, idx);
+        } else {
+          EdgeTriangle t;
+          const int r = corner_triangle(rc, sides_one, flip, tri, t, idx);
+          if (r == 1) {
+            ++res.degenerate;
+            continue;
+          }
+          if (r == 2) {
+            ++res.culled_backfacing;
+            continue;
+          }
+        }
+        g.tris.push_back({gi, m, uint8_t(tri)});
+        for (int k = 0; k < 3; ++k) g.index.push_back(uint32_t(c[idx[k]]));
+      }
+    }
+  }
+  res.triangles = g.tris.size();
+  return g;
+}
+
+// Static frames: an Embree scene (robust, high quality) of the triangles in raster space: each
+// vertex at (X/256, Y/256, z) with X, Y the fixed-point values the rasterizer used, so Embree
+// sees the very triangles the rasterizer saw; rays along +z from each sample.
+class StaticTracer {
+ public:
+  StaticTracer(RTCDevice device, const CornerSource& cs, const OracleGeometry& g)
+      : tris_(g.tris), near_(cs.target().near_clip), far_(cs.target().far_clip) {
+    scene_ = rtcNewScene(device);
+    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+    const std::vector<RasterPoint>& rp = cs.static_points();
+    if (!g.tris.empty()) {
+      RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
+      float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
+          geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), rp.size()));
+      for (size_t i = 0; i < rp.size(); ++i) {
+        // Exact for |X| < 2^24 fixed-point units (65536 px); see docs/verification.md.
+        const RasterPoint& p = rp[i];
+        vb[i * 3 + 0] = p.valid ? float(double(p.x) / kSubpixel) : 0.0f;
+        vb[i * 3 + 1] = p.valid ? float(double(p.y) / kSubpixel) : 0.0f;
+        vb[i * 3 + 2] = p.valid ? float(p.z) : 0.0f;
+      }
+      uint32_t* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+          geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), g.tris.size()));
+      std::copy(g.index.begin(), g.index.end(), ib);
+      rtcCommitGeometry(geom);
+      rtcAttachGeometry(scene_, geom);
+      rtcReleaseGeometry(geom);
+    }
+    rtcCommitScene(scene_);
+  }
+  ~StaticTracer() { rtcReleaseScene(scene_); }
+  StaticTracer(const StaticTracer&) = delete;
+  StaticTracer& operator=(const StaticTracer&) = delete;
+
+  void trace(const SampleView* v, int n, EmbreeHit* out) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[16];
+    for (int k = 0; k < 16; ++k) {
+      valid[k] = k < n ? -1 : 0;
+      const SampleView& s = v[k < n ? k : 0];
+      rh.ray.org_x[k] = float(s.sx) / float(kSubpixel);
+      rh.ray.org_y[k] = float(s.sy) / float(kSubpixel);
+      rh.ray.org_z[k] = 0.0f;
+      rh.ray.dir_x[k] = 0.0f;
+      rh.ray.dir_y[k] = 0.0f;
+      rh.ray.dir_z[k] = 1.0f;
+      rh.ray.tnear[k] = near_;
+      rh.ray.tfar[k] = far_;
+      rh.ray.time[k] = 0.0f;
+      rh.ray.mask[k] = ~0u;
+      rh.ray.flags[k] = 0;
+      rh.ray.id[k] = unsigned(k);
+      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, scene_, &ctx, &rh);
+    for (int k = 0; k < n; ++k) {
+      out[k] = EmbreeHit{rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID, 0.0f, {~0u, ~0u, 0}};
+      if (!out[k].hit) continue;
+      out[k].depth = rh.ray.tfar[k];
+      out[k].tri = tris_[rh.hit.primID[k]];
+    }
+  }
+
+ private:
+  RTCScene scene_;
+  const std::vector<TriangleRef>& tris_;
+  float near_, far_;
 };
 
-// Classifies sample `si` (pixel px, py, index s, fixed-point position sx, sy): the rasterizer's
-// record against Embree's hit, the exact fill rule for every winner and in the edge band.
-void classify_sample(const Classifier& cl, const StageData& d, const OracleOptions& opt, size_t si,
-                     int px, int py, int s, int64_t sx, int64_t sy, const EmbreeHit& e,
-                     OracleTally& L, uint8_t* flags) {
+// Classifies one sample: the rasterizer's record against Embree's hit, the exact fill rule for
+// every winner and in the edge band.
+void classify_sample(const Classifier& cl, const StageData& d, const OracleOptions& opt,
+                     size_t si, const SampleView& v, const EmbreeHit& e, OracleTally& L,
+                     uint8_t* flags) {
   const SampleDumpRecord& smp = d.samples[si];
   const bool r_hit = smp.key != kEmptyKey;
   const bool r_ok = r_hit && smp.grid < d.grids.size() &&
@@ -340,7 +479,7 @@ void classify_sample(const Classifier& cl, const StageData& d, const OracleOptio
     if (cat == OracleCategory::kAgree) L.max_agree = std::max(L.max_agree, rel);
   }
   // Every rasterizer winner must own its sample under the exact fill rule.
-  const bool illegal = r_hit && (!r_ok || !cl.mp_owns(smp.grid, smp.mp, sx, sy));
+  const bool illegal = r_hit && (!r_ok || !cl.mp_owns(smp.grid, smp.mp, v));
   if (illegal) {
     ++L.illegal;
     if (cat == OracleCategory::kAgree || cat == OracleCategory::kDepthTie)
@@ -349,15 +488,14 @@ void classify_sample(const Classifier& cl, const StageData& d, const OracleOptio
   bool in_band = false, violation = illegal;
   double dist = 1e300;
   if (cat != OracleCategory::kAgree) {
-    if (r_ok) cl.band_of_mp(smp.grid, smp.mp, sx, sy, dist, in_band);
-    if (e.hit) cl.band_of_tri(e.tri.grid, e.tri.mp, e.tri.tri, sx, sy, dist, in_band);
+    if (r_ok) cl.band_of_mp(smp.grid, smp.mp, v, dist, in_band);
+    if (e.hit) cl.band_of_tri(e.tri.grid, e.tri.mp, e.tri.tri, v, dist, in_band);
     if (in_band && e.hit && !violation &&
         (cat == OracleCategory::kHole || cat == OracleCategory::kWrongWinner ||
          cat == OracleCategory::kDepthTie)) {
       // Does the triangle Embree hit own the sample exactly, with a smaller key?
       uint64_t k2;
-      if (cl.exact_key(e.tri.grid, e.tri.mp, e.tri.tri, sx, sy, k2) && k2 < smp.key)
-        violation = true;
+      if (cl.exact_key(e.tri.grid, e.tri.mp, e.tri.tri, v, k2) && k2 < smp.key) violation = true;
     }
   }
   L.count[size_t(cat)]++;
@@ -373,9 +511,9 @@ void classify_sample(const Classifier& cl, const StageData& d, const OracleOptio
   if (have >= opt.max_examples) return;
   OracleExample ex{};
   ex.sample = si;
-  ex.px = px;
-  ex.py = py;
-  ex.s = s;
+  ex.px = v.px;
+  ex.py = v.py;
+  ex.s = v.s;
   ex.category = cat;
   ex.edge_band = in_band;
   ex.rule_violation = violation;
@@ -416,6 +554,38 @@ void merge_tallies(const tbb::enumerable_thread_specific<OracleTally>& tallies,
   res.examples.swap(kept);
 }
 
+// Traces every sample (rows in parallel, packets of 16 consecutive samples of a row) and
+// classifies it.
+template <typename Tracer>
+void trace_and_classify(const StageData& d, const CornerSource& cs, const Tracer& tracer,
+                        const Classifier& cl, const OracleOptions& opt, OracleResult& res,
+                        tbb::enumerable_thread_specific<OracleTally>& tallies) {
+  const int spp = res.spp;
+  const size_t row_samples = size_t(d.info.width) * size_t(spp);
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, d.info.height), [&](const tbb::blocked_range<int>& rows) {
+        OracleTally& L = tallies.local();
+        SampleView views[16];
+        EmbreeHit hits[16];
+        for (int py = rows.begin(); py != rows.end(); ++py) {
+          const size_t row0 = size_t(py) * row_samples;
+          for (size_t c0 = 0; c0 < row_samples; c0 += 16) {
+            const int n = int(std::min<size_t>(16, row_samples - c0));
+            for (int k = 0; k < n; ++k) {
+              const size_t local = c0 + size_t(k);
+              views[k] = cs.view(int(local / size_t(spp)), py, int(local % size_t(spp)));
+            }
+            tracer.trace(views, n, hits);
+            for (int k = 0; k < n; ++k) {
+              const size_t si = row0 + c0 + size_t(k);
+              classify_sample(cl, d, opt, si, views[k], hits[k], L,
+                              opt.keep_sample_categories ? &res.sample_flags[si] : nullptr);
+            }
+          }
+        }
+      });
+}
+
 }  // namespace
 
 OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
@@ -426,6 +596,7 @@ OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
   res.height = info.height;
   res.spp = info.sampler.spp();
   res.samples = d.samples.size();
+  res.motion_keys = info.motion.count;
   if (info.rasterizer == Rasterizer::kNearest) {
     res.applicable = false;
     res.note =
@@ -433,68 +604,30 @@ OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
         "bounding-box rasterizer only";
     return res;
   }
-  const float near_clip = float(info.camera.near_clip);
-  const float far_clip = float(std::fmin(info.camera.far_clip, 3.0e38));
-
-  OracleGeometry g = collect_triangles(d, res);
+  const CornerSource cs(d);
+  res.moving = cs.moving();
+  OracleGeometry g = collect_triangles(d, cs, res);
   const auto t_build = Clock::now();
   RTCDevice device = rtcNewDevice(nullptr);
   if (!device) throw std::runtime_error("oracle: cannot create an Embree device");
-  RTCScene scene = build_embree_scene(device, g, res.motion_keys);
-  res.build_ms = ms_since(t_build);
-  std::vector<uint32_t>().swap(g.index);
-
-  const Classifier cl{d,         g.rp,    g.tris, g.grid_leaf_hash, opt, info.precision != "double",
-                      near_clip, far_clip};
+  const Classifier cl{d,   cs, g.grid_leaf_hash, opt, info.precision != "double",
+                      cs.target().near_clip, cs.target().far_clip};
   if (opt.keep_sample_categories) res.sample_flags.assign(d.samples.size(), 0);
   tbb::enumerable_thread_specific<OracleTally> tallies;
-  const int spp = res.spp;
-  const size_t row_samples = size_t(info.width) * size_t(spp);
-  const auto t_trace = Clock::now();
-  // Rows in parallel; rays in packets of 16 consecutive samples of a row.
-  tbb::parallel_for(
-      tbb::blocked_range<int>(0, info.height), [&](const tbb::blocked_range<int>& rows) {
-        OracleTally& L = tallies.local();
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
-        ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-        alignas(64) RTCRayHit16 rh;
-        alignas(64) int valid[16];
-        int32_t sxs[16], sys[16];
-        for (int py = rows.begin(); py != rows.end(); ++py) {
-          const size_t row0 = size_t(py) * row_samples;
-          for (size_t c0 = 0; c0 < row_samples; c0 += 16) {
-            const int n = int(std::min<size_t>(16, row_samples - c0));
-            for (int k = 0; k < 16; ++k) {
-              valid[k] = k < n ? -1 : 0;
-              const size_t local = c0 + size_t(k < n ? k : 0);
-              const int px = int(local / size_t(spp)), s = int(local % size_t(spp));
-              const SampleRecord sr = make_sample(info.sampler, px, py, s);
-              sxs[k] = sr.x;
-              sys[k] = sr.y;
-              oracle_detail::set_sample_ray(rh, k, sr, near_clip, far_clip);
-              rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-              rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
-              rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-            }
-            rtcIntersect16(valid, scene, &ctx, &rh);
-            for (int k = 0; k < n; ++k) {
-              const size_t local = c0 + size_t(k), si = row0 + local;
-              EmbreeHit e{rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID, 0.0f, {~0u, ~0u, 0}};
-              if (e.hit) {
-                e.depth = rh.ray.tfar[k];
-                e.tri = g.tris[rh.hit.primID[k]];
-              }
-              classify_sample(cl, d, opt, si, int(local / size_t(spp)), py,
-                              int(local % size_t(spp)), sxs[k], sys[k], e, L,
-                              opt.keep_sample_categories ? &res.sample_flags[si] : nullptr);
-            }
-          }
-        }
-      });
-  res.trace_ms = ms_since(t_trace);
+  if (cs.moving()) {
+    const MovingTracer tracer(device, d, cs, g);
+    res.build_ms = ms_since(t_build);
+    const auto t_trace = Clock::now();
+    trace_and_classify(d, cs, tracer, cl, opt, res, tallies);
+    res.trace_ms = ms_since(t_trace);
+  } else {
+    const StaticTracer tracer(device, cs, g);
+    res.build_ms = ms_since(t_build);
+    const auto t_trace = Clock::now();
+    trace_and_classify(d, cs, tracer, cl, opt, res, tallies);
+    res.trace_ms = ms_since(t_trace);
+  }
   merge_tallies(tallies, opt, res);
-  rtcReleaseScene(scene);
   rtcReleaseDevice(device);
   res.total_ms = ms_since(t_start);
   return res;

@@ -349,7 +349,9 @@ Report run_verify(const Scene& scene, const VerifyOptions& opt, const VerifyRend
   render_backends(run);
   for (const auto& [b, f] : run.frames) {
     run.rep.checks.push_back(oracle_check(run, b, f));
-    if (opt.physical) run.rep.checks.push_back(physical_check(run, b, f));
+    // The physical check traces the scene's patches at rest, with pinhole rays.
+    const bool moving = f.stages.info.motion.count > 1 || f.stages.info.camera.has_lens();
+    if (opt.physical && !moving) run.rep.checks.push_back(physical_check(run, b, f));
   }
   if (run.frames.count("cpu") && run.frames.count("gpu"))
     run.rep.checks.push_back(dump_diff_check(run));

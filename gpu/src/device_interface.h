@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "reyes/core/motion.h"
 #include "reyes/core/rasterize.h"
 #include "reyes/core/records.h"
 #include "reyes/core/shading.h"
@@ -35,11 +36,16 @@ struct FrameParams {
   int light_count;
   int moments;       // add the moment channels
   int keep_winners;  // record (grid slot, mp) per sample in the resolve pass
+  // Motion and lens (frame_motion): the keys over the shutter, the compiled key count K, and
+  // whether each sample sees the micropolygons at its own time and lens position.
+  MotionKeys motion;
+  int motion_slots;
+  int moving;
 };
 
 struct HostScene {
   FrameParams params;
-  std::vector<BezierPatch<float>> patches;
+  std::vector<BezierPatch<float>> patches;  // K per primitive (motion_slots), prim-major
   std::vector<PrimInfo> prims;
   std::vector<Material> materials;
   std::vector<Light> lights;
@@ -72,6 +78,7 @@ enum Counter : int {
   kMicropolygons,  // of sampled grids
   kOutsideGuardBand,
   kSamplesTested,
+  kSamplesHit,  // tests that covered (sample-test efficiency = hit / tested)
   kSamplesCovered,
   kMaxSplitDepth,
   kLeaves,       // leaf records appended
@@ -124,6 +131,7 @@ struct FrameResult {
   std::vector<LeafRecord> leaves;
   std::vector<GridRecord> grids;
   std::vector<float> P, N, u, v, Ci;  // 3 per vertex for P, N, Ci
+  std::vector<float> P_later;         // keys 1..K-1, key-major, 3 per vertex
   std::vector<uint64_t> keys;
   std::vector<float> color;  // 3 per sample
   std::vector<uint32_t> winner_slot, winner_mp;

@@ -41,6 +41,9 @@ void copy_stage_data(const Scene& scene, const RenderSettings& settings,
       sd.N[i * 3 + c] = double(grids.N[i][c]);
       sd.Ci[i * 3 + c] = float(grids.Ci[i][c]);
     }
+  sd.P_later.resize(grids.P_later.size() * 3);
+  for (size_t i = 0; i < grids.P_later.size(); ++i)
+    for (int c = 0; c < 3; ++c) sd.P_later[i * 3 + c] = double(grids.P_later[i][c]);
   sd.u = grids.u;
   sd.v = grids.v;
   const size_t ns = buffers.keys.size();
@@ -54,8 +57,9 @@ void copy_stage_data(const Scene& scene, const RenderSettings& settings,
   }
 }
 
-template <typename T>
-FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
+template <typename T, int K>
+FrameOutput render_keyed(const Scene& scene, const RenderSettings& settings,
+                         const FrameMotion& motion) {
   FrameOutput out;
   RenderStats& stats = out.stats;
   auto progress = [&](const char* stage, double f) {
@@ -67,14 +71,14 @@ FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
 
   progress("bound/split", 0);
   auto t0 = Clock::now();
-  detail::SplitResult<T> split =
-      detail::bound_and_split(scene, split_params_for<T>(options), stats);
+  detail::SplitResult<T, K> split =
+      detail::bound_and_split<T, K>(scene, motion, split_params_for<T>(options), stats);
   stats.stage_ms["bound_split"] = ms_since(t0);
 
   progress("dice", 0.1);
   t0 = Clock::now();
   detail::GridSet<T> grids = detail::dice_grids(scene, split);
-  detail::cull_backfacing_grids(camera, grids, split.leaves, stats);
+  if (!motion.sampled_3d()) detail::cull_backfacing_grids(camera, grids, split.leaves, stats);
   stats.stage_ms["dice"] = ms_since(t0);
   stats.grids = grids.headers.size();
   stats.vertices = grids.P.size();
@@ -90,8 +94,14 @@ FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
   RasterTarget target = raster_target_for(scene, settings);
   std::vector<int32_t> sample_xy = sample_table(target.width, target.height, target.sampler);
   target.sample_xy = sample_xy.data();
+  std::vector<float> time_lens;
+  if (motion.sampled_3d()) {
+    time_lens = time_lens_table(target.width, target.height, target.sampler);
+    target.time_lens = time_lens.data();
+  }
   detail::SampleBuffers buffers;
-  detail::sample_grids(target, camera, grids, settings.keep_stage_data, buffers, stats);
+  detail::sample_grids(target, camera, motion.keys, motion.sampled_3d(), grids,
+                       settings.keep_stage_data, buffers, stats);
   stats.stage_ms["sample"] = ms_since(t0);
   if (settings.keep_stage_data) copy_stage_data(scene, settings, split.leaves, grids, buffers, out);
 
@@ -111,6 +121,20 @@ FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
   stats.peak_rss_bytes = peak_rss_bytes();
   progress("done", 1.0);
   return out;
+}
+
+template <typename T>
+FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
+  check_frame_settings(scene, settings);
+  const FrameMotion motion = frame_motion(scene);
+  switch (motion.slots()) {
+    case 1:
+      return render_keyed<T, 1>(scene, settings, motion);
+    case 2:
+      return render_keyed<T, 2>(scene, settings, motion);
+    default:
+      return render_keyed<T, 4>(scene, settings, motion);
+  }
 }
 
 }  // namespace

@@ -8,15 +8,16 @@
 
 namespace reyes::detail {
 
-template <typename T>
-GridSet<T> dice_grids(const Scene& scene, const SplitResult<T>& split) {
+template <typename T, int K>
+GridSet<T> dice_grids(const Scene& scene, const SplitResult<T, K>& split) {
   GridSet<T> g;
+  g.keys = K;
   const size_t n = split.diced.size();
   g.headers.resize(n);
   g.leaf_hash.resize(n);
   uint32_t offset = 0;
   for (size_t k = 0; k < n; ++k) {
-    const DicedLeaf<T>& d = split.diced[k];
+    const DicedLeaf<T, K>& d = split.diced[k];
     const Primitive& prim = scene.primitives[d.item.prim_id];
     GridHeader& h = g.headers[k];
     h.leaf_index = split.diced_leaf_index[k];
@@ -32,19 +33,23 @@ GridSet<T> dice_grids(const Scene& scene, const SplitResult<T>& split) {
   g.N.resize(offset);
   g.u.resize(offset);
   g.v.resize(offset);
+  g.P_later.resize(size_t(K - 1) * offset);
   tbb::parallel_for(size_t(0), n, [&](size_t k) {
-    const DicedLeaf<T>& d = split.diced[k];
+    const DicedLeaf<T, K>& d = split.diced[k];
     const GridHeader& h = g.headers[k];
     const bool flip = (h.flags & kGridFlipNormal) != 0;
     for (int j = 0; j <= d.nv; ++j) {
       for (int i = 0; i <= d.nu; ++i) {
-        DicedVertex<T> dv = dice_vertex(d.item.patch, d.item.u0, d.item.u1, d.item.v0, d.item.v1,
-                                        d.nu, d.nv, i, j, flip);
+        DicedVertex<T> dv = dice_vertex(d.item.keys[0], d.item.u0, d.item.u1, d.item.v0,
+                                        d.item.v1, d.nu, d.nv, i, j, flip);
         size_t idx = h.vertex_offset + size_t(j * (d.nu + 1) + i);
         g.P[idx] = dv.P;
         g.N[idx] = dv.N;
         g.u[idx] = dv.u;
         g.v[idx] = dv.v;
+        for (int key = 1; key < K; ++key)
+          g.P_later[size_t(key - 1) * offset + idx] =
+              dice_key_position(d.item.keys[key], d.nu, d.nv, i, j);
       }
     }
   });
@@ -55,6 +60,7 @@ template <typename T>
 void cull_backfacing_grids(const CameraT<T>& camera, GridSet<T>& grids,
                            std::vector<LeafRecord>& leaves, RenderStats& stats) {
   const size_t n = grids.headers.size();
+  if (grids.keys != 1) return;  // only static frames cull whole grids (see stages.h)
   std::vector<unsigned char> keep(n, 1);
   tbb::parallel_for(size_t(0), n, [&](size_t k) {
     const GridHeader& h = grids.headers[k];
@@ -116,8 +122,12 @@ void shade_grids(const Scene& scene, GridSet<T>& g) {
   });
 }
 
-template GridSet<float> dice_grids<float>(const Scene&, const SplitResult<float>&);
-template GridSet<double> dice_grids<double>(const Scene&, const SplitResult<double>&);
+template GridSet<float> dice_grids<float, 1>(const Scene&, const SplitResult<float, 1>&);
+template GridSet<float> dice_grids<float, 2>(const Scene&, const SplitResult<float, 2>&);
+template GridSet<float> dice_grids<float, 4>(const Scene&, const SplitResult<float, 4>&);
+template GridSet<double> dice_grids<double, 1>(const Scene&, const SplitResult<double, 1>&);
+template GridSet<double> dice_grids<double, 2>(const Scene&, const SplitResult<double, 2>&);
+template GridSet<double> dice_grids<double, 4>(const Scene&, const SplitResult<double, 4>&);
 template void cull_backfacing_grids<float>(const CameraT<float>&, GridSet<float>&,
                                            std::vector<LeafRecord>&, RenderStats&);
 template void cull_backfacing_grids<double>(const CameraT<double>&, GridSet<double>&,

@@ -22,6 +22,10 @@ struct ResolvedSamples {
 // Sample and Filter.
 std::vector<int32_t> sample_table(int width, int height, const SamplerParams& sampler);
 
+// The frame's time/lens pattern (time_lens_count entries of time, lens x, lens y): what the
+// moving rasterizer reads through RasterTarget::time_lens.
+std::vector<float> time_lens_table(int width, int height, const SamplerParams& sampler);
+
 // Filters to an R G B A Z image (Z: nearest sample depth in the pixel, FLT_MAX when empty),
 // applies Exposure, and with `moments` adds R.sum R.sumsq G.sum ... count channels.
 Image filter_samples(const ResolvedSamples& samples, const RenderOptions& options, bool moments);

@@ -5,6 +5,7 @@
 
 #include "filter.h"
 #include "reyes/core/pixel_pipeline.h"
+#include "reyes/core/rasterize_moving.h"
 #include "reyes/core/records.h"
 #include "reyes/frame/frame_setup.h"
 
@@ -44,6 +45,18 @@ std::vector<int32_t> sample_table(int W, int H, const SamplerParams& sampler) {
       }
   });
   return xy;
+}
+
+std::vector<float> time_lens_table(int width, int height, const SamplerParams& sampler) {
+  const uint64_t n = time_lens_count(sampler, width, height);
+  std::vector<float> table(size_t(n) * 3);
+  tbb::parallel_for(uint64_t(0), n, [&](uint64_t i) {
+    const SampleTimeLens e = time_lens_entry(sampler, width, i);
+    table[size_t(i) * 3 + 0] = e.time;
+    table[size_t(i) * 3 + 1] = e.lens_x;
+    table[size_t(i) * 3 + 2] = e.lens_y;
+  });
+  return table;
 }
 
 Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bool moments) {

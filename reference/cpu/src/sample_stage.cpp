@@ -8,6 +8,7 @@
 
 #include "reyes/core/dice.h"
 #include "reyes/core/grid.h"
+#include "reyes/core/rasterize_moving.h"
 #include "stages.h"
 
 namespace reyes::detail {
@@ -43,11 +44,122 @@ void for_each_micropolygon(const CameraT<T>& camera, const GridSet<T>& grids, si
   }
 }
 
+// How a grid's micropolygons cover samples: calls fn(mp, corner_index, raster) per micropolygon,
+// where raster(visit) samples it, calling visit(sample, depth, weights[4]) per covered sample and
+// returning the samples tested. Static: the precomputed raster corners, rasterize_micropolygon.
+template <typename T>
+struct StaticCoverage {
+  const RasterTarget& target;
+  const CameraT<T>& camera;
+  const GridSet<T>& grids;
+  template <typename Fn>
+  void operator()(size_t k, std::vector<RasterVertex<T>>& scratch, uint64_t& outside,
+                  Fn&& fn) const {
+    for_each_micropolygon(camera, grids, k, scratch,
+                          [&](uint32_t mp, const RasterVertex<T>* c, const uint32_t* idx,
+                              bool sides_one, bool flip) {
+                            if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) {
+                              ++outside;
+                              return;
+                            }
+                            auto raster = [&](auto& visit) {
+                              return rasterize_micropolygon(target, c, sides_one, flip, visit);
+                            };
+                            fn(mp, idx, raster);
+                          });
+  }
+};
+
+// Moving or defocused: each micropolygon's corners at every key, rasterize_moving_micropolygon.
+template <typename T, int K>
+struct MovingCoverage {
+  const RasterTarget& target;
+  const CameraT<T>& camera;
+  const MotionKeys& motion;
+  const GridSet<T>& grids;
+  template <typename Fn>
+  void operator()(size_t k, std::vector<RasterVertex<T>>&, uint64_t& outside, Fn&& fn) const {
+    const GridHeader& h = grids.headers[k];
+    const bool sides_one = (h.flags & kGridSidesOne) != 0;
+    const bool flip = (h.flags & kGridFlipNormal) != 0;
+    for (int j = 0; j < h.nv; ++j) {
+      for (int i = 0; i < h.nu; ++i) {
+        uint32_t idx[4];
+        micropolygon_corner_indices(h.nu, i, j, idx);
+        Vec3<T> P[4][K];
+        for (int q = 0; q < 4; ++q)
+          for (int key = 0; key < K; ++key)
+            P[q][key] = grids.key_position(key, h.vertex_offset + idx[q]);
+        T x0, y0, x1, y1;
+        if (!moving_region<K>(camera, P, x0, y0, x1, y1)) {
+          ++outside;
+          continue;
+        }
+        auto raster = [&](auto& visit) {
+          return rasterize_moving_micropolygon<K>(target, camera, motion, P, sides_one, flip,
+                                                  visit);
+        };
+        fn(uint32_t(j * h.nu + i), idx, raster);
+      }
+    }
+  }
+};
+
+// Pass 1 (visibility: the minimum key per sample) and pass 2 (colours, and winners, from the
+// micropolygon holding each sample's key), over any coverage.
+template <typename T, typename Coverage>
+void sample_passes(const Coverage& cover, const GridSet<T>& grids, bool keep_winners,
+                   SampleBuffers& buffers, RenderStats& stats) {
+  uint64_t* keys = buffers.keys.data();
+  tbb::enumerable_thread_specific<std::vector<RasterVertex<T>>> scratch;
+  tbb::enumerable_thread_specific<uint64_t> tested(0), hits(0), outside(0);
+  tbb::parallel_for(size_t(0), grids.headers.size(), [&](size_t k) {
+    const uint32_t lh = grids.leaf_hash[k];
+    uint64_t my_tested = 0, my_hits = 0;
+    cover(k, scratch.local(), outside.local(), [&](uint32_t mp, const uint32_t*, auto& raster) {
+      const uint32_t id = micropolygon_id(lh, mp);
+      auto visit = [&](uint32_t sample, T z, const T*) {
+        ++my_hits;
+        atomic_min_u64(keys + sample, visibility_key(float(z), id));
+      };
+      my_tested += raster(visit);
+    });
+    tested.local() += my_tested;
+    hits.local() += my_hits;
+  });
+  tbb::parallel_for(size_t(0), grids.headers.size(), [&](size_t k) {
+    const uint32_t lh = grids.leaf_hash[k];
+    const size_t voff = grids.headers[k].vertex_offset;
+    uint64_t ignored = 0;
+    cover(k, scratch.local(), ignored, [&](uint32_t mp, const uint32_t* corner_index,
+                                           auto& raster) {
+      const uint32_t id = micropolygon_id(lh, mp);
+      auto visit = [&](uint32_t sample, T z, const T* w) {
+        if (keys[sample] != visibility_key(float(z), id)) return;
+        const Vec3<T> color = resolve_sample_color(
+            corner_index, w, [&](uint32_t v) { return grids.Ci[voff + v]; });
+        buffers.color[size_t(sample) * 3 + 0] = float(color.x);
+        buffers.color[size_t(sample) * 3 + 1] = float(color.y);
+        buffers.color[size_t(sample) * 3 + 2] = float(color.z);
+        if (keep_winners) {
+          buffers.winner_grid[sample] = uint32_t(k);
+          buffers.winner_mp[sample] = mp;
+        }
+      };
+      raster(visit);
+    });
+  });
+  for (uint64_t t : tested) stats.samples_tested += t;
+  for (uint64_t h : hits) stats.samples_hit += h;
+  for (uint64_t o : outside) stats.micropolygons_outside_guard_band += o;
+}
+
 }  // namespace
 
 template <typename T>
-void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const GridSet<T>& grids,
-                  bool keep_winners, SampleBuffers& buffers, RenderStats& stats) {
+void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const MotionKeys& motion,
+                  bool moving, const GridSet<T>& grids, bool keep_winners, SampleBuffers& buffers,
+                  RenderStats& stats) {
   const size_t sample_count =
       size_t(target.width) * size_t(target.height) * size_t(target.sampler.spp());
   buffers.keys.assign(sample_count, kEmptyKey);
@@ -56,65 +168,28 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Gr
     buffers.winner_grid.assign(sample_count, ~0u);
     buffers.winner_mp.assign(sample_count, ~0u);
   }
-  uint64_t* keys = buffers.keys.data();
-  tbb::enumerable_thread_specific<std::vector<RasterVertex<T>>> scratch;
-  tbb::enumerable_thread_specific<uint64_t> tested(0), outside(0);
-
-  // Pass 1: visibility.
-  tbb::parallel_for(size_t(0), grids.headers.size(), [&](size_t k) {
-    const uint32_t lh = grids.leaf_hash[k];
-    uint64_t& my_tested = tested.local();
-    uint64_t& my_outside = outside.local();
-    for_each_micropolygon(
-        camera, grids, k, scratch.local(),
-        [&](uint32_t mp, const RasterVertex<T>* c, const uint32_t*, bool sides_one, bool flip) {
-          if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) {
-            ++my_outside;
-            return;
-          }
-          const uint32_t id = micropolygon_id(lh, mp);
-          auto visit = [&](uint32_t sample, T z, const T*) {
-            atomic_min_u64(keys + sample, visibility_key(float(z), id));
-          };
-          my_tested += rasterize_micropolygon(target, c, sides_one, flip, visit);
-        });
-  });
-
-  // Pass 2: colours (and winners) from the micropolygon that holds each sample's key.
-  tbb::parallel_for(size_t(0), grids.headers.size(), [&](size_t k) {
-    const uint32_t lh = grids.leaf_hash[k];
-    const size_t voff = grids.headers[k].vertex_offset;
-    for_each_micropolygon(camera, grids, k, scratch.local(),
-                          [&](uint32_t mp, const RasterVertex<T>* c, const uint32_t* corner_index,
-                              bool sides_one, bool flip) {
-                            const uint32_t id = micropolygon_id(lh, mp);
-                            auto visit = [&](uint32_t sample, T z, const T* w) {
-                              if (keys[sample] != visibility_key(float(z), id)) return;
-                              const Vec3<T> color = resolve_sample_color(
-                                  corner_index, w, [&](uint32_t v) { return grids.Ci[voff + v]; });
-                              buffers.color[size_t(sample) * 3 + 0] = float(color.x);
-                              buffers.color[size_t(sample) * 3 + 1] = float(color.y);
-                              buffers.color[size_t(sample) * 3 + 2] = float(color.z);
-                              if (keep_winners) {
-                                buffers.winner_grid[sample] = uint32_t(k);
-                                buffers.winner_mp[sample] = mp;
-                              }
-                            };
-                            rasterize_micropolygon(target, c, sides_one, flip, visit);
-                          });
-  });
-
-  for (uint64_t t : tested) stats.samples_tested += t;
-  for (uint64_t o : outside) stats.micropolygons_outside_guard_band += o;
+  if (!moving) {
+    sample_passes(StaticCoverage<T>{target, camera, grids}, grids, keep_winners, buffers, stats);
+  } else if (grids.keys == 1) {
+    sample_passes(MovingCoverage<T, 1>{target, camera, motion, grids}, grids, keep_winners,
+                  buffers, stats);
+  } else if (grids.keys == 2) {
+    sample_passes(MovingCoverage<T, 2>{target, camera, motion, grids}, grids, keep_winners,
+                  buffers, stats);
+  } else {
+    sample_passes(MovingCoverage<T, 4>{target, camera, motion, grids}, grids, keep_winners,
+                  buffers, stats);
+  }
   stats.samples_total = sample_count;
   uint64_t covered = 0;
   for (uint64_t key : buffers.keys) covered += key != kEmptyKey;
   stats.samples_covered = covered;
 }
 
-template void sample_grids<float>(const RasterTarget&, const CameraT<float>&, const GridSet<float>&,
-                                  bool, SampleBuffers&, RenderStats&);
-template void sample_grids<double>(const RasterTarget&, const CameraT<double>&,
-                                   const GridSet<double>&, bool, SampleBuffers&, RenderStats&);
+template void sample_grids<float>(const RasterTarget&, const CameraT<float>&, const MotionKeys&,
+                                  bool, const GridSet<float>&, bool, SampleBuffers&, RenderStats&);
+template void sample_grids<double>(const RasterTarget&, const CameraT<double>&, const MotionKeys&,
+                                   bool, const GridSet<double>&, bool, SampleBuffers&,
+                                   RenderStats&);
 
 }  // namespace reyes::detail

@@ -13,30 +13,31 @@ namespace reyes::detail {
 
 namespace {
 
-template <typename T>
+template <typename T, int K>
 struct PrimSplit {
   std::vector<LeafRecord> leaves;
-  std::vector<DicedLeaf<T>> diced;
+  std::vector<DicedLeaf<T, K>> diced;
   uint64_t bound_tests = 0, splits = 0, eye_splits = 0;
   uint32_t max_depth = 0;
 };
 
-template <typename T>
-void split_primitive(const PatchItem<T>& root, const SplitParams<T>& params, PrimSplit<T>& out) {
+template <typename T, int K>
+void split_primitive(const PatchItem<T, K>& root, const SplitParams<T>& params,
+                     PrimSplit<T, K>& out) {
   // Depth-first with an explicit stack: bounded by max_depth, so no recursion limits.
-  std::vector<PatchItem<T>> stack{root};
+  std::vector<PatchItem<T, K>> stack{root};
   while (!stack.empty()) {
-    PatchItem<T> item = stack.back();
+    PatchItem<T, K> item = stack.back();
     stack.pop_back();
     ++out.bound_tests;
     out.max_depth = std::max<uint32_t>(out.max_depth, item.depth);
-    const BoundDecision<T> d = decide_bound(item.patch, item.depth, item.eye_splits, params);
+    const BoundDecision<T> d = decide_item(item, params);
     if (is_leaf_action(d.action)) {
       out.leaves.push_back(make_leaf_record(item, d));
-      if (d.action == BoundAction::kDice) out.diced.push_back(DicedLeaf<T>{item, d.nu, d.nv});
+      if (d.action == BoundAction::kDice) out.diced.push_back(DicedLeaf<T, K>{item, d.nu, d.nv});
       continue;
     }
-    PatchItem<T> lo, hi;
+    PatchItem<T, K> lo, hi;
     split_work_item(item, d.action, lo, hi);
     if (is_eye_split(d.action))
       ++out.eye_splits;
@@ -49,18 +50,20 @@ void split_primitive(const PatchItem<T>& root, const SplitParams<T>& params, Pri
 
 }  // namespace
 
-template <typename T>
-SplitResult<T> bound_and_split(const Scene& scene, const SplitParams<T>& params,
-                               RenderStats& stats) {
+template <typename T, int K>
+SplitResult<T, K> bound_and_split(const Scene& scene, const FrameMotion& motion,
+                                  const SplitParams<T>& params, RenderStats& stats) {
   const size_t n = scene.primitives.size();
-  std::vector<PrimSplit<T>> per_prim(n);
+  std::vector<PrimSplit<T, K>> per_prim(n);
   tbb::parallel_for(size_t(0), n, [&](size_t i) {
-    split_primitive(root_work_item(convert_patch<T>(scene.primitives[i].patch), uint32_t(i)),
-                    params, per_prim[i]);
+    const std::vector<BezierPatch<double>> keys = primitive_keys(scene, motion, i);
+    BezierPatch<T> converted[K];
+    for (int k = 0; k < K; ++k) converted[k] = convert_patch<T>(keys[size_t(k)]);
+    split_primitive(root_work_item<K>(converted, uint32_t(i)), params, per_prim[i]);
   });
-  SplitResult<T> result;
+  SplitResult<T, K> result;
   for (size_t i = 0; i < n; ++i) {
-    PrimSplit<T>& p = per_prim[i];
+    PrimSplit<T, K>& p = per_prim[i];
     // Canonical order within the primitive (the DFS order already depends only on the data,
     // but the canonical order is what dumps promise).
     std::vector<size_t> order(p.leaves.size());
@@ -91,9 +94,15 @@ SplitResult<T> bound_and_split(const Scene& scene, const SplitParams<T>& params,
   return result;
 }
 
-template SplitResult<float> bound_and_split<float>(const Scene&, const SplitParams<float>&,
-                                                   RenderStats&);
-template SplitResult<double> bound_and_split<double>(const Scene&, const SplitParams<double>&,
-                                                     RenderStats&);
+#define REYES_INSTANTIATE_SPLIT(T, K)                                                     \
+  template SplitResult<T, K> bound_and_split<T, K>(const Scene&, const FrameMotion&, \
+                                                   const SplitParams<T>&, RenderStats&);
+REYES_INSTANTIATE_SPLIT(float, 1)
+REYES_INSTANTIATE_SPLIT(float, 2)
+REYES_INSTANTIATE_SPLIT(float, 4)
+REYES_INSTANTIATE_SPLIT(double, 1)
+REYES_INSTANTIATE_SPLIT(double, 2)
+REYES_INSTANTIATE_SPLIT(double, 4)
+#undef REYES_INSTANTIATE_SPLIT
 
 }  // namespace reyes::detail

@@ -1,50 +1,60 @@
-// The CPU pipeline's stage functions (internal to reference/cpu).
+// The CPU pipeline's stage functions (internal to reference/cpu). K is the frame's compiled
+// motion key count (1: static); every stage is written once for any K.
 #pragma once
 
 #include <vector>
 
+#include "reyes/core/motion.h"
 #include "reyes/core/rasterize.h"
 #include "reyes/core/records.h"
 #include "reyes/core/split_decision.h"
 #include "reyes/cpu/cpu_renderer.h"
+#include "reyes/frame/frame_setup.h"
 
 namespace reyes::detail {
 
-// A leaf that will be diced, with its control points.
-template <typename T>
+// A leaf that will be diced, with its control points at every key.
+template <typename T, int K>
 struct DicedLeaf {
-  PatchItem<T> item;
+  PatchItem<T, K> item;
   int nu, nv;
 };
 
-template <typename T>
+template <typename T, int K>
 struct SplitResult {
-  std::vector<LeafRecord> leaves;   // canonical order
-  std::vector<DicedLeaf<T>> diced;  // parallel to the leaves whose outcome is kDiced
+  std::vector<LeafRecord> leaves;      // canonical order
+  std::vector<DicedLeaf<T, K>> diced;  // parallel to the leaves whose outcome is kDiced
   std::vector<uint32_t> diced_leaf_index;
 };
 
-// Bound/Split over every primitive, in parallel; deterministic.
-template <typename T>
-SplitResult<T> bound_and_split(const Scene& scene, const SplitParams<T>& params,
-                               RenderStats& stats);
+// Bound/Split over every primitive (at the frame's motion keys), in parallel; deterministic.
+template <typename T, int K>
+SplitResult<T, K> bound_and_split(const Scene& scene, const FrameMotion& motion,
+                                  const SplitParams<T>& params, RenderStats& stats);
 
-// Grids with P, N (camera space), u, v, then shading; fills StageData-shaped arrays.
+// Grids with P (every key), N (the first key), u, v (camera space), then shading.
 template <typename T>
 struct GridSet {
+  int keys = 1;  // motion key slots K
   std::vector<GridHeader> headers;
   std::vector<Vec3<T>> P, N;
+  std::vector<Vec3<T>> P_later;  // keys 1..K-1, key-major: (k - 1) * P.size() + vertex
   std::vector<float> u, v;
   std::vector<Vec3<T>> Ci;
   std::vector<uint32_t> leaf_hash;  // per grid
+  const Vec3<T>& key_position(int key, size_t vertex) const {
+    return key == 0 ? P[vertex] : P_later[size_t(key - 1) * P.size() + vertex];
+  }
 };
 
-template <typename T>
-GridSet<T> dice_grids(const Scene& scene, const SplitResult<T>& split);
+template <typename T, int K>
+GridSet<T> dice_grids(const Scene& scene, const SplitResult<T, K>& split);
 template <typename T>
 void shade_grids(const Scene& scene, GridSet<T>& grids);
 
-// Backface outcome for Sides 1 grids whose micropolygons all face away; marks the leaves.
+// Backface outcome for Sides 1 grids whose micropolygons all face away; marks the leaves. Not
+// applied when sampling is 3D (a grid can turn towards the camera during the shutter or face a
+// point of the lens).
 template <typename T>
 void cull_backfacing_grids(const CameraT<T>& camera, GridSet<T>& grids,
                            std::vector<LeafRecord>& leaves, RenderStats& stats);
@@ -55,8 +65,11 @@ struct SampleBuffers {
   std::vector<uint32_t> winner_grid, winner_mp;  // when keeping stage data
 };
 
+// Visibility then colour. With `moving` set, every sample sees the micropolygons at its own
+// time and lens position (rasterize_moving.h); target.time_lens must be set.
 template <typename T>
-void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const GridSet<T>& grids,
-                  bool keep_winners, SampleBuffers& buffers, RenderStats& stats);
+void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const MotionKeys& motion,
+                  bool moving, const GridSet<T>& grids, bool keep_winners, SampleBuffers& buffers,
+                  RenderStats& stats);
 
 }  // namespace reyes::detail

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "reyes/core/pixel_filter.h"
+#include "reyes/scene/scene_motion.h"
 
 namespace reyes {
 
@@ -45,6 +46,53 @@ std::string gpu_settings_text(const GpuSettings& g) {
          " sample_table=" + (g.sample_table ? "on" : "off") +
          " resolve=" + gpu_resolve_name(g.resolve) + " filter=" + gpu_filter_name(g.filter) +
          (g.initial_capacity ? " initial_capacity=" + std::to_string(g.initial_capacity) : "");
+}
+
+FrameMotion frame_motion(const Scene& scene) {
+  FrameMotion f;
+  const RenderOptions& o = scene.options;
+  f.lens = o.camera.has_lens();
+  const double open = o.shutter_open, close = o.shutter_close;
+  f.key_times = {open};
+  if (close > open) {
+    bool moves = false;
+    std::vector<double> inside = {open, close};
+    for (const Primitive& p : scene.primitives) {
+      if (p.motion_times.empty()) continue;
+      moves = true;
+      for (double t : p.motion_times)
+        if (t > open && t < close) inside.push_back(t);
+    }
+    if (moves) f.key_times = union_of_times(inside, {});
+  }
+  if (f.key_times.size() > size_t(kMaxMotionKeys))
+    throw SceneError("the scene's motion has " + std::to_string(f.key_times.size()) +
+                     " distinct key times inside the shutter; at most " +
+                     std::to_string(kMaxMotionKeys) + " are supported");
+  f.keys.count = int(f.key_times.size());
+  for (int k = 0; k < kMaxMotionKeys; ++k) {
+    const double t = f.key_times[size_t(k < f.keys.count ? k : f.keys.count - 1)];
+    f.keys.time[k] = f.keys.count > 1 ? float((t - open) / (close - open)) : 0.0f;
+  }
+  return f;
+}
+
+std::vector<BezierPatch<double>> primitive_keys(const Scene& scene, const FrameMotion& frame,
+                                                size_t prim) {
+  const Primitive& p = scene.primitives[prim];
+  std::vector<BezierPatch<double>> keys(size_t(frame.slots()));
+  for (size_t k = 0; k < keys.size(); ++k) {
+    const double t = frame.key_times[std::min(k, frame.key_times.size() - 1)];
+    keys[k] = p.motion_times.empty() ? p.patch : patch_at(p.motion_times, p.motion_patches, t);
+  }
+  return keys;
+}
+
+void check_frame_settings(const Scene& scene, const RenderSettings& settings) {
+  if (settings.rasterizer == Rasterizer::kNearest && frame_motion(scene).sampled_3d())
+    throw std::invalid_argument(
+        "--raster nearest: the nearest-neighbour fill has no time or lens position; a scene with "
+        "motion blur or depth of field needs --raster bbox");
 }
 
 SamplerParams sampler_for(const Scene& scene, const RenderSettings& settings) {
@@ -109,6 +157,9 @@ FrameInfo frame_info_for(const Scene& scene, const RenderSettings& settings) {
   info.sampler = sampler_for(scene, settings);
   info.rasterizer = settings.rasterizer;
   info.camera = scene.options.camera;
+  info.motion = frame_motion(scene).keys;
+  info.shutter_open = scene.options.shutter_open;
+  info.shutter_close = scene.options.shutter_close;
   info.shading_rate = scene.options.shading_rate;
   info.grid_size = scene.options.grid_size;
   info.eye_split_limit = scene.options.eye_splits;

@@ -115,7 +115,13 @@ nlohmann::json info_json(const FrameInfo& i) {
       {"inv_tan_half_fov", c.inv_tan_half_fov},
       {"screen", {c.screen_left, c.screen_right, c.screen_bottom, c.screen_top}},
       {"near", c.near_clip},
-      {"far", c.far_clip}};
+      {"far", c.far_clip},
+      {"lens_radius", c.lens_radius},
+      {"focal_distance", c.focal_distance}};
+  std::vector<float> times(i.motion.time, i.motion.time + i.motion.count);
+  j["motion"] = {{"keys", i.motion.count},
+                 {"times", times},
+                 {"shutter", {i.shutter_open, i.shutter_close}}};
   j["shading_rate"] = i.shading_rate;
   j["grid_size"] = i.grid_size;
   j["eye_split_limit"] = i.eye_split_limit;
@@ -152,6 +158,19 @@ FrameInfo info_from_json(const nlohmann::json& j) {
   i.camera.screen_top = sw.at(3).get<double>();
   i.camera.near_clip = c.at("near").get<double>();
   i.camera.far_clip = c.at("far").get<double>();
+  i.camera.lens_radius = c.at("lens_radius").get<double>();
+  i.camera.focal_distance = c.at("focal_distance").get<double>();
+  const auto& m = j.at("motion");
+  i.motion.count = m.at("keys").get<int>();
+  if (i.motion.count < 1 || i.motion.count > kMaxMotionKeys)
+    throw DumpError("motion keys " + std::to_string(i.motion.count) + " out of range");
+  const auto times = m.at("times").get<std::vector<float>>();
+  if (times.size() != size_t(i.motion.count))
+    throw DumpError("motion times do not match the key count");
+  for (int k = 0; k < kMaxMotionKeys; ++k)
+    i.motion.time[k] = times[size_t(k < i.motion.count ? k : i.motion.count - 1)];
+  i.shutter_open = m.at("shutter").at(0).get<double>();
+  i.shutter_close = m.at("shutter").at(1).get<double>();
   i.shading_rate = j.at("shading_rate").get<float>();
   i.grid_size = j.at("grid_size").get<int>();
   i.eye_split_limit = j.at("eye_split_limit").get<int>();
@@ -248,6 +267,12 @@ void write_dump(const std::string& dir_name, const StageData& d, int scalar_byte
               d.leaves.size() * sizeof(LeafRecord), files);
 
   Payload grids;
+  const size_t vertices = d.P.size() / 3;
+  const int slots = d.info.motion_slots();
+  if (d.P_later.size() != size_t(slots - 1) * vertices * 3)
+    throw DumpError("stage data holds P for " + std::to_string(d.P_later.size() / 3) +
+                    " later-key vertices, expected " + std::to_string(slots - 1) + " x " +
+                    std::to_string(vertices));
   for (const GridHeader& g : d.grids) {
     grids.put(g);
     for (size_t k = 0; k < vertex_count(g); ++k) {
@@ -256,6 +281,16 @@ void write_dump(const std::string& dir_name, const StageData& d, int scalar_byte
       else
         put_vertex<double>(grids, d, g.vertex_offset + k);
     }
+    // Then P at each later motion key.
+    for (int key = 1; key < slots; ++key)
+      for (size_t k = 0; k < vertex_count(g); ++k)
+        for (int c = 0; c < 3; ++c) {
+          const double v = d.P_later[(size_t(key - 1) * vertices + g.vertex_offset + k) * 3 + c];
+          if (scalar_bytes == 4)
+            grids.put(float(v));
+          else
+            grids.put(v);
+        }
   }
   write_stage(dir, DumpStage::kGrids, uint32_t(scalar_bytes), d.grids.size(), grids.bytes().data(),
               grids.bytes().size(), files);
@@ -316,6 +351,8 @@ StageData read_dump(const std::string& dir_name) {
   d.N.reserve(approx_vertices * 3);
   d.u.reserve(approx_vertices);
   d.v.reserve(approx_vertices);
+  const int slots = d.info.motion_slots();
+  std::vector<std::vector<double>> later(size_t(slots - 1));  // per later key, 3 per vertex
   uint32_t offset = 0;
   for (uint64_t gi = 0; gi < gf.header.record_count; ++gi) {
     GridHeader g = gr.get<GridHeader>();
@@ -331,9 +368,13 @@ StageData read_dump(const std::string& dir_name) {
       d.u.push_back(gr.get<float>());
       d.v.push_back(gr.get<float>());
     }
+    for (int key = 1; key < slots; ++key)
+      for (size_t k = 0; k < vertex_count(g) * 3; ++k)
+        later[size_t(key - 1)].push_back(sb == 4 ? double(gr.get<float>()) : gr.get<double>());
     offset += uint32_t(vertex_count(g));
     d.grids.push_back(g);
   }
+  for (const std::vector<double>& key : later) d.P_later.insert(d.P_later.end(), key.begin(), key.end());
   if (!gr.done()) throw DumpError(dir_name + "/grids.rdump: trailing bytes after the last grid");
 
   StageFile sf = read_stage(dir, DumpStage::kShaded);

@@ -87,11 +87,11 @@ void projection(Parser& p, const Request& r) {
   }
   // Projection marks the camera coordinate system: transforms given before it would be
   // screen-space transforms, which this subset does not support.
-  if (p.ctm != glm::dmat4(1.0))
+  if (p.ctm.moving() || p.ctm.keys[0] != glm::dmat4(1.0))
     p.warn(r,
            "transforms before Projection (screen-space transforms) are not supported; "
            "they are discarded");
-  p.ctm = glm::dmat4(1.0);
+  p.ctm = MovingMatrix{};
 }
 
 void pixel_samples(Parser& p, const Request& r) {

@@ -44,9 +44,7 @@ const char* block_end_name(BlockKind k) {
 }
 
 // RenderMan requests this subset knows but does not implement: warned about and skipped.
-const char* const kUnsupportedRequests[] = {"Shutter",
-                                            "DepthOfField",
-                                            "CropWindow",
+const char* const kUnsupportedRequests[] = {"CropWindow",
                                             "Quantize",
                                             "Imager",
                                             "Atmosphere",
@@ -57,8 +55,6 @@ const char* const kUnsupportedRequests[] = {"Shutter",
                                             "TextureCoordinates",
                                             "Matte",
                                             "ShadingInterpolation",
-                                            "MotionBegin",
-                                            "MotionEnd",
                                             "SolidBegin",
                                             "SolidEnd",
                                             "ObjectBegin",
@@ -136,6 +132,7 @@ Parser::Parser(Scene& s, const RibParseOptions& o) : scene(s), options(o) {
   add_transform_handlers(handlers_);
   add_attribute_handlers(handlers_);
   add_geometry_handlers(handlers_);
+  add_motion_handlers(handlers_);
 }
 
 void Parser::warn_at(const std::string& file, int line, int column, const std::string& message) {
@@ -304,6 +301,10 @@ void Parser::run(std::string text, const std::string& name, const std::string& b
   sources_.push_back(Source{std::make_unique<Tokenizer>(std::move(text), name), base_dir});
   Request r;
   while (read_request(r)) {
+    if (in_motion() && r.name != "MotionEnd" && !motion_capable(r.name))
+      fail_at(r, r.name + " is not allowed inside MotionBegin/MotionEnd (opened at " +
+                     motion_->file + ":" + std::to_string(motion_->line) +
+                     "): only transforms, Patch and PatchMesh can move");
     auto it = handlers_.find(r.name);
     if (it != handlers_.end()) {
       it->second(*this, r);
@@ -311,6 +312,9 @@ void Parser::run(std::string text, const std::string& name, const std::string& b
       warn(r, "unknown request '" + r.name + "'; skipped with its arguments");
     }
   }
+  if (in_motion())
+    throw_rib_error(motion_->file, motion_->line, motion_->column,
+                    "MotionBegin is never closed: expected MotionEnd before the end of " + name);
   if (!blocks_.empty()) {
     const Block& b = blocks_.back();
     throw_rib_error(b.file, b.line, b.column,
@@ -339,20 +343,57 @@ int Parser::material_index() {
   return static_cast<int>(scene.materials.size() - 1);
 }
 
+glm::dmat4 Parser::object_to_camera() const {
+  const double t = scene.options.shutter_open;
+  return camera_.at(t) * ctm.at(t);
+}
+
 void Parser::add_patch(const Request& r, const BezierPatch<double>& object_patch, float u0,
                        float u1, float v0, float v1) {
-  glm::dmat4 m = object_to_camera();
-  Primitive prim;
-  for (int i = 0; i < 16; ++i) {
-    const Vec3<double>& p = object_patch.p[i];
-    glm::dvec4 q = m * glm::dvec4(p.x, p.y, p.z, 1.0);
-    if (q.w != 1.0 && q.w != 0.0) q /= q.w;  // projective Transform matrices
-    prim.patch.p[i] = Vec3<double>(q.x, q.y, q.z);
-    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
-      fail_at(r, "control point " + std::to_string(i) +
-                     " is not finite in camera space (degenerate or overflowing transform)");
+  if (in_motion()) {
+    // This key's geometry; MotionEnd makes the primitives once every key has come.
+    MovingGeometry& g = motion_->geometry;
+    const size_t key = motion_->next - 1;
+    g.patches[key].push_back(object_patch);
+    for (float x : {u0, u1, v0, v1}) g.uv[key].push_back(x);
+    return;
   }
-  bool negative = glm::determinant(glm::dmat3(m)) < 0;
+  add_primitive(r, {}, {object_patch}, u0, u1, v0, v1);
+}
+
+void Parser::add_primitive(const Request& r, const std::vector<double>& geometry_times,
+                           const std::vector<BezierPatch<double>>& object_keys, float u0, float u1,
+                           float v0, float v1) {
+  // Key times: the union of the camera's, the transform's and the geometry's own.
+  const std::vector<double> times =
+      union_of_times(union_of_times(camera_.times, ctm.times), geometry_times);
+  auto to_camera = [&](double t) {
+    const glm::dmat4 m = camera_.at(t) * ctm.at(t);
+    const BezierPatch<double> object =
+        object_keys.size() > 1 ? patch_at(geometry_times, object_keys, t) : object_keys[0];
+    BezierPatch<double> out;
+    for (int i = 0; i < 16; ++i) {
+      const Vec3<double>& p = object.p[i];
+      glm::dvec4 q = m * glm::dvec4(p.x, p.y, p.z, 1.0);
+      if (q.w != 1.0 && q.w != 0.0) q /= q.w;  // projective Transform matrices
+      out.p[i] = Vec3<double>(q.x, q.y, q.z);
+      if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+        fail_at(r, "control point " + std::to_string(i) +
+                       " is not finite in camera space (degenerate or overflowing transform)");
+    }
+    return out;
+  };
+  Primitive prim;
+  const double t0 = times.empty() ? 0.0 : times[0];
+  if (times.empty()) {
+    prim.patch = to_camera(t0);
+  } else {
+    prim.motion_times = times;
+    for (double t : times) prim.motion_patches.push_back(to_camera(t));
+    prim.patch = prim.motion_patches[0];
+  }
+  const glm::dmat4 m0 = camera_.at(t0) * ctm.at(t0);
+  bool negative = glm::determinant(glm::dmat3(m0)) < 0;
   switch (attributes.orientation) {
     case Orientation::kOutside:
       prim.flip_normal = negative;
@@ -406,7 +447,11 @@ void add_structure_handlers(HandlerTable& t) {
     }
     p.in_world = true;
     p.camera_ = p.ctm;  // the current transform at WorldBegin is world -> camera
-    p.ctm = glm::dmat4(1.0);
+    p.ctm = MovingMatrix{};
+    const RenderOptions& o = p.scene.options;
+    if (o.fstop > 0 && o.projection != Projection::kPerspective)
+      fail_at(r, "DepthOfField needs Projection \"perspective\" (a thin lens; the projection is "
+                 "orthographic)");
   };
   t["WorldEnd"] = [](Parser& p, const Request& r) {
     ArgReader(r).finish();

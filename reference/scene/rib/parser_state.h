@@ -5,13 +5,16 @@
 
 #include <glm/glm.hpp>
 #include <map>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
 #include "basis.h"
+#include "motion.h"
 #include "request.h"
 #include "reyes/scene/rib_parser.h"
 #include "tokenizer.h"
@@ -35,7 +38,7 @@ enum class BlockKind { kFrame, kWorld, kAttribute, kTransform };
 struct Block {
   BlockKind kind;
   Attributes attributes;
-  glm::dmat4 ctm;
+  MovingMatrix ctm;
   std::string file;
   int line, column;
 };
@@ -54,6 +57,9 @@ void add_option_handlers(HandlerTable& table);     // options.cpp
 void add_transform_handlers(HandlerTable& table);  // transforms.cpp
 void add_attribute_handlers(HandlerTable& table);  // attributes.cpp
 void add_geometry_handlers(HandlerTable& table);   // geometry.cpp
+void add_motion_handlers(HandlerTable& table);     // motion_requests.cpp
+// Requests that may stand inside MotionBegin/MotionEnd.
+bool motion_capable(const std::string& request);
 
 class Parser {
  public:
@@ -82,27 +88,46 @@ class Parser {
   void push_block(const Request& r, BlockKind kind);
   void pop_block(const Request& r, BlockKind kind);
 
-  // The object-to-camera transform (column-vector GLM convention: p_camera = M * p).
-  glm::dmat4 object_to_camera() const { return camera_ * ctm; }
-  // Adds a camera-space primitive for an object-space Bezier patch with the current attributes.
+  // The object-to-camera transform at shutter open (column-vector GLM convention:
+  // p_camera = M * p): what lights use (they do not move).
+  glm::dmat4 object_to_camera() const;
+  // Adds a camera-space primitive for an object-space Bezier patch with the current attributes;
+  // inside a motion block, keeps it as this key's geometry until MotionEnd.
   void add_patch(const Request& r, const BezierPatch<double>& object_patch, float u0, float u1,
                  float v0, float v1);
+
+  // Transform requests: post-multiply the current transform, or replace it. Inside a motion
+  // block each applies to its own key (the block's times become the transform's).
+  // `then(k)` is key k post-multiplied by the request's transform (glm::translate(k, v), ...:
+  // the same operations as a static transform, so static scenes keep their bits).
+  void concat_transform(const Request& r, const std::function<glm::dmat4(const glm::dmat4&)>& then);
+  void set_transform(const Request& r, const glm::dmat4& m);
+  // MotionBegin / MotionEnd (motion.cpp).
+  void begin_motion(const Request& r, std::vector<double> times);
+  void end_motion(const Request& r);
+  bool in_motion() const { return motion_.has_value(); }
   void count_skipped(const std::string& kind);
 
   Scene& scene;
   const RibParseOptions& options;
   Attributes attributes;
-  glm::dmat4 ctm{1.0};  // object -> world inside the world; the camera transform before it
-  std::map<std::string, glm::dmat4> coordinate_systems;  // CoordinateSystem, as object->world
+  MovingMatrix ctm;  // object -> world inside the world; the camera transform before it
+  std::map<std::string, MovingMatrix> coordinate_systems;  // CoordinateSystem, as object->world
   bool in_world = false;                                 // between WorldBegin and WorldEnd
   bool world_done = false;    // a WorldEnd was seen: later worlds are ignored
   bool ignore_world = false;  // inside a second world
-  glm::dmat4 camera_{1.0};    // world -> camera, fixed at WorldBegin
+  MovingMatrix camera_;       // world -> camera, fixed at WorldBegin
 
  private:
   bool read_request(Request& r);
   void read_arguments(Tokenizer& tk, Request& r);
   int material_index();
+  // The key a request inside the motion block fills (checks its kind and the count).
+  size_t motion_key(const Request& r);
+  // One primitive from its object-space patch at each of `times` (empty: it does not move).
+  void add_primitive(const Request& r, const std::vector<double>& times,
+                     const std::vector<BezierPatch<double>>& object_keys, float u0, float u1,
+                     float v0, float v1);
 
   std::vector<Source> sources_;
   std::vector<Block> blocks_;
@@ -110,6 +135,7 @@ class Parser {
   std::set<std::string> warned_;
   std::vector<std::pair<std::string, int>> skipped_;  // geometry kind, count (first-seen order)
   HandlerTable handlers_;
+  std::optional<MotionBlock> motion_;
 };
 
 }  // namespace reyes::rib

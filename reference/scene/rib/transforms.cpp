@@ -21,28 +21,29 @@ glm::dmat4 matrix_from_rib(const std::vector<double>& a) {
 
 void identity(Parser& p, const Request& r) {
   ArgReader(r).finish();
-  p.ctm = glm::dmat4(1.0);
+  p.set_transform(r, glm::dmat4(1.0));
 }
 
 void transform(Parser& p, const Request& r) {
   ArgReader a(r);
   std::vector<double> m = a.numbers(16, "a 4x4 matrix");
   a.finish();
-  p.ctm = matrix_from_rib(m);
+  p.set_transform(r, matrix_from_rib(m));
 }
 
 void concat_transform(Parser& p, const Request& r) {
   ArgReader a(r);
   std::vector<double> m = a.numbers(16, "a 4x4 matrix");
   a.finish();
-  p.ctm = p.ctm * matrix_from_rib(m);
+  const glm::dmat4 g = matrix_from_rib(m);
+  p.concat_transform(r, [&](const glm::dmat4& k) { return k * g; });
 }
 
 void translate(Parser& p, const Request& r) {
   ArgReader a(r);
   double x = a.number("dx"), y = a.number("dy"), z = a.number("dz");
   a.finish();
-  p.ctm = glm::translate(p.ctm, glm::dvec3(x, y, z));
+  p.concat_transform(r, [&](const glm::dmat4& k) { return glm::translate(k, glm::dvec3(x, y, z)); });
 }
 
 void rotate(Parser& p, const Request& r) {
@@ -51,14 +52,16 @@ void rotate(Parser& p, const Request& r) {
   double x = a.number("dx"), y = a.number("dy"), z = a.number("dz");
   a.finish();
   if (x == 0 && y == 0 && z == 0) fail_at(r, "the rotation axis is the zero vector");
-  p.ctm = glm::rotate(p.ctm, angle * (3.14159265358979323846 / 180.0), glm::dvec3(x, y, z));
+  p.concat_transform(r, [&](const glm::dmat4& k) {
+    return glm::rotate(k, angle * (3.14159265358979323846 / 180.0), glm::dvec3(x, y, z));
+  });
 }
 
 void scale(Parser& p, const Request& r) {
   ArgReader a(r);
   double x = a.number("sx"), y = a.number("sy"), z = a.number("sz");
   a.finish();
-  p.ctm = glm::scale(p.ctm, glm::dvec3(x, y, z));
+  p.concat_transform(r, [&](const glm::dmat4& k) { return glm::scale(k, glm::dvec3(x, y, z)); });
 }
 
 void coordinate_system(Parser& p, const Request& r) {
@@ -76,9 +79,9 @@ void coord_sys_transform(Parser& p, const Request& r) {
   if (it != p.coordinate_systems.end()) {
     p.ctm = it->second;
   } else if (name == "world") {
-    p.ctm = glm::dmat4(1.0);
+    p.ctm = MovingMatrix{};
   } else if (name == "camera") {
-    p.ctm = p.in_world ? glm::inverse(p.camera_) : glm::dmat4(1.0);
+    p.ctm = p.in_world ? p.camera_.inverse() : MovingMatrix{};
   } else {
     p.warn(r, "unknown coordinate system \"" + name + "\"; the transform is unchanged");
   }

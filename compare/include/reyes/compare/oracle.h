@@ -72,6 +72,7 @@ struct OracleResult {
   uint64_t culled_backfacing = 0;   // triangles (Sides 1)
   uint64_t degenerate = 0;          // zero-area triangles
   int motion_keys = 1;
+  bool moving = false;  // motion or a lens: rays at each sample's time from its lens position
   // Per category: all samples, those in the edge band, and edge-band fill-rule violations.
   std::array<uint64_t, kOracleCategoryCount> count{}, edge_band{}, rule_violations{};
   // Samples whose rasterizer winner does not cover them under the exact fill rule (checked

@@ -67,6 +67,19 @@ REYES_HD PatchSample<T> evaluate_patch(const BezierPatch<T>& patch, T u, T v) {
   return s;
 }
 
+// Position only, with exactly evaluate_patch's operations for P (moving grids dice their later
+// keys with it).
+template <typename T>
+REYES_HD Vec3<T> patch_position(const BezierPatch<T>& patch, T u, T v) {
+  T wu[4], wv[4];
+  bernstein3(u, wu);
+  bernstein3(v, wv);
+  Vec3<T> row[4];
+  for (int r = 0; r < 4; ++r)
+    row[r] = weighted4(patch.at(r, 0), patch.at(r, 1), patch.at(r, 2), patch.at(r, 3), wu);
+  return weighted4(row[0], row[1], row[2], row[3], wv);
+}
+
 // Geometric normal dPdu x dPdv. Where a derivative vanishes (a collapsed edge, a cusp) the
 // normal is taken a little way towards the patch centre, so degenerate patches still shade.
 template <typename T>

@@ -15,6 +15,11 @@ struct CameraT {
   T inv_tan_half_fov = T(1);  // perspective: screen = xy / (z * tan(fov / 2))
   T screen_left = T(-1), screen_right = T(1), screen_bottom = T(-1), screen_top = T(1);
   T near_clip = T(1e-3), far_clip = T(1e30);
+  // Thin lens (DepthOfField): aperture radius in camera units, and the depth in focus. A radius
+  // of 0 is a pinhole (no depth of field), whatever the focal distance.
+  T lens_radius = T(0), focal_distance = T(1);
+
+  REYES_HDI bool has_lens() const { return lens_radius > T(0); }
 
   template <typename U>
   REYES_HD CameraT<U> as() const {
@@ -29,6 +34,8 @@ struct CameraT {
     c.screen_top = U(screen_top);
     c.near_clip = U(near_clip);
     c.far_clip = U(far_clip);
+    c.lens_radius = U(lens_radius);
+    c.focal_distance = U(focal_distance);
     return c;
   }
 };
@@ -48,6 +55,44 @@ REYES_HDI Vec3<T> project_to_raster(const CameraT<T>& cam, Vec3<T> p) {
   T rx = (sx - cam.screen_left) * (T(cam.xres) / (cam.screen_right - cam.screen_left));
   T ry = (cam.screen_top - sy) * (T(cam.yres) / (cam.screen_top - cam.screen_bottom));
   return Vec3<T>(rx, ry, p.z);
+}
+
+// Raster pixels per screen unit in x and y (y is flipped: screen y up, raster y down).
+template <typename T>
+REYES_HDI T raster_scale_x(const CameraT<T>& cam) {
+  return T(cam.xres) / (cam.screen_right - cam.screen_left);
+}
+template <typename T>
+REYES_HDI T raster_scale_y(const CameraT<T>& cam) {
+  return T(cam.yres) / (cam.screen_top - cam.screen_bottom);
+}
+
+// Thin lens (Cook 1984): seen from lens point L = radius * (lx, ly), (lx, ly) on the unit disk,
+// a point at depth z lands where the ray from L through it meets the plane of focus, whose
+// pinhole image is the point's own image shifted by L (1 / focal_distance - 1 / z) in screen
+// units per inv_tan_half_fov. Points at the focal distance do not move; the shift is the circle
+// of confusion's radius times (lx, ly). Returns the raster shift (dx, dy).
+template <typename T>
+REYES_HDI void lens_shift_raster(const CameraT<T>& cam, T z, T lx, T ly, T& dx, T& dy) {
+  const T k = cam.lens_radius * cam.inv_tan_half_fov * (T(1) / cam.focal_distance - T(1) / z);
+  dx = k * lx * raster_scale_x(cam);
+  dy = -k * ly * raster_scale_y(cam);
+}
+
+// The largest raster shift a point at a depth in [zmin, zmax] (both > 0) can get through the
+// lens, in x and y: the circle of confusion's radius, 0 without a lens. |1/F - 1/z| is largest
+// at an end of the range.
+template <typename T>
+REYES_HDI void circle_of_confusion_raster(const CameraT<T>& cam, T zmin, T zmax, T& rx, T& ry) {
+  rx = ry = T(0);
+  if (!cam.has_lens()) return;
+  const T inv_f = T(1) / cam.focal_distance;
+  T a = inv_f - T(1) / zmin, b = inv_f - T(1) / zmax;
+  a = a < T(0) ? -a : a;
+  b = b < T(0) ? -b : b;
+  const T k = cam.lens_radius * cam.inv_tan_half_fov * (a > b ? a : b);
+  rx = k * raster_scale_x(cam);
+  ry = k * raster_scale_y(cam);
 }
 
 }  // namespace reyes

@@ -30,6 +30,13 @@ REYES_HD DicedVertex<T> dice_vertex(const BezierPatch<T>& leaf, float u0, float 
   return out;
 }
 
+// Position of vertex (i, j) of the grid on a later motion key's control points (the same
+// parameters as dice_vertex, so the vertex moves, it does not slide over the surface).
+template <typename T>
+REYES_HDI Vec3<T> dice_key_position(const BezierPatch<T>& key, int nu, int nv, int i, int j) {
+  return patch_position(key, T(i) / T(nu), T(j) / T(nv));
+}
+
 template <typename T>
 REYES_HDI RasterVertex<T> make_raster_vertex(const CameraT<T>& camera, const Vec3<T>& P) {
   RasterVertex<T> rv;

@@ -24,7 +24,52 @@ struct RasterTarget {
   // Optional table of every sample's fixed-point (x, y), pixel-major, 2 per sample; when null
   // positions are recomputed from the hash (same values either way).
   const int32_t* sample_xy = nullptr;
+  // Moving or defocused frames (rasterize_moving.h): every distinct (time, lens x, lens y) of
+  // the sampler's strategy, 3 floats each at time_lens_index(); the lens position already on the
+  // unit disk. Null for static frames.
+  const float* time_lens = nullptr;
 };
+
+// Where sample s of pixel (px, py) of a `width`-wide image finds its time and lens position in
+// RasterTarget::time_lens: the strategy decides how many distinct ones there are (spp coherent,
+// k*k*spp repetitive, one per sample random), and time_lens_count how many to tabulate.
+REYES_HDI uint32_t time_lens_index(const SamplerParams& p, int width, int px, int py, int s) {
+  const uint32_t spp = uint32_t(p.spp());
+  if (p.time_lens == TimeLensStrategy::kCoherent) return uint32_t(s);
+  if (p.time_lens == TimeLensStrategy::kRepetitive) {
+    const uint32_t k = uint32_t(p.repeat_tile > 0 ? p.repeat_tile : 1);
+    return ((uint32_t(py) % k) * k + uint32_t(px) % k) * spp + uint32_t(s);
+  }
+  return (uint32_t(py) * uint32_t(width) + uint32_t(px)) * spp + uint32_t(s);
+}
+
+REYES_HDI uint64_t time_lens_count(const SamplerParams& p, int width, int height) {
+  const uint64_t spp = uint64_t(p.spp());
+  if (p.time_lens == TimeLensStrategy::kCoherent) return spp;
+  if (p.time_lens == TimeLensStrategy::kRepetitive) {
+    const uint64_t k = uint64_t(p.repeat_tile > 0 ? p.repeat_tile : 1);
+    return k * k * spp;
+  }
+  return uint64_t(width) * uint64_t(height) * spp;
+}
+
+// The pixel whose pattern entry `index` is (for tabulating: any pixel with that entry).
+REYES_HDI void time_lens_pixel(const SamplerParams& p, int width, uint64_t index, int& px,
+                               int& py, int& s) {
+  const uint64_t spp = uint64_t(p.spp());
+  s = int(index % spp);
+  const uint64_t cell = index / spp;
+  if (p.time_lens == TimeLensStrategy::kCoherent) {
+    px = py = 0;
+  } else if (p.time_lens == TimeLensStrategy::kRepetitive) {
+    const uint64_t k = uint64_t(p.repeat_tile > 0 ? p.repeat_tile : 1);
+    px = int(cell % k);
+    py = int(cell / k);
+  } else {
+    px = int(cell % uint64_t(width));
+    py = int(cell / uint64_t(width));
+  }
+}
 
 // A grid vertex projected to the raster: fixed-point position and camera depth.
 template <typename T>

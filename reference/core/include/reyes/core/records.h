@@ -16,10 +16,12 @@ enum class LeafOutcome : uint8_t {
   kEyeSplitDropped = 3,  // still crossed the near plane after the eyesplits limit
 };
 
-// A patch on its way through Bound/Split: a dyadic piece [u0,u1]x[v0,v1] of primitive prim_id.
-template <typename T>
+// A patch on its way through Bound/Split: a dyadic piece [u0,u1]x[v0,v1] of primitive prim_id,
+// with its control points at each of the frame's K motion keys (K = 1: nothing moves; every key
+// is split the same way, so the split tree does not depend on K).
+template <typename T, int K = 1>
 struct PatchItem {
-  BezierPatch<T> patch;
+  BezierPatch<T> keys[K];
   uint32_t prim_id;
   float u0, u1, v0, v1;
   uint16_t depth;       // splits so far (eye splits included)

@@ -2,6 +2,7 @@
 // identical on the host and the device (DESIGN.md section 4).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 #include "reyes/core/fixed_point.h"
@@ -25,7 +26,8 @@ struct SamplerParams {
   REYES_HDI int spp() const { return strata_x * strata_y; }
 };
 
-// One sample: position in fixed point (1/256 px), time in [0,1), lens position in [0,1)^2.
+// One sample: position in fixed point (1/256 px), time in [0,1) of the shutter, lens position in
+// [0,1)^2 (concentric_disk maps it onto the lens).
 struct SampleRecord {
   int32_t x, y;
   float time, lens_u, lens_v;
@@ -62,6 +64,59 @@ REYES_HDI void sample_position(const SamplerParams& p, int px, int py, int s, in
   y = int32_t(py) * kSubpixel + oy;
 }
 
+// A permutation of [0, n) chosen by `seed`: cycle-walking a bijection of the k-bit integers
+// (2^k >= n) built from invertible steps (xor, multiplication by an odd number, xor-shift),
+// until the value falls in [0, n). Distinct i give distinct results.
+REYES_HDI uint32_t permute_index(uint32_t i, uint32_t n, uint32_t seed) {
+  if (n <= 1) return 0;
+  uint32_t mask = n - 1;
+  mask |= mask >> 1;
+  mask |= mask >> 2;
+  mask |= mask >> 4;
+  mask |= mask >> 8;
+  mask |= mask >> 16;
+  const uint32_t a = hash_u32(seed) | 1u, b = hash_u32(seed ^ 0xa511e9b3u);
+  const uint32_t c = hash_u32(seed ^ 0x63d83595u) | 1u;
+  int bits = 0;
+  for (uint32_t m = mask; m; m >>= 1) ++bits;
+  const int shift = bits > 1 ? bits / 2 : 1;
+  uint32_t x = i;
+  do {
+    x = (x ^ b) & mask;
+    x = (x * a) & mask;
+    x ^= x >> shift;
+    x = (x * c) & mask;
+    x ^= x >> shift;
+  } while (x >= n);
+  return x;
+}
+
+// Shirley and Chiu's concentric map of the unit square onto the unit disk (strata stay
+// strata: it keeps areas and adjacency).
+REYES_HDI void concentric_disk(float u, float v, float& x, float& y) {
+  const float a = 2.0f * u - 1.0f, b = 2.0f * v - 1.0f;
+  if (a == 0.0f && b == 0.0f) {
+    x = y = 0.0f;
+    return;
+  }
+  const float kQuarterPi = 0.785398163397448310f;
+  float r, phi;
+  if (a * a > b * b) {
+    r = a;
+    phi = kQuarterPi * (b / a);
+  } else {
+    r = b;
+    phi = 2.0f * kQuarterPi - kQuarterPi * (a / b);
+  }
+  x = r * std::cos(phi);
+  y = r * std::sin(phi);
+}
+
+// Sample s of pixel (px, py): its position, and its time and lens position by the strategy.
+// Times are stratified over the shutter and lens positions over the lens (spp strata each,
+// assigned to the samples by independent permutations), jittered within their strata, so every
+// pixel's samples cover the shutter and the lens evenly; the strategy decides which pixels share
+// a pattern: all (coherent), none (random), those a repeat_tile apart (repetitive).
 REYES_HDI SampleRecord make_sample(const SamplerParams& p, int px, int py, int s) {
   SampleRecord r;
   sample_position(p, px, py, s, r.x, r.y);
@@ -70,12 +125,28 @@ REYES_HDI SampleRecord make_sample(const SamplerParams& p, int px, int py, int s
     tx = 0;
     ty = 0;
   } else if (p.time_lens == TimeLensStrategy::kRepetitive) {
-    tx = uint32_t(px % p.repeat_tile);
-    ty = uint32_t(py % p.repeat_tile);
+    const int k = p.repeat_tile > 0 ? p.repeat_tile : 1;
+    tx = uint32_t(px % k);
+    ty = uint32_t(py % k);
   }
-  r.time = unit_float(hash5(tx, ty, uint32_t(s), p.seed, kDimTime));
-  r.lens_u = unit_float(hash5(tx, ty, uint32_t(s), p.seed, kDimLensU));
-  r.lens_v = unit_float(hash5(tx, ty, uint32_t(s), p.seed, kDimLensV));
+  const uint32_t n = uint32_t(p.spp());
+  const uint32_t ts = permute_index(uint32_t(s), n, hash5(tx, ty, 0xffffffffu, p.seed, kDimTime));
+  const uint32_t ls = permute_index(uint32_t(s), n, hash5(tx, ty, 0xffffffffu, p.seed, kDimLensU));
+  float jt = 0.5f, ju = 0.5f, jv = 0.5f;
+  if (p.jitter) {
+    jt = unit_float(hash5(tx, ty, uint32_t(s), p.seed, kDimTime));
+    ju = unit_float(hash5(tx, ty, uint32_t(s), p.seed, kDimLensU));
+    jv = unit_float(hash5(tx, ty, uint32_t(s), p.seed, kDimLensV));
+  }
+  r.time = (float(ts) + jt) / float(n);
+  const int lx = int(ls % uint32_t(p.strata_x)), ly = int(ls / uint32_t(p.strata_x));
+  r.lens_u = (float(lx) + ju) / float(p.strata_x);
+  r.lens_v = (float(ly) + jv) / float(p.strata_y);
+  // Rounding can reach the top of the range: keep [0, 1).
+  const float below_one = 0.99999994f;
+  r.time = r.time < below_one ? r.time : below_one;
+  r.lens_u = r.lens_u < below_one ? r.lens_u : below_one;
+  r.lens_v = r.lens_v < below_one ? r.lens_v : below_one;
   return r;
 }
 

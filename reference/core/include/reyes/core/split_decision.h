@@ -62,9 +62,13 @@ REYES_HDI T planar_distance(const Vec3<T>& a, const Vec3<T>& b) {
   return std::sqrt(dx * dx + dy * dy);
 }
 
-template <typename T>
-REYES_HD BoundDecision<T> decide_bound(const BezierPatch<T>& patch, int depth, int eye_splits,
-                                       const SplitParams<T>& params) {
+// The decision for a patch given at K motion keys: the bound is the union of the keys' control
+// hulls (positions move linearly between keys, so the surface stays inside it over the whole
+// shutter), grown by the largest circle of confusion over its depth range; the dice rate is the
+// largest over the keys, so every key is diced alike.
+template <int K, typename T>
+REYES_HD BoundDecision<T> decide_bound_keys(const BezierPatch<T>* keys, int depth, int eye_splits,
+                                            const SplitParams<T>& params) {
   BoundDecision<T> d;
   d.action = BoundAction::kCullFrustum;
   d.nu = d.nv = 0;
@@ -73,12 +77,13 @@ REYES_HD BoundDecision<T> decide_bound(const BezierPatch<T>& patch, int depth, i
   d.raster_min_x = d.raster_min_y = d.raster_max_x = d.raster_max_y = T(0);
   const CameraT<T>& cam = params.camera;
 
-  // Depth range of the control hull (conservative: the surface lies inside the hull).
-  T zmin = patch.p[0].z, zmax = patch.p[0].z;
-  for (int i = 1; i < 16; ++i) {
-    zmin = patch.p[i].z < zmin ? patch.p[i].z : zmin;
-    zmax = patch.p[i].z > zmax ? patch.p[i].z : zmax;
-  }
+  // Depth range of the control hulls (conservative: the surface lies inside them).
+  T zmin = keys[0].p[0].z, zmax = keys[0].p[0].z;
+  for (int k = 0; k < K; ++k)
+    for (int i = k == 0 ? 1 : 0; i < 16; ++i) {
+      zmin = keys[k].p[i].z < zmin ? keys[k].p[i].z : zmin;
+      zmax = keys[k].p[i].z > zmax ? keys[k].p[i].z : zmax;
+    }
   if (!(zmax >= cam.near_clip) || !(zmin <= cam.far_clip)) return d;  // also catches NaN
   if (cam.projection == Projection::kPerspective && zmin < cam.near_clip) {
     // Crosses the near (eye) plane: cannot be projected, so split it, up to the limit.
@@ -87,35 +92,51 @@ REYES_HD BoundDecision<T> decide_bound(const BezierPatch<T>& patch, int depth, i
       return d;
     }
     T eu, ev;
-    camera_extent(patch, eu, ev);
+    camera_extent(keys[0], eu, ev);
+    for (int k = 1; k < K; ++k) {
+      T ku, kv;
+      camera_extent(keys[k], ku, kv);
+      eu = ku > eu ? ku : eu;
+      ev = kv > ev ? kv : ev;
+    }
     d.action = eu >= ev ? BoundAction::kEyeSplitU : BoundAction::kEyeSplitV;
     return d;
   }
 
-  Vec3<T> r[16];
-  for (int i = 0; i < 16; ++i) r[i] = project_to_raster(cam, patch.p[i]);
-  T x0 = r[0].x, x1 = r[0].x, y0 = r[0].y, y1 = r[0].y;
-  for (int i = 1; i < 16; ++i) {
-    x0 = r[i].x < x0 ? r[i].x : x0;
-    x1 = r[i].x > x1 ? r[i].x : x1;
-    y0 = r[i].y < y0 ? r[i].y : y0;
-    y1 = r[i].y > y1 ? r[i].y : y1;
+  T x0 = T(0), x1 = T(0), y0 = T(0), y1 = T(0);
+  T len_u = T(0), len_v = T(0);
+  for (int k = 0; k < K; ++k) {
+    Vec3<T> r[16];
+    for (int i = 0; i < 16; ++i) r[i] = project_to_raster(cam, keys[k].p[i]);
+    if (k == 0) x0 = x1 = r[0].x, y0 = y1 = r[0].y;
+    for (int i = k == 0 ? 1 : 0; i < 16; ++i) {
+      x0 = r[i].x < x0 ? r[i].x : x0;
+      x1 = r[i].x > x1 ? r[i].x : x1;
+      y0 = r[i].y < y0 ? r[i].y : y0;
+      y1 = r[i].y > y1 ? r[i].y : y1;
+    }
+    // Dice rate from the projected control polygon: longest row (u) and column (v).
+    for (int row = 0; row < 4; ++row) {
+      T lu = T(0), lv = T(0);
+      for (int i = 0; i < 3; ++i) {
+        lu += planar_distance(r[row * 4 + i], r[row * 4 + i + 1]);
+        lv += planar_distance(r[i * 4 + row], r[(i + 1) * 4 + row]);
+      }
+      len_u = lu > len_u ? lu : len_u;
+      len_v = lv > len_v ? lv : len_v;
+    }
   }
   d.raster_min_x = x0, d.raster_max_x = x1, d.raster_min_y = y0, d.raster_max_y = y1;
-  const T pad = params.cull_padding;
-  if (x1 < -pad || y1 < -pad || x0 > T(cam.xres) + pad || y0 > T(cam.yres) + pad) return d;
-
-  // Dice rate from the projected control polygon: longest row (u) and column (v).
-  T len_u = T(0), len_v = T(0);
-  for (int k = 0; k < 4; ++k) {
-    T lu = T(0), lv = T(0);
-    for (int i = 0; i < 3; ++i) {
-      lu += planar_distance(r[k * 4 + i], r[k * 4 + i + 1]);
-      lv += planar_distance(r[i * 4 + k], r[(i + 1) * 4 + k]);
-    }
-    len_u = lu > len_u ? lu : len_u;
-    len_v = lv > len_v ? lv : len_v;
+  T pad_x = params.cull_padding, pad_y = params.cull_padding;
+  if (cam.has_lens()) {
+    T cx, cy;
+    circle_of_confusion_raster(cam, zmin, zmax, cx, cy);
+    pad_x += cx;
+    pad_y += cy;
   }
+  if (x1 < -pad_x || y1 < -pad_y || x0 > T(cam.xres) + pad_x || y0 > T(cam.yres) + pad_y)
+    return d;
+
   const T kMaxMetric = T(1 << 20);
   T mu = len_u / params.micropolygon_side, mv = len_v / params.micropolygon_side;
   mu = mu < kMaxMetric ? mu : kMaxMetric;
@@ -147,6 +168,13 @@ REYES_HD BoundDecision<T> decide_bound(const BezierPatch<T>& patch, int depth, i
   }
   d.action = mu >= mv ? BoundAction::kSplitU : BoundAction::kSplitV;
   return d;
+}
+
+// A static patch: the decision of its single key.
+template <typename T>
+REYES_HD BoundDecision<T> decide_bound(const BezierPatch<T>& patch, int depth, int eye_splits,
+                                       const SplitParams<T>& params) {
+  return decide_bound_keys<1>(&patch, depth, eye_splits, params);
 }
 
 }  // namespace reyes

@@ -1,6 +1,6 @@
 // One step of Bound/Split for one work item, written once for both backends: the root item of
-// a primitive, the leaf record of an item that stops here, and the two children of an item
-// that is split. Each backend keeps only its loop (a stack per primitive on the CPU, queues on
+// a primitive, the decision, the leaf record of an item that stops here, and the two children
+// of an item that is split. Each backend keeps only its loop (a stack per primitive on the CPU, queues on
 // the GPU) and where it writes the results.
 #pragma once
 
@@ -12,15 +12,22 @@
 
 namespace reyes {
 
-template <typename T>
-REYES_HDI PatchItem<T> root_work_item(const BezierPatch<T>& patch, uint32_t prim_id) {
-  PatchItem<T> root;
-  root.patch = patch;
+// The root of primitive prim_id, from its control points at each motion key.
+template <int K, typename T>
+REYES_HDI PatchItem<T, K> root_work_item(const BezierPatch<T>* keys, uint32_t prim_id) {
+  PatchItem<T, K> root;
+  for (int k = 0; k < K; ++k) root.keys[k] = keys[k];
   root.prim_id = prim_id;
   root.u0 = 0, root.u1 = 1, root.v0 = 0, root.v1 = 1;
   root.depth = 0;
   root.eye_splits = 0;
   return root;
+}
+
+// The bound decision of an item (every motion key, the lens).
+template <typename T, int K>
+REYES_HDI BoundDecision<T> decide_item(const PatchItem<T, K>& item, const SplitParams<T>& params) {
+  return decide_bound_keys<K>(item.keys, item.depth, item.eye_splits, params);
 }
 
 // The item ends the branch: diced, culled, or dropped after too many eye splits.
@@ -36,8 +43,8 @@ REYES_HDI bool splits_in_u(BoundAction a) {
 }
 
 // The leaf record of an item whose decision is a leaf action.
-template <typename T>
-REYES_HDI LeafRecord make_leaf_record(const PatchItem<T>& item, const BoundDecision<T>& d) {
+template <typename T, int K>
+REYES_HDI LeafRecord make_leaf_record(const PatchItem<T, K>& item, const BoundDecision<T>& d) {
   LeafRecord r;
   r.prim_id = item.prim_id;
   r.u0 = item.u0, r.u1 = item.u1, r.v0 = item.v0, r.v1 = item.v1;
@@ -67,9 +74,9 @@ REYES_HDI LeafRecord make_leaf_record(const PatchItem<T>& item, const BoundDecis
 
 // Everything of child `which` (0: the lower half, 1: the upper) but its control points: the
 // halved uv range (dyadic, so exact in float), one more split, one more eye split if it is one.
-template <typename T>
-REYES_HDI void set_child_bookkeeping(const PatchItem<T>& parent, BoundAction action, int which,
-                                     PatchItem<T>& child) {
+template <typename T, int K>
+REYES_HDI void set_child_bookkeeping(const PatchItem<T, K>& parent, BoundAction action, int which,
+                                     PatchItem<T, K>& child) {
   child.prim_id = parent.prim_id;
   child.u0 = parent.u0, child.u1 = parent.u1, child.v0 = parent.v0, child.v1 = parent.v1;
   if (splits_in_u(action)) {
@@ -89,11 +96,13 @@ REYES_HDI void set_child_bookkeeping(const PatchItem<T>& parent, BoundAction act
   child.eye_splits = is_eye_split(action) ? uint16_t(parent.eye_splits + 1) : parent.eye_splits;
 }
 
-// Both children of an item whose decision is a split (control points by de Casteljau).
-template <typename T>
-REYES_HD void split_work_item(const PatchItem<T>& item, BoundAction action, PatchItem<T>& lo,
-                              PatchItem<T>& hi) {
-  split_patch(item.patch, splits_in_u(action), lo.patch, hi.patch);
+// Both children of an item whose decision is a split (control points by de Casteljau, every
+// motion key the same way).
+template <typename T, int K>
+REYES_HD void split_work_item(const PatchItem<T, K>& item, BoundAction action, PatchItem<T, K>& lo,
+                              PatchItem<T, K>& hi) {
+  for (int k = 0; k < K; ++k)
+    split_patch(item.keys[k], splits_in_u(action), lo.keys[k], hi.keys[k]);
   set_child_bookkeeping(item, action, 0, lo);
   set_child_bookkeeping(item, action, 1, hi);
 }

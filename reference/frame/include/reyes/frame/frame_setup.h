@@ -4,9 +4,11 @@
 #pragma once
 
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "reyes/core/motion.h"
 #include "reyes/core/rasterize.h"
 #include "reyes/core/sampler.h"
 #include "reyes/core/split_decision.h"
@@ -16,6 +18,36 @@
 #include "reyes/scene/scene.h"
 
 namespace reyes {
+
+// A scene the renderer cannot render as given (e.g. more motion keys than it supports): bad
+// input, found when the frame is set up.
+struct SceneError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// The frame's motion and lens. Key times are the union of the primitives' motion keys inside
+// the shutter plus its ends, normalized to [0, 1] (at most kMaxMotionKeys, else SceneError);
+// one key when the shutter has zero length or nothing moves. Sampling is 3D (each sample at its
+// own time and lens position) when anything moves or a lens is set; otherwise the frame takes
+// the static path and pays nothing for motion or depth of field.
+struct FrameMotion {
+  MotionKeys keys;
+  std::vector<double> key_times;  // absolute (RIB) times of the keys
+  bool lens = false;
+  int slots() const { return motion_key_slots(keys.count); }
+  bool sampled_3d() const { return keys.count > 1 || lens; }
+};
+FrameMotion frame_motion(const Scene& scene);
+
+// Primitive `prim`'s camera-space control points at each of the frame's key slots
+// (frame.slots() of them; keys past keys.count repeat the last). A static frame gets the
+// primitive at shutter open.
+std::vector<BezierPatch<double>> primitive_keys(const Scene& scene, const FrameMotion& frame,
+                                                size_t prim);
+
+// Settings that cannot render this scene: throws std::invalid_argument saying what to change
+// (the nearest-neighbour fill has no time or lens).
+void check_frame_settings(const Scene& scene, const RenderSettings& settings);
 
 // Sampler parameters for a scene (PixelSamples, Hider jitter) and the settings' seed/strategy.
 SamplerParams sampler_for(const Scene& scene, const RenderSettings& settings);

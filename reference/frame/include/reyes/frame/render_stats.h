@@ -20,7 +20,8 @@ struct RenderStats {
   uint64_t vertices = 0;
   uint64_t micropolygons = 0;
   uint64_t micropolygons_outside_guard_band = 0;
-  uint64_t samples_tested = 0;
+  uint64_t samples_tested = 0;  // (micropolygon, sample) coverage tests
+  uint64_t samples_hit = 0;     // tests that covered: hit / tested is the sample-test efficiency
   uint64_t samples_total = 0;
   uint64_t samples_covered = 0;
   uint32_t max_split_depth = 0;

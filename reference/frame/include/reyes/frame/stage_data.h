@@ -8,6 +8,7 @@
 
 #include "reyes/core/camera.h"
 #include "reyes/core/grid.h"
+#include "reyes/core/motion.h"
 #include "reyes/core/rasterize.h"
 #include "reyes/core/records.h"
 
@@ -38,7 +39,11 @@ struct FrameInfo {
   int width = 0, height = 0;
   SamplerParams sampler;
   Rasterizer rasterizer = Rasterizer::kBoundingBox;
-  CameraT<double> camera;
+  CameraT<double> camera;  // with the thin lens (lens_radius 0: a pinhole)
+  // Motion keys over the shutter (normalized times; count 1: nothing moves) and the shutter.
+  MotionKeys motion;
+  double shutter_open = 0, shutter_close = 0;
+  int motion_slots() const { return motion_key_slots(motion.count); }
   float shading_rate = 1;
   int grid_size = 256, eye_split_limit = 10;
 };
@@ -49,7 +54,9 @@ struct StageData {
   std::vector<GridHeader> grids;   // one per diced leaf, in leaf order
   // Per vertex, indexed by GridHeader::vertex_offset. Values are exactly the renderer's
   // (float values widen to double exactly).
-  std::vector<double> P, N;               // camera space, 3 per vertex
+  std::vector<double> P, N;               // camera space, 3 per vertex (P: the first key)
+  // P at motion keys 1 .. info.motion_slots() - 1, key-major: ((k - 1) * vertices + v) * 3 + c.
+  std::vector<double> P_later;
   std::vector<float> u, v;                // primitive parameters
   std::vector<float> Ci, Oi;              // shaded colour and opacity, 3 per vertex
   std::vector<SampleDumpRecord> samples;  // width * height * spp, pixel-major

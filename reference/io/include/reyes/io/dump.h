@@ -9,7 +9,8 @@
 
 namespace reyes {
 
-constexpr uint32_t kDumpVersion = 1;
+// 2: motion keys (P per key in grids.rdump, motion and lens in info.json).
+constexpr uint32_t kDumpVersion = 2;
 
 enum class DumpStage : uint32_t { kLeaves = 1, kGrids = 2, kShaded = 3, kSamples = 4 };
 

@@ -30,6 +30,9 @@ struct RenderOptions {
   PixelFilter filter;
   float exposure_gain = 1, exposure_gamma = 1;
   bool jitter = true;             // Hider "hidden" "jitter"
+  double shutter_open = 0, shutter_close = 0;  // Shutter (RenderMan's default 0 0: no blur)
+  // DepthOfField fstop focallength focaldistance; fstop 0 (or infinite): a pinhole.
+  double fstop = 0, focal_length = 0, focal_distance = 1;
   int grid_size = 256;            // Option "limits" "gridsize": micropolygons per grid
   int eye_splits = 10;            // Option "limits" "eyesplits"
   int bucket_size[2] = {16, 16};  // Option "limits" "bucketsize" (accepted; whole-frame sampler)
@@ -47,6 +50,10 @@ struct Primitive {
   int32_t sides = 2;         // Sides 1 or 2
   bool flip_normal = false;  // Orientation/handedness: true when N = -(dPdu x dPdv) faces out
   uint32_t source_line = 0;  // RIB line of the Patch/PatchMesh request, for messages
+  // Motion (MotionBegin around its transforms, the camera's or its P): the patch in camera
+  // space at each of these times, ascending; `patch` is the first. Empty when it does not move.
+  std::vector<double> motion_times;
+  std::vector<BezierPatch<double>> motion_patches;
 };
 
 // Derives the camera (screen window, field of view, clipping) from the RIB options, following
@@ -72,6 +79,11 @@ inline void update_camera(RenderOptions& o) {
   c.inv_tan_half_fov = 1.0 / std::tan(double(o.fov) * kPi / 360.0);
   c.near_clip = o.near_clip;
   c.far_clip = o.far_clip;
+  // Thin lens: radius = focal length / (2 f-stop); a pinhole without DepthOfField.
+  const bool lens = o.projection == Projection::kPerspective && o.fstop > 0 &&
+                    std::isfinite(o.fstop) && o.focal_length > 0;
+  c.lens_radius = lens ? o.focal_length / (2.0 * o.fstop) : 0.0;
+  c.focal_distance = o.focal_distance;
 }
 
 struct Scene {

@@ -1,0 +1,183 @@
+// Sampling a moving or defocused micropolygon (3D rasterization, the second half of the paper),
+// written once for the host and the device. Each sample sees the micropolygon at its own time
+// and through its own lens position: its corners are interpolated between the motion keys in
+// camera space at the sample's time, projected, shifted by the thin lens, snapped to fixed
+// point, and covered by the same integer edge functions and fill rule as the static rasterizer.
+// The samples tested are those of the micropolygon's region: its raster bound over the shutter
+// plus the circle of confusion over its depth range.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "reyes/core/camera.h"
+#include "reyes/core/fixed_point.h"
+#include "reyes/core/motion.h"
+#include "reyes/core/rasterize.h"
+
+namespace reyes {
+
+// The time and lens position of one sample (lens already on the unit disk).
+struct SampleTimeLens {
+  float time, lens_x, lens_y;
+};
+
+REYES_HDI SampleTimeLens sample_time_lens(const RasterTarget& target, int px, int py, int s) {
+  const float* e = target.time_lens +
+                   size_t(time_lens_index(target.sampler, target.width, px, py, s)) * 3;
+  return SampleTimeLens{e[0], e[1], e[2]};
+}
+
+// Tabulated entry `index` of the frame's time/lens pattern (what RasterTarget::time_lens holds).
+REYES_HDI SampleTimeLens time_lens_entry(const SamplerParams& p, int width, uint64_t index) {
+  int px, py, s;
+  time_lens_pixel(p, width, index, px, py, s);
+  const SampleRecord r = make_sample(p, px, py, s);
+  SampleTimeLens e;
+  e.time = r.time;
+  concentric_disk(r.lens_u, r.lens_v, e.lens_x, e.lens_y);
+  return e;
+}
+
+// The micropolygon's four corners as the sample sees them: interpolated at its time, projected,
+// shifted through its lens position, snapped. A corner at or behind the eye is invalid.
+template <int K, typename T>
+REYES_HDI void moving_corners(const CameraT<T>& cam, const MotionKeys& motion,
+                              const Vec3<T> (&P)[4][K], const SampleTimeLens& tl,
+                              RasterVertex<T> out[4]) {
+  int seg = 0;
+  float w = 0.0f;
+  motion_segment(motion, tl.time, seg, w);
+  for (int q = 0; q < 4; ++q) {
+    const Vec3<T> p = K == 1 ? P[q][0] : interpolate_keys(P[q], seg, w);
+    Vec3<T> r = project_to_raster(cam, p);
+    if (cam.has_lens() && p.z > T(0)) {
+      T dx, dy;
+      lens_shift_raster(cam, p.z, T(tl.lens_x), T(tl.lens_y), dx, dy);
+      r.x += dx;
+      r.y += dy;
+    }
+    out[q].z = p.z;
+    out[q].valid = p.z > T(0) && snap_to_fixed(r.x, r.y, out[q].p);
+    if (!out[q].valid) out[q].p.x = out[q].p.y = 0;
+  }
+}
+
+// The region a moving micropolygon can reach over the shutter and the lens, in raster pixels:
+// the bound of its corners' keys (a point moving linearly in camera space in front of the eye
+// projects to a segment between its keys' images) grown by the circle of confusion over the
+// corners' depth range, and half a fixed-point unit for the snapping. False when a key is at or
+// behind the eye or outside the guard band (the micropolygon is skipped and counted).
+template <int K, typename T>
+REYES_HDI bool moving_region(const CameraT<T>& cam, const Vec3<T> (&P)[4][K], T& x0, T& y0, T& x1,
+                             T& y1) {
+  T zmin = P[0][0].z, zmax = P[0][0].z;
+  for (int q = 0; q < 4; ++q)
+    for (int k = 0; k < K; ++k) {
+      const Vec3<T>& p = P[q][k];
+      if (!(p.z > T(0))) return false;
+      zmin = p.z < zmin ? p.z : zmin;
+      zmax = p.z > zmax ? p.z : zmax;
+      const Vec3<T> r = project_to_raster(cam, p);
+      if (!(std::fabs(r.x) < T(kGuardBandPixels) && std::fabs(r.y) < T(kGuardBandPixels)))
+        return false;
+      if (q == 0 && k == 0) {
+        x0 = x1 = r.x;
+        y0 = y1 = r.y;
+      }
+      x0 = r.x < x0 ? r.x : x0;
+      x1 = r.x > x1 ? r.x : x1;
+      y0 = r.y < y0 ? r.y : y0;
+      y1 = r.y > y1 ? r.y : y1;
+    }
+  T cx, cy;
+  circle_of_confusion_raster(cam, zmin, zmax, cx, cy);
+  const T snap = T(1) / T(kSubpixel);
+  x0 -= cx + snap, x1 += cx + snap;
+  y0 -= cy + snap, y1 += cy + snap;
+  return true;
+}
+
+// Coverage of one sample at fixed-point (sx, sy) by a micropolygon with these corners (the
+// bounding-box rasterizer's integer test): calls visit(depth, weights[4]) for each triangle
+// that covers it, in the order rasterize_micropolygon visits them. Returns the number of calls.
+template <typename T, typename Visitor>
+REYES_HDI int cover_sample(const RasterTarget& target, const RasterVertex<T> corner[4],
+                           bool cull_backfacing, bool flip, int32_t sx, int32_t sy,
+                           Visitor& visit) {
+  if (!(corner[0].valid && corner[1].valid && corner[2].valid && corner[3].valid)) return 0;
+  int calls = 0;
+  for (int tri = 0; tri < 2; ++tri) {
+    int idx[3];
+    triangle_corners(tri, flip, idx);
+    EdgeTriangle t;
+    if (!setup_triangle(corner[idx[0]].p, corner[idx[1]].p, corner[idx[2]].p, cull_backfacing, t))
+      continue;
+    if (sx < t.min_x || sx > t.max_x || sy < t.min_y || sy > t.max_y) continue;
+    int64_t e[3];
+    if (!triangle_covers(t, sx, sy, e)) continue;
+    const T z3[3] = {corner[idx[0]].z, corner[idx[1]].z, corner[idx[2]].z};
+    const T z = interpolate(t, e, z3);
+    if (z < T(target.near_clip) || z > T(target.far_clip)) continue;
+    T w[4];
+    corner_weights(t, e, idx, w);
+    visit(z, w);
+    ++calls;
+  }
+  return calls;
+}
+
+// The 3D rasterizer: every sample of the micropolygon's region is tested with the corners it
+// sees. Calls visit(sample_index, depth, weights[4]) for each covered sample; returns the
+// number of samples tested (covered / tested is the sample-test efficiency).
+template <int K, typename T, typename Visitor>
+REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target,
+                                                const CameraT<T>& cam, const MotionKeys& motion,
+                                                const Vec3<T> (&P)[4][K], bool cull_backfacing,
+                                                bool flip, Visitor& visit) {
+  T x0, y0, x1, y1;
+  if (!moving_region<K>(cam, P, x0, y0, x1, y1)) return 0;
+  int64_t px0 = int64_t(std::floor(x0)), px1 = int64_t(std::floor(x1));
+  int64_t py0 = int64_t(std::floor(y0)), py1 = int64_t(std::floor(y1));
+  px0 = px0 < 0 ? 0 : px0;
+  py0 = py0 < 0 ? 0 : py0;
+  px1 = px1 >= target.width ? target.width - 1 : px1;
+  py1 = py1 >= target.height ? target.height - 1 : py1;
+  const int spp = target.sampler.spp();
+  uint32_t tested = 0;
+  for (int64_t py = py0; py <= py1; ++py) {
+    for (int64_t px = px0; px <= px1; ++px) {
+      const uint32_t base = uint32_t((py * target.width + px) * spp);
+      for (int s = 0; s < spp; ++s) {
+        int32_t sx, sy;
+        if (target.sample_xy) {
+          sx = target.sample_xy[(base + uint32_t(s)) * 2];
+          sy = target.sample_xy[(base + uint32_t(s)) * 2 + 1];
+        } else {
+          sample_position(target.sampler, int(px), int(py), s, sx, sy);
+        }
+        ++tested;
+        RasterVertex<T> c[4];
+        moving_corners<K>(cam, motion, P, sample_time_lens(target, int(px), int(py), s), c);
+        auto at_sample = [&](T z, const T* w) { visit(base + uint32_t(s), z, w); };
+        cover_sample(target, c, cull_backfacing, flip, sx, sy, at_sample);
+      }
+    }
+  }
+  return tested;
+}
+
+// One sample of a moving micropolygon, as rasterize_moving_micropolygon sees it (the GPU's
+// per-sample resolve and the oracle's exact check): calls visit(depth, weights[4]) for each
+// triangle covering sample s of pixel (px, py) at (sx, sy). Returns the number of calls.
+template <int K, typename T, typename Visitor>
+REYES_HD int rasterize_moving_sample(const RasterTarget& target, const CameraT<T>& cam,
+                                     const MotionKeys& motion, const Vec3<T> (&P)[4][K],
+                                     bool cull_backfacing, bool flip, int px, int py, int s,
+                                     int32_t sx, int32_t sy, Visitor& visit) {
+  RasterVertex<T> c[4];
+  moving_corners<K>(cam, motion, P, sample_time_lens(target, px, py, s), c);
+  return cover_sample(target, c, cull_backfacing, flip, sx, sy, visit);
+}
+
+}  // namespace reyes
