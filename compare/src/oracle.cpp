@@ -90,8 +90,7 @@ void key_corners(const StageData& d, uint32_t grid, uint32_t mp, Vec3<T> (&P)[4]
   for (int q = 0; q < 4; ++q)
     for (int k = 0; k < K; ++k) {
       const size_t vi = h.vertex_offset + idx[q];
-      const double* src =
-          k == 0 ? &d.P[vi * 3] : &d.P_later[(size_t(k - 1) * vertices + vi) * 3];
+      const double* src = k == 0 ? &d.P[vi * 3] : &d.P_later[(size_t(k - 1) * vertices + vi) * 3];
       P[q][k] = Vec3<T>(T(src[0]), T(src[1]), T(src[2]));
     }
 }
@@ -266,8 +265,8 @@ struct Classifier {
     corners.corners(grid, mp, v, c);
     if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) return false;
     int idx[3];
-    if (corner_triangle(c, (h.flags & kGridSidesOne) != 0, (h.flags & kGridFlipNormal) != 0, tri,
-                        t, idx) != 0)
+    if (corner_triangle(c, (h.flags & kGridSidesOne) != 0, (h.flags & kGridFlipNormal) != 0, tri, t,
+                        idx) != 0)
       return false;
     for (int k = 0; k < 3; ++k) z[k] = c[idx[k]].z;
     return true;
@@ -453,9 +452,8 @@ class StaticTracer {
 
 // Classifies one sample: the rasterizer's record against Embree's hit, the exact fill rule for
 // every winner and in the edge band.
-void classify_sample(const Classifier& cl, const StageData& d, const OracleOptions& opt,
-                     size_t si, const SampleView& v, const EmbreeHit& e, OracleTally& L,
-                     uint8_t* flags) {
+void classify_sample(const Classifier& cl, const StageData& d, const OracleOptions& opt, size_t si,
+                     const SampleView& v, const EmbreeHit& e, OracleTally& L, uint8_t* flags) {
   const SampleDumpRecord& smp = d.samples[si];
   const bool r_hit = smp.key != kEmptyKey;
   const bool r_ok = r_hit && smp.grid < d.grids.size() &&
@@ -471,7 +469,13 @@ void classify_sample(const Classifier& cl, const StageData& d, const OracleOptio
     cat = OracleCategory::kHole;
   } else if (r_hit && e.hit) {
     const bool same = smp.grid == e.tri.grid && smp.mp == e.tri.mp;
-    const bool close = rel <= opt.depth_tolerance;
+    bool close = rel <= opt.depth_tolerance;
+    // Moving frames: Embree takes the first hit along the ray (perspective-correct depth), the
+    // rasterizer the least screen-interpolated depth. For surfaces this close their orders can
+    // differ; a winner no deeper than Embree's hit in the rasterizer's own depth is a tie.
+    if (!same && !close && cl.corners.moving() && zr <= e.depth &&
+        rel <= opt.moving_order_tolerance)
+      close = true;
     if (same)
       cat = close ? OracleCategory::kAgree : OracleCategory::kDepthMismatch;
     else
@@ -610,8 +614,13 @@ OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
   const auto t_build = Clock::now();
   RTCDevice device = rtcNewDevice(nullptr);
   if (!device) throw std::runtime_error("oracle: cannot create an Embree device");
-  const Classifier cl{d,   cs, g.grid_leaf_hash, opt, info.precision != "double",
-                      cs.target().near_clip, cs.target().far_clip};
+  const Classifier cl{d,
+                      cs,
+                      g.grid_leaf_hash,
+                      opt,
+                      info.precision != "double",
+                      cs.target().near_clip,
+                      cs.target().far_clip};
   if (opt.keep_sample_categories) res.sample_flags.assign(d.samples.size(), 0);
   tbb::enumerable_thread_specific<OracleTally> tallies;
   if (cs.moving()) {

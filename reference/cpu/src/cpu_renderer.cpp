@@ -95,9 +95,12 @@ FrameOutput render_keyed(const Scene& scene, const RenderSettings& settings,
   std::vector<int32_t> sample_xy = sample_table(target.width, target.height, target.sampler);
   target.sample_xy = sample_xy.data();
   std::vector<float> time_lens;
+  std::vector<uint16_t> time_strata;
   if (motion.sampled_3d()) {
     time_lens = time_lens_table(target.width, target.height, target.sampler);
     target.time_lens = time_lens.data();
+    time_strata = time_stratum_table(target.width, target.height, target.sampler);
+    target.time_stratum_sample = time_strata.data();
   }
   detail::SampleBuffers buffers;
   detail::sample_grids(target, camera, motion.keys, motion.sampled_3d(), grids,

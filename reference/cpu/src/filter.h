@@ -25,6 +25,8 @@ std::vector<int32_t> sample_table(int width, int height, const SamplerParams& sa
 // The frame's time/lens pattern (time_lens_count entries of time, lens x, lens y): what the
 // moving rasterizer reads through RasterTarget::time_lens.
 std::vector<float> time_lens_table(int width, int height, const SamplerParams& sampler);
+// For each pattern cell and time stratum j, the sample whose time lies in stratum j.
+std::vector<uint16_t> time_stratum_table(int width, int height, const SamplerParams& sampler);
 
 // Filters to an R G B A Z image (Z: nearest sample depth in the pixel, FLT_MAX when empty),
 // applies Exposure, and with `moments` adds R.sum R.sumsq G.sum ... count channels.

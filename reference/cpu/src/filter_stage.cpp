@@ -66,6 +66,20 @@ std::vector<float> time_lens_table(int width, int height, const SamplerParams& s
   return table;
 }
 
+std::vector<uint16_t> time_stratum_table(int width, int height, const SamplerParams& sampler) {
+  const uint64_t n = time_lens_count(sampler, width, height);
+  const uint64_t spp = uint64_t(sampler.spp());
+  std::vector<uint16_t> table{};
+  table.resize(size_t(n));
+  tbb::parallel_for(uint64_t(0), n / spp, [&](uint64_t cell) {
+    int px, py, s;
+    time_lens_pixel(sampler, width, cell * spp, px, py, s);
+    for (int k = 0; k < int(spp); ++k)
+      table[size_t(cell * spp + time_stratum(sampler, px, py, k))] = uint16_t(k);
+  });
+  return table;
+}
+
 Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bool moments) {
   const int W = rs.width, H = rs.height, spp = rs.sampler.spp();
   Image image(W, H, image_channel_names(moments));

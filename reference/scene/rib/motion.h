@@ -39,6 +39,7 @@ struct MotionBlock {
   int line = 0, column = 0;
   std::string request;
   size_t next = 0;
+  size_t geometry_key = 0;  // the key the geometry request being read fills
   MovingGeometry geometry;
 };
 

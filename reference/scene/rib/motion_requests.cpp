@@ -23,9 +23,9 @@ size_t Parser::motion_key(const Request& r) {
                    std::to_string(m.line) + ": " + r.name + " after " + m.request +
                    " (a motion block holds one request per time, all of the same kind)");
   if (m.next >= m.times.size())
-    fail_at(r, "too many requests inside MotionBegin " + describe_times(m.times) + " at " +
-                   m.file + ":" + std::to_string(m.line) + ": expected " +
-                   std::to_string(m.times.size()) + ", one per time");
+    fail_at(r, "too many requests inside MotionBegin " + describe_times(m.times) + " at " + m.file +
+                   ":" + std::to_string(m.line) + ": expected " + std::to_string(m.times.size()) +
+                   ", one per time");
   return m.next++;
 }
 
@@ -63,9 +63,7 @@ void Parser::set_transform(const Request& r, const glm::dmat4& m) {
 }
 
 void Parser::begin_motion(const Request& r, std::vector<double> times) {
-  if (in_motion())
-    fail_at(r, "MotionBegin inside another MotionBegin (at " + motion_->file + ":" +
-                   std::to_string(motion_->line) + ")");
+  // (A MotionBegin inside another is refused by Parser::run: it is not motion_capable.)
   if (times.size() < 2)
     fail_at(r, "MotionBegin needs at least two times, got " + describe_times(times));
   if (times.size() > size_t(kMaxMotionKeys))

@@ -302,9 +302,13 @@ void Parser::run(std::string text, const std::string& name, const std::string& b
   Request r;
   while (read_request(r)) {
     if (in_motion() && r.name != "MotionEnd" && !motion_capable(r.name))
-      fail_at(r, r.name + " is not allowed inside MotionBegin/MotionEnd (opened at " +
-                     motion_->file + ":" + std::to_string(motion_->line) +
+      fail_at(r, "not allowed inside MotionBegin/MotionEnd (opened at " + motion_->file + ":" +
+                     std::to_string(motion_->line) +
                      "): only transforms, Patch and PatchMesh can move");
+    // A geometry request inside a motion block fills the next key (transforms take theirs
+    // themselves, in concat_transform and set_transform).
+    if (in_motion() && (r.name == "Patch" || r.name == "PatchMesh"))
+      motion_->geometry_key = motion_key(r);
     auto it = handlers_.find(r.name);
     if (it != handlers_.end()) {
       it->second(*this, r);
@@ -353,7 +357,7 @@ void Parser::add_patch(const Request& r, const BezierPatch<double>& object_patch
   if (in_motion()) {
     // This key's geometry; MotionEnd makes the primitives once every key has come.
     MovingGeometry& g = motion_->geometry;
-    const size_t key = motion_->next - 1;
+    const size_t key = motion_->geometry_key;
     g.patches[key].push_back(object_patch);
     for (float x : {u0, u1, v0, v1}) g.uv[key].push_back(x);
     return;
@@ -450,8 +454,9 @@ void add_structure_handlers(HandlerTable& t) {
     p.ctm = MovingMatrix{};
     const RenderOptions& o = p.scene.options;
     if (o.fstop > 0 && o.projection != Projection::kPerspective)
-      fail_at(r, "DepthOfField needs Projection \"perspective\" (a thin lens; the projection is "
-                 "orthographic)");
+      fail_at(r,
+              "DepthOfField needs Projection \"perspective\" (a thin lens; the projection is "
+              "orthographic)");
   };
   t["WorldEnd"] = [](Parser& p, const Request& r) {
     ArgReader(r).finish();

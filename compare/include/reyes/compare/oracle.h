@@ -45,7 +45,10 @@ enum OracleSampleFlags : uint8_t {
 };
 
 struct OracleOptions {
-  double depth_tolerance = 1e-5;       // relative: |z_r - z_e| <= tol * max(z_r, z_e)
+  double depth_tolerance = 1e-5;  // relative: |z_r - z_e| <= tol * max(z_r, z_e)
+  // Moving frames: how far apart (relative) two surfaces' depths may be for Embree's first hit
+  // along the ray and the rasterizer's least screen-interpolated depth to order them differently.
+  double moving_order_tolerance = 1e-3;
   int64_t edge_band_units = 2;         // fixed-point units (1/256 px)
   bool keep_sample_categories = true;  // fill OracleResult::sample_flags (maps need it)
   size_t max_examples = 20;            // per category

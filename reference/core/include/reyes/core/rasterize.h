@@ -28,6 +28,10 @@ struct RasterTarget {
   // the sampler's strategy, 3 floats each at time_lens_index(); the lens position already on the
   // unit disk. Null for static frames.
   const float* time_lens = nullptr;
+  // Moving frames: at entry time_lens_index(p, width, px, py, j), the sample of pixel
+  // (px, py) whose time lies in stratum j (the inverse of the time permutation), so the moving
+  // rasterizer can test each time slice's samples only.
+  const uint16_t* time_stratum_sample = nullptr;
 };
 
 // Where sample s of pixel (px, py) of a `width`-wide image finds its time and lens position in
@@ -54,8 +58,8 @@ REYES_HDI uint64_t time_lens_count(const SamplerParams& p, int width, int height
 }
 
 // The pixel whose pattern entry `index` is (for tabulating: any pixel with that entry).
-REYES_HDI void time_lens_pixel(const SamplerParams& p, int width, uint64_t index, int& px,
-                               int& py, int& s) {
+REYES_HDI void time_lens_pixel(const SamplerParams& p, int width, uint64_t index, int& px, int& py,
+                               int& s) {
   const uint64_t spp = uint64_t(p.spp());
   s = int(index % spp);
   const uint64_t cell = index / spp;

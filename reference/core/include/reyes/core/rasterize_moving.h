@@ -23,8 +23,8 @@ struct SampleTimeLens {
 };
 
 REYES_HDI SampleTimeLens sample_time_lens(const RasterTarget& target, int px, int py, int s) {
-  const float* e = target.time_lens +
-                   size_t(time_lens_index(target.sampler, target.width, px, py, s)) * 3;
+  const float* e =
+      target.time_lens + size_t(time_lens_index(target.sampler, target.width, px, py, s)) * 3;
   return SampleTimeLens{e[0], e[1], e[2]};
 }
 
@@ -127,40 +127,147 @@ REYES_HDI int cover_sample(const RasterTarget& target, const RasterVertex<T> cor
   return calls;
 }
 
-// The 3D rasterizer: every sample of the micropolygon's region is tested with the corners it
-// sees. Calls visit(sample_index, depth, weights[4]) for each covered sample; returns the
-// number of samples tested (covered / tested is the sample-test efficiency).
+// The region over the part [t0, t1] of the shutter: the bound of the corners at t0, at t1 and
+// at every key between (positions are piecewise linear in time), grown as in moving_region.
+template <int K, typename T>
+REYES_HDI void moving_slice_region(const CameraT<T>& cam, const MotionKeys& motion,
+                                   const Vec3<T> (&P)[4][K], float t0, float t1, T& x0, T& y0,
+                                   T& x1, T& y1) {
+  bool first = true;
+  T zmin = T(0), zmax = T(0);
+  auto add = [&](const Vec3<T>& p) {
+    const Vec3<T> r = project_to_raster(cam, p);
+    if (first) {
+      x0 = x1 = r.x, y0 = y1 = r.y, zmin = zmax = p.z;
+      first = false;
+    }
+    x0 = r.x < x0 ? r.x : x0;
+    x1 = r.x > x1 ? r.x : x1;
+    y0 = r.y < y0 ? r.y : y0;
+    y1 = r.y > y1 ? r.y : y1;
+    zmin = p.z < zmin ? p.z : zmin;
+    zmax = p.z > zmax ? p.z : zmax;
+  };
+  int seg0, seg1;
+  float w0, w1;
+  motion_segment(motion, t0, seg0, w0);
+  motion_segment(motion, t1, seg1, w1);
+  for (int q = 0; q < 4; ++q) {
+    add(interpolate_keys(P[q], seg0, w0));
+    add(interpolate_keys(P[q], seg1, w1));
+    for (int k = 1; k < motion.count; ++k)
+      if (motion.time[k] > t0 && motion.time[k] < t1) add(P[q][k]);
+  }
+  T cx, cy;
+  circle_of_confusion_raster(cam, zmin, zmax, cx, cy);
+  const T snap = T(1) / T(kSubpixel);
+  x0 -= cx + snap, x1 += cx + snap;
+  y0 -= cy + snap, y1 += cy + snap;
+}
+
+// The 3D rasterizer. Which samples it tests depends on the strategy, never which it covers:
+// - coherent and repetitive: every pixel of a pattern cell (all pixels, or those a repeat_tile
+//   apart) gives sample s the same time and lens position, so the micropolygon is placed once per
+//   (cell, s) and tested only in the pixels of that cell its image's bound touches: as cheap as
+//   overlaying spp static images;
+// - random: every sample has its own time and lens position, so the micropolygon's region over
+//   the shutter and the lens is searched; a moving frame goes through the shutter in spp slices,
+//   testing in each slice's region only the one sample per pixel whose time falls in it
+//   (target.time_stratum_sample): a fast micropolygon's region over the whole shutter is mostly
+//   empty at any one time.
+// Calls visit(sample_index, depth, weights[4]) for each covered sample; returns the number of
+// samples tested (covered / tested is the sample-test efficiency).
 template <int K, typename T, typename Visitor>
-REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target,
-                                                const CameraT<T>& cam, const MotionKeys& motion,
-                                                const Vec3<T> (&P)[4][K], bool cull_backfacing,
-                                                bool flip, Visitor& visit) {
+REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, const CameraT<T>& cam,
+                                                const MotionKeys& motion, const Vec3<T> (&P)[4][K],
+                                                bool cull_backfacing, bool flip, Visitor& visit) {
   T x0, y0, x1, y1;
   if (!moving_region<K>(cam, P, x0, y0, x1, y1)) return 0;
-  int64_t px0 = int64_t(std::floor(x0)), px1 = int64_t(std::floor(x1));
-  int64_t py0 = int64_t(std::floor(y0)), py1 = int64_t(std::floor(y1));
-  px0 = px0 < 0 ? 0 : px0;
-  py0 = py0 < 0 ? 0 : py0;
-  px1 = px1 >= target.width ? target.width - 1 : px1;
-  py1 = py1 >= target.height ? target.height - 1 : py1;
   const int spp = target.sampler.spp();
+  const TimeLensStrategy strategy = target.sampler.time_lens;
   uint32_t tested = 0;
-  for (int64_t py = py0; py <= py1; ++py) {
-    for (int64_t px = px0; px <= px1; ++px) {
-      const uint32_t base = uint32_t((py * target.width + px) * spp);
-      for (int s = 0; s < spp; ++s) {
-        int32_t sx, sy;
-        if (target.sample_xy) {
-          sx = target.sample_xy[(base + uint32_t(s)) * 2];
-          sy = target.sample_xy[(base + uint32_t(s)) * 2 + 1];
-        } else {
-          sample_position(target.sampler, int(px), int(py), s, sx, sy);
+  auto sample_xy = [&](int64_t px, int64_t py, int s, int32_t& sx, int32_t& sy) {
+    const uint32_t i = uint32_t((py * target.width + px) * spp) + uint32_t(s);
+    if (target.sample_xy) {
+      sx = target.sample_xy[i * 2];
+      sy = target.sample_xy[i * 2 + 1];
+    } else {
+      sample_position(target.sampler, int(px), int(py), s, sx, sy);
+    }
+    return i;
+  };
+  if (strategy != TimeLensStrategy::kRandom) {
+    const int k = strategy == TimeLensStrategy::kCoherent
+                      ? 1
+                      : (target.sampler.repeat_tile > 0 ? target.sampler.repeat_tile : 1);
+    // Pixels the micropolygon can reach at all (its region over the shutter and the lens).
+    const int64_t rx0 = int64_t(std::floor(x0)), rx1 = int64_t(std::floor(x1));
+    const int64_t ry0 = int64_t(std::floor(y0)), ry1 = int64_t(std::floor(y1));
+    auto cell_reached = [&](int64_t c, int64_t lo, int64_t hi) {
+      return hi - lo + 1 >= k || ((c - lo) % k + k) % k <= hi - lo;
+    };
+    for (int cy = 0; cy < k; ++cy)
+      for (int cx = 0; cx < k; ++cx) {
+        if (!cell_reached(cx, rx0, rx1) || !cell_reached(cy, ry0, ry1)) continue;
+        for (int s = 0; s < spp; ++s) {
+          RasterVertex<T> c[4];
+          moving_corners<K>(cam, motion, P, sample_time_lens(target, cx, cy, s), c);
+          if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) continue;
+          int64_t mx0 = c[0].p.x, mx1 = c[0].p.x, my0 = c[0].p.y, my1 = c[0].p.y;
+          for (int q = 1; q < 4; ++q) {
+            mx0 = c[q].p.x < mx0 ? c[q].p.x : mx0;
+            mx1 = c[q].p.x > mx1 ? c[q].p.x : mx1;
+            my0 = c[q].p.y < my0 ? c[q].p.y : my0;
+            my1 = c[q].p.y > my1 ? c[q].p.y : my1;
+          }
+          int64_t px0 = floor_div_subpixel(mx0), px1 = floor_div_subpixel(mx1);
+          int64_t py0 = floor_div_subpixel(my0), py1 = floor_div_subpixel(my1);
+          px0 = px0 < 0 ? 0 : px0;
+          py0 = py0 < 0 ? 0 : py0;
+          px1 = px1 >= target.width ? target.width - 1 : px1;
+          py1 = py1 >= target.height ? target.height - 1 : py1;
+          // The first pixel of this cell at or after the bound's corner.
+          px0 += ((int64_t(cx) - px0 % k) % k + k) % k;
+          py0 += ((int64_t(cy) - py0 % k) % k + k) % k;
+          for (int64_t py = py0; py <= py1; py += k)
+            for (int64_t px = px0; px <= px1; px += k) {
+              int32_t sx, sy;
+              const uint32_t i = sample_xy(px, py, s, sx, sy);
+              ++tested;
+              auto at_sample = [&](T z, const T* w) { visit(i, z, w); };
+              cover_sample(target, c, cull_backfacing, flip, sx, sy, at_sample);
+            }
         }
-        ++tested;
-        RasterVertex<T> c[4];
-        moving_corners<K>(cam, motion, P, sample_time_lens(target, int(px), int(py), s), c);
-        auto at_sample = [&](T z, const T* w) { visit(base + uint32_t(s), z, w); };
-        cover_sample(target, c, cull_backfacing, flip, sx, sy, at_sample);
+      }
+    return tested;
+  }
+  const bool sliced = motion.count > 1 && target.time_stratum_sample;
+  const int slices = sliced ? spp : 1;
+  for (int j = 0; j < slices; ++j) {
+    if (sliced)
+      moving_slice_region<K>(cam, motion, P, float(j) / float(spp), float(j + 1) / float(spp), x0,
+                             y0, x1, y1);
+    int64_t px0 = int64_t(std::floor(x0)), px1 = int64_t(std::floor(x1));
+    int64_t py0 = int64_t(std::floor(y0)), py1 = int64_t(std::floor(y1));
+    px0 = px0 < 0 ? 0 : px0;
+    py0 = py0 < 0 ? 0 : py0;
+    px1 = px1 >= target.width ? target.width - 1 : px1;
+    py1 = py1 >= target.height ? target.height - 1 : py1;
+    for (int64_t py = py0; py <= py1; ++py) {
+      for (int64_t px = px0; px <= px1; ++px) {
+        const int s_begin = sliced ? int(target.time_stratum_sample[time_lens_index(
+                                         target.sampler, target.width, int(px), int(py), j)])
+                                   : 0;
+        const int s_end = sliced ? s_begin + 1 : spp;
+        for (int s = s_begin; s < s_end; ++s) {
+          int32_t sx, sy;
+          const uint32_t i = sample_xy(px, py, s, sx, sy);
+          ++tested;
+          RasterVertex<T> c[4];
+          moving_corners<K>(cam, motion, P, sample_time_lens(target, int(px), int(py), s), c);
+          auto at_sample = [&](T z, const T* w) { visit(i, z, w); };
+          cover_sample(target, c, cull_backfacing, flip, sx, sy, at_sample);
+        }
       }
     }
   }

@@ -112,15 +112,11 @@ REYES_HDI void concentric_disk(float u, float v, float& x, float& y) {
   y = r * std::sin(phi);
 }
 
-// Sample s of pixel (px, py): its position, and its time and lens position by the strategy.
-// Times are stratified over the shutter and lens positions over the lens (spp strata each,
-// assigned to the samples by independent permutations), jittered within their strata, so every
-// pixel's samples cover the shutter and the lens evenly; the strategy decides which pixels share
-// a pattern: all (coherent), none (random), those a repeat_tile apart (repetitive).
-REYES_HDI SampleRecord make_sample(const SamplerParams& p, int px, int py, int s) {
-  SampleRecord r;
-  sample_position(p, px, py, s, r.x, r.y);
-  uint32_t tx = uint32_t(px), ty = uint32_t(py);
+// The pattern cell of pixel (px, py) under the strategy: all pixels share cell (0, 0)
+// (coherent), pixels a repeat_tile apart share one (repetitive), or each has its own (random).
+REYES_HDI void time_lens_cell(const SamplerParams& p, int px, int py, uint32_t& tx, uint32_t& ty) {
+  tx = uint32_t(px);
+  ty = uint32_t(py);
   if (p.time_lens == TimeLensStrategy::kCoherent) {
     tx = 0;
     ty = 0;
@@ -129,8 +125,29 @@ REYES_HDI SampleRecord make_sample(const SamplerParams& p, int px, int py, int s
     tx = uint32_t(px % k);
     ty = uint32_t(py % k);
   }
+}
+
+// The time stratum (0 .. spp-1) of sample s of pixel (px, py): its time lies in
+// [stratum / spp, (stratum + 1) / spp].
+REYES_HDI uint32_t time_stratum(const SamplerParams& p, int px, int py, int s) {
+  uint32_t tx, ty;
+  time_lens_cell(p, px, py, tx, ty);
+  return permute_index(uint32_t(s), uint32_t(p.spp()),
+                       hash5(tx, ty, 0xffffffffu, p.seed, kDimTime));
+}
+
+// Sample s of pixel (px, py): its position, and its time and lens position by the strategy.
+// Times are stratified over the shutter and lens positions over the lens (spp strata each,
+// assigned to the samples by independent permutations), jittered within their strata, so every
+// pixel's samples cover the shutter and the lens evenly; the strategy decides which pixels share
+// a pattern: all (coherent), none (random), those a repeat_tile apart (repetitive).
+REYES_HDI SampleRecord make_sample(const SamplerParams& p, int px, int py, int s) {
+  SampleRecord r;
+  sample_position(p, px, py, s, r.x, r.y);
+  uint32_t tx, ty;
+  time_lens_cell(p, px, py, tx, ty);
   const uint32_t n = uint32_t(p.spp());
-  const uint32_t ts = permute_index(uint32_t(s), n, hash5(tx, ty, 0xffffffffu, p.seed, kDimTime));
+  const uint32_t ts = time_stratum(p, px, py, s);
   const uint32_t ls = permute_index(uint32_t(s), n, hash5(tx, ty, 0xffffffffu, p.seed, kDimLensU));
   float jt = 0.5f, ju = 0.5f, jv = 0.5f;
   if (p.jitter) {
