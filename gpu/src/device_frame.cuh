@@ -43,8 +43,6 @@ enum OverflowBit : unsigned {
   kOverflowCollisions = 64u,
 };
 
-struct DiceItem;  // split.cuh
-
 struct DeviceFrame {
   FrameParams params;
   const BezierPatch<float>* patches;
@@ -56,10 +54,12 @@ struct DeviceFrame {
   uint32_t epoch;  // ready flags hold the epoch of the frame that wrote the slot
   Capacities cap;
   // Queues (the multipass schedule uses split_items as two level arrays of cap.split_items).
-  PatchItem<float>* split_items;
-  PatchItem<float>* split_items_next;
+  // Queue items of the frame's key count K (PatchItem<float, K>, DiceItem<K>): typed by the
+  // kernels instantiated for K (split.cuh).
+  void* split_items;
+  void* split_items_next;
   unsigned int* split_ready;
-  DiceItem* dice_items;
+  void* dice_items;
   unsigned int* dice_ready;
   unsigned int* sample_items;
   unsigned int* sample_ready;
@@ -68,8 +68,9 @@ struct DeviceFrame {
   // Outputs.
   LeafRecord* leaves;
   GridRecord* grids;
-  float* P;  // 3 per vertex
-  float* N;  // 3 per vertex
+  float* P;        // 3 per vertex: the position at the first motion key (shutter open)
+  float* P_later;  // keys 1..K-1 of moving frames, key-major: ((k - 1) * cap.vertices + v) * 3
+  float* N;        // 3 per vertex
   float* u;
   float* v;
   float* Ci;                 // 3 per vertex

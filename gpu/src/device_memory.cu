@@ -34,16 +34,14 @@ Context& context(int device) {
 
 void allocate(Context& c, const Capacities& cap, const FrameParams& p, uint32_t sample_count,
               size_t pixels) {
-  // Ready flags start at zero and hold epochs, so a grown array is zeroed once.
-  if (cap.split_items > c.split_items.count) {
-    c.split_items.reserve(cap.split_items);
-    c.split_items_next.reserve(cap.split_items);
-    c.split_ready.reserve(cap.split_items, true);
-  }
-  if (cap.dice_items > c.dice_items.count) {
-    c.dice_items.reserve(cap.dice_items);
-    c.dice_ready.reserve(cap.dice_items, true);
-  }
+  // Ready flags start at zero and hold epochs, so a grown array is zeroed once (reserve zeroes
+  // only what it allocates). Items are as wide as the frame's motion keys.
+  const size_t split_bytes = split_item_bytes(p.motion_slots);
+  c.split_items.reserve(size_t(cap.split_items) * split_bytes);
+  c.split_items_next.reserve(size_t(cap.split_items) * split_bytes);
+  c.split_ready.reserve(cap.split_items, true);
+  c.dice_items.reserve(size_t(cap.dice_items) * dice_item_bytes(p.motion_slots));
+  c.dice_ready.reserve(cap.dice_items, true);
   if (cap.grids > c.grids.count) {
     c.grids.reserve(cap.grids);
     c.sample_items.reserve(cap.grids);
@@ -57,6 +55,8 @@ void allocate(Context& c, const Capacities& cap, const FrameParams& p, uint32_t 
     c.u.reserve(cap.vertices);
     c.v.reserve(cap.vertices);
   }
+  // Indexed with the frame's vertex capacity as the key stride (cap.vertices only grows).
+  if (p.motion_slots > 1) c.P_later.reserve(size_t(p.motion_slots - 1) * cap.vertices * 3);
   c.q.reserve(1);
   c.counters.reserve(kCounterCount);
   c.keys.reserve(sample_count);
@@ -64,6 +64,12 @@ void allocate(Context& c, const Capacities& cap, const FrameParams& p, uint32_t 
   if (c.offsets.count < size_t(sample_count) * 2) c.pattern_key.clear();
   c.offsets.reserve(size_t(sample_count) * 2);
   c.sample_xy.reserve(size_t(sample_count) * 2);
+  if (p.moving) {
+    const uint64_t n = time_lens_count(p.target.sampler, p.target.width, p.target.height);
+    if (c.time_lens.count < n * 3) c.pattern_key.clear();
+    c.time_lens.reserve(n * 3);
+    c.time_stratum_sample.reserve(n);
+  }
   if (p.keep_winners) {
     c.winner_slot.reserve(sample_count);
     c.winner_mp.reserve(sample_count);
@@ -101,6 +107,7 @@ DeviceFrame device_frame(Context& c, const FrameParams& p, uint32_t prim_count,
   f.leaves = c.leaves.ptr;
   f.grids = c.grids.ptr;
   f.P = c.P.ptr;
+  f.P_later = p.motion_slots > 1 ? c.P_later.ptr : nullptr;
   f.N = c.N.ptr;
   f.u = c.u.ptr;
   f.v = c.v.ptr;

@@ -51,14 +51,15 @@ struct Context {
   DeviceArray<Material> materials;
   DeviceArray<Light> lights;
   DeviceArray<float> filter_table;
-  DeviceArray<PatchItem<float>> split_items, split_items_next;
+  // Queue items are K motion keys wide (split_item_bytes, dice_item_bytes): raw bytes.
+  DeviceArray<unsigned char> split_items, split_items_next, dice_items;
   DeviceArray<unsigned> split_ready, dice_ready, sample_ready, sample_items;
-  DeviceArray<DiceItem> dice_items;
   DeviceArray<QueueState> q;
   DeviceArray<unsigned long long> counters;
   DeviceArray<LeafRecord> leaves;
   DeviceArray<GridRecord> grids;
   DeviceArray<float> P, N, u, v, Ci;
+  DeviceArray<float> P_later;  // moving frames: K - 1 later keys x vertex capacity x 3
   DeviceArray<unsigned long long> keys;
   DeviceArray<float> color;
   DeviceArray<unsigned> winner_slot, winner_mp;
@@ -66,6 +67,8 @@ struct Context {
   DeviceArray<int32_t> sample_xy;
   DeviceArray<unsigned long long> mp_table;  // resolve's hash table (cleared on the device)
   DeviceArray<uint2> collisions;
+  DeviceArray<float> time_lens;               // moving frames: time_lens_count x 3
+  DeviceArray<uint16_t> time_stratum_sample;  // moving frames: time_lens_count
   std::string pattern_key;  // resolution, sampler and seed the pattern was made for
   DeviceArray<float> image;
   int multiprocessors = 0;

@@ -12,17 +12,20 @@
 
 namespace reyes::gpu::detail {
 
-__device__ __forceinline__ Vec3<float> load_vec3(const float* a, unsigned k) {
+__device__ __forceinline__ Vec3<float> load_vec3(const float* a, size_t k) {
   return Vec3<float>(a[k * 3], a[k * 3 + 1], a[k * 3 + 2]);
 }
-__device__ __forceinline__ void store_vec3(float* a, unsigned k, const Vec3<float>& v) {
+__device__ __forceinline__ void store_vec3(float* a, size_t k, const Vec3<float>& v) {
   a[k * 3 + 0] = v.x, a[k * 3 + 1] = v.y, a[k * 3 + 2] = v.z;
 }
 
 // Dices, culls (Sides 1, every micropolygon back-facing) and shades one leaf into a new grid
 // pool slot. Returns the slot when the grid must be sampled, ~0u otherwise. Every lane calls it
-// with the same item.
-__device__ inline unsigned dice_shade_grid(const DeviceFrame& f, const DiceItem& di) {
+// with the same item. Moving frames also dice the later keys' positions and never cull a whole
+// grid (it can turn towards the camera during the shutter or be seen from another lens
+// position), as the reference.
+template <int K, bool Moving>
+__device__ inline unsigned dice_shade_grid(const DeviceFrame& f, const DiceItem<K>& di) {
   const int lane = lane_id();
   const int nu = di.nu, nv = di.nv;
   const unsigned count = grid_vertex_count(nu, nv);
@@ -37,7 +40,7 @@ __device__ inline unsigned dice_shade_grid(const DeviceFrame& f, const DiceItem&
     if (lane == 0) set_overflow(f, slot >= f.cap.grids ? kOverflowGrids : kOverflowVertices);
     return ~0u;
   }
-  const PatchItem<float>& it = di.item;
+  const PatchItem<float, K>& it = di.item;
   const PrimInfo prim = f.prims[it.prim_id];
   const bool flip = (prim.flags & kGridFlipNormal) != 0;
   const bool sides_one = (prim.flags & kGridSidesOne) != 0;
@@ -45,16 +48,19 @@ __device__ inline unsigned dice_shade_grid(const DeviceFrame& f, const DiceItem&
   for (unsigned k = unsigned(lane); k < count; k += 32) {
     const int i = int(k % row), j = int(k / row);
     const DicedVertex<float> dv =
-        dice_vertex(it.patch, it.u0, it.u1, it.v0, it.v1, nu, nv, i, j, flip);
+        dice_vertex(it.keys[0], it.u0, it.u1, it.v0, it.v1, nu, nv, i, j, flip);
     const unsigned o = vbase + k;
     store_vec3(f.P, o, dv.P);
     store_vec3(f.N, o, dv.N);
     f.u[o] = dv.u;
     f.v[o] = dv.v;
+    for (int key = 1; key < K; ++key)
+      store_vec3(f.P_later, size_t(key - 1) * f.cap.vertices + o,
+                 dice_key_position(it.keys[key], nu, nv, i, j));
   }
   __syncwarp();  // the warp's P writes are visible to its lanes
   bool culled = false;
-  if (sides_one) {
+  if (!Moving && sides_one) {
     bool front = false;
     const unsigned mps = grid_micropolygon_count(nu, nv);
     for (unsigned m = unsigned(lane); m < mps && !front; m += 32) {

@@ -35,7 +35,7 @@ void upload(Context& c, const HostScene& hs, const GpuSettings& gpu) {
     c.cap.split_items = c.cap.dice_items = c.cap.grids = c.cap.leaves = n;
     c.cap.vertices = n * 16;
   }
-  const uint32_t prims = uint32_t(hs.patches.size());
+  const uint32_t prims = uint32_t(hs.prims.size());
   c.cap.split_items = std::max(c.cap.split_items, prims * 2 + 64);
   c.cap.leaves = std::max(c.cap.leaves, prims * 2 + 64);
 }
@@ -63,15 +63,23 @@ unsigned long long attempt(Context& c, const FrameRequest& req, const FrameParam
   if (c.epoch == 0) ++c.epoch;
   DeviceFrame f = device_frame(c, p, prim_count, sample_count);
   const SamplerParams& sp = p.target.sampler;
-  const std::string key = std::to_string(W) + "x" + std::to_string(H) + ":" +
-                          std::to_string(sp.strata_x) + "," + std::to_string(sp.strata_y) + ":" +
-                          std::to_string(sp.seed) + ":" + std::to_string(sp.jitter);
+  const std::string key =
+      std::to_string(W) + "x" + std::to_string(H) + ":" + std::to_string(sp.strata_x) + "," +
+      std::to_string(sp.strata_y) + ":" + std::to_string(sp.seed) + ":" +
+      std::to_string(sp.jitter) + ":" +
+      (p.moving ? std::string(time_lens_name(sp.time_lens)) + ":" + std::to_string(sp.repeat_tile)
+                : std::string("static"));
   if (key != c.pattern_key) {
     launch_sample_pattern(f, c.sample_xy.ptr, s);
+    if (p.moving) launch_time_lens_pattern(f, c.time_lens.ptr, c.time_stratum_sample.ptr, s);
     c.pattern_key = key;
   }
   // The rasterizer reads positions from the table, or re-hashes them (the same values).
   if (gpu.sample_table) f.params.target.sample_xy = c.sample_xy.ptr;
+  if (p.moving) {
+    f.params.target.time_lens = c.time_lens.ptr;
+    f.params.target.time_stratum_sample = c.time_stratum_sample.ptr;
+  }
   std::memset(&qs, 0, sizeof(qs));
   qs.tail[kSplitQueue] = prim_count;
   qs.outstanding = int(prim_count);
@@ -123,7 +131,7 @@ unsigned long long attempt(Context& c, const FrameRequest& req, const FrameParam
   r.stage_ms["resolve"] = elapsed(c.ev[2], c.ev[3]);
   r.stage_ms["filter"] = elapsed(c.ev[3], c.ev[4]);
   r.capacities = c.cap;
-  r.blocks = megakernel_blocks(c.device, gpu.megakernel_min_blocks);
+  r.blocks = megakernel_blocks(c.device, gpu.megakernel_min_blocks, p.motion_slots, p.moving != 0);
   r.workers = r.blocks * megakernel_warps_per_block();
   return 0;
 }
@@ -140,6 +148,13 @@ void download(Context& c, const FrameRequest& req, const QueueState& qs, uint32_
     c.leaves.download(r.leaves, nl, s);
     c.grids.download(r.grids, ng, s);
     c.P.download(r.P, nv * 3, s);
+    // Later keys: each key's used vertices, packed key-major (stride nv).
+    const int later = req.scene->params.motion_slots - 1;
+    r.P_later.resize(size_t(later) * nv * 3);
+    for (int k = 0; k < later && nv; ++k)
+      REYES_CUDA_CHECK(cudaMemcpyAsync(r.P_later.data() + size_t(k) * nv * 3,
+                                       c.P_later.ptr + size_t(k) * c.cap.vertices * 3,
+                                       nv * 3 * sizeof(float), cudaMemcpyDeviceToHost, s));
     c.N.download(r.N, nv * 3, s);
     c.Ci.download(r.Ci, nv * 3, s);
     c.u.download(r.u, nv, s);
@@ -230,7 +245,7 @@ FrameResult run_frame(const FrameRequest& req) {
     throw std::runtime_error("GPU frame: " + std::to_string(samples64) +
                              " samples exceed the sample buffer's 2^31 limit");
   const uint32_t sample_count = uint32_t(samples64);
-  const uint32_t prim_count = uint32_t(hs.patches.size());
+  const uint32_t prim_count = uint32_t(hs.prims.size());
   upload(c, hs, req.gpu);
 
   FrameResult r;

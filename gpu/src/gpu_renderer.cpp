@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 
 #include "device_interface.h"
 #include "reyes/frame/frame_setup.h"
@@ -17,7 +18,21 @@ namespace {
 
 using detail::Counter;
 
+// The kernel variants this build has: static frames every --gpu-min-blocks, moving ones 1 (each
+// variant is a whole megakernel to compile and keep).
+void check_gpu_variant(const FrameMotion& motion, const GpuSettings& gpu) {
+  if (motion.sampled_3d() && gpu.schedule == GpuSchedule::kMegakernel &&
+      gpu.megakernel_min_blocks != 1)
+    throw std::invalid_argument("--gpu-min-blocks " + std::to_string(gpu.megakernel_min_blocks) +
+                                ": the megakernel for motion blur and depth of field is built "
+                                "with min blocks 1 only; leave --gpu-min-blocks at 1 for this "
+                                "scene");
+}
+
 detail::HostScene host_scene(const Scene& scene, const RenderSettings& settings) {
+  check_frame_settings(scene, settings);
+  const FrameMotion motion = frame_motion(scene);
+  check_gpu_variant(motion, settings.gpu);
   detail::HostScene hs;
   const RenderOptions& o = scene.options;
   detail::FrameParams& p = hs.params;
@@ -35,10 +50,15 @@ detail::HostScene host_scene(const Scene& scene, const RenderSettings& settings)
   p.light_count = int(scene.lights.size());
   p.moments = settings.moments ? 1 : 0;
   p.keep_winners = settings.keep_stage_data ? 1 : 0;
-  hs.patches.reserve(scene.primitives.size());
+  p.motion = motion.keys;
+  p.motion_slots = motion.slots();
+  p.moving = motion.sampled_3d() ? 1 : 0;
+  hs.patches.reserve(scene.primitives.size() * size_t(p.motion_slots));
   hs.prims.reserve(scene.primitives.size());
-  for (const Primitive& prim : scene.primitives) {
-    hs.patches.push_back(convert_patch<float>(prim.patch));
+  for (size_t k = 0; k < scene.primitives.size(); ++k) {
+    const Primitive& prim = scene.primitives[k];
+    for (const BezierPatch<double>& key : primitive_keys(scene, motion, k))
+      hs.patches.push_back(convert_patch<float>(key));
     detail::PrimInfo info;
     info.u_range[0] = prim.u_range[0], info.u_range[1] = prim.u_range[1];
     info.v_range[0] = prim.v_range[0], info.v_range[1] = prim.v_range[1];
@@ -68,6 +88,7 @@ void fill_stats(const detail::FrameResult& r, size_t prims, RenderStats& s) {
   s.micropolygons_outside_guard_band = c[detail::kOutsideGuardBand];
   s.samples_tested = c[detail::kSamplesTested];
   s.samples_covered = c[detail::kSamplesCovered];
+  s.samples_hit = c[detail::kSamplesHit];
   s.max_split_depth = uint32_t(c[detail::kMaxSplitDepth]);
 }
 
@@ -131,6 +152,10 @@ void fill_stage_data(const Scene& scene, const RenderSettings& settings, detail:
   sd.Oi.assign(total_vertices * 3, 1.0f);
   sd.u.resize(total_vertices);
   sd.v.resize(total_vertices);
+  // Later motion keys, key-major like the reference's (r.P_later: key-major, stride nv).
+  const size_t nv = r.P.size() / 3;
+  const size_t later = nv ? r.P_later.size() / (nv * 3) : 0;
+  sd.P_later.resize(later * total_vertices * 3);
   uint32_t offset = 0;
   for (size_t k = 0; k < slots.size(); ++k) {
     const detail::GridRecord& g = r.grids[slots[k]];
@@ -150,6 +175,10 @@ void fill_stage_data(const Scene& scene, const RenderSettings& settings, detail:
         sd.N[dst * 3 + c] = double(r.N[src * 3 + c]);
         sd.Ci[dst * 3 + c] = r.Ci[src * 3 + c];
       }
+      for (size_t k = 0; k < later; ++k)
+        for (int c = 0; c < 3; ++c)
+          sd.P_later[(k * total_vertices + dst) * 3 + c] =
+              double(r.P_later[(k * nv + src) * 3 + c]);
       sd.u[dst] = r.u[src];
       sd.v[dst] = r.v[src];
     }

@@ -7,8 +7,10 @@
 namespace reyes::gpu::detail {
 
 // megakernel.cu: the persistent schedule. `min_blocks` (1, 2 or 4) is the __launch_bounds__
-// variant; all its blocks must be resident (workers wait on each other).
-int megakernel_blocks(int device, int min_blocks);  // occupancy API x multiprocessors
+// variant; all its blocks must be resident (workers wait on each other). The frame's motion key
+// slots and whether it samples in 3D pick the stage variants (moving frames: min_blocks 1).
+// megakernel_blocks: the occupancy API's resident blocks x multiprocessors.
+int megakernel_blocks(int device, int min_blocks, int slots, bool moving);
 int megakernel_warps_per_block();
 void launch_megakernel(const DeviceFrame& f, int min_blocks, cudaStream_t stream);
 
@@ -20,6 +22,8 @@ int run_multipass(const DeviceFrame& f, int device, cudaStream_t stream, float* 
 // sample_buffer.cu: the key clear and the sample pattern.
 void launch_clear(const DeviceFrame& f, cudaStream_t stream);
 void launch_sample_pattern(const DeviceFrame& f, int32_t* xy, cudaStream_t stream);
+void launch_time_lens_pattern(const DeviceFrame& f, float* table, uint16_t* strata,
+                              cudaStream_t stream);
 cudaError_t probe_kernel_image();  // cudaSuccess when this build has code for the device
 
 // resolve.cu: pass 2 of Sample. filter.cu: the pixel filter.

@@ -81,17 +81,19 @@ __device__ __forceinline__ void finish(const DeviceFrame& f, unsigned items) {
 }
 
 // One warp of Bound+Split: up to 32 patch items, a thread each.
+template <int K>
 __device__ void split_step(const DeviceFrame& f, unsigned first, unsigned n) {
+  auto* items = static_cast<PatchItem<float, K>*>(f.split_items);
   const int lane = lane_id();
   const bool active = unsigned(lane) < n;
   SplitOutcome o;
   clear_outcome(o);
   unsigned depth = 0;
-  PatchItem<float> item;
+  PatchItem<float, K> item;
   if (active) {
     const unsigned idx = first + unsigned(lane);
     if (wait_ready(f, f.split_ready, idx)) {
-      item = load_record(f.split_items + idx);
+      item = load_record(items + idx);
       depth = item.depth;
       bound_split_item(f, item, o);
     }
@@ -109,7 +111,7 @@ __device__ void split_step(const DeviceFrame& f, unsigned first, unsigned n) {
     const unsigned s0 = child_base + child_off, s1 = s0 + 1;
     const bool ok0 = s0 < f.cap.split_items, ok1 = s1 < f.cap.split_items;
     if (!ok0 || !ok1) set_overflow(f, kOverflowSplit);
-    emit_children(item, o, ok0 ? f.split_items + s0 : nullptr, ok1 ? f.split_items + s1 : nullptr);
+    emit_children<K>(item, o, ok0 ? items + s0 : nullptr, ok1 ? items + s1 : nullptr);
     if (ok0) store_release(f.split_ready + s0, f.epoch);
     if (ok1) store_release(f.split_ready + s1, f.epoch);
   }
@@ -118,21 +120,22 @@ __device__ void split_step(const DeviceFrame& f, unsigned first, unsigned n) {
     if (slot >= f.cap.dice_items) {
       set_overflow(f, kOverflowDice);
     } else {
-      emit_dice(item, o, f.dice_items + slot);
+      emit_dice<K>(item, o, static_cast<DiceItem<K>*>(f.dice_items) + slot);
       store_release(f.dice_ready + slot, f.epoch);
     }
   }
   finish(f, n);
 }
 
+template <int K, bool Moving>
 __device__ void dice_step(const DeviceFrame& f, unsigned idx) {
   bool ok = true;
   if (lane_id() == 0) ok = wait_ready(f, f.dice_ready, idx);
   ok = __shfl_sync(~0u, ok ? 1 : 0, 0) != 0;
   if (ok) {
-    const DiceItem di = load_record(f.dice_items + idx);
+    const DiceItem<K> di = load_record(static_cast<const DiceItem<K>*>(f.dice_items) + idx);
     warp_count(f, kDicePopped, lane_id() == 0 ? 1u : 0u);
-    unsigned slot = dice_shade_grid(f, di);
+    unsigned slot = dice_shade_grid<K, Moving>(f, di);
     if (slot != ~0u) {
       unsigned base = reserve(f, kSampleQueue, 1, kSampleHighWater, kSamplePushed);
       if (lane_id() == 0) {
@@ -149,6 +152,7 @@ __device__ void dice_step(const DeviceFrame& f, unsigned idx) {
   finish(f, 1);
 }
 
+template <int K, bool Moving>
 __device__ void sample_step(const DeviceFrame& f, unsigned idx) {
   bool ok = true;
   if (lane_id() == 0) ok = wait_ready(f, f.sample_ready, idx);
@@ -157,19 +161,21 @@ __device__ void sample_step(const DeviceFrame& f, unsigned idx) {
     const unsigned slot = __ldcg(f.sample_items + idx);
     const GridRecord g = load_record(f.grids + slot);
     warp_count(f, kSamplePopped, lane_id() == 0 ? 1u : 0u);
-    sample_grid(f, g);
+    sample_grid<K, Moving>(f, g);
   }
   finish(f, 1);
 }
 
 // MinBlocks caps the registers (65536 / (MinBlocks * 128)) to raise occupancy at the price of
-// spills; chosen by measurement (docs/gpu.md), --gpu-min-blocks picks another.
-template <int MinBlocks>
+// spills; chosen by measurement (docs/gpu.md), --gpu-min-blocks picks another. K is the frame's
+// motion key slots, Moving whether samples have their own time and lens position: a static
+// frame runs the kernel it ran before motion blur existed.
+template <int MinBlocks, int K, bool Moving>
 __global__ void __launch_bounds__(kBlockThreads, MinBlocks) megakernel(DeviceFrame f) {
   // Seed the split queue with the primitives (the host set tail and outstanding).
   const unsigned gtid = blockIdx.x * blockDim.x + threadIdx.x;
   for (unsigned p = gtid; p < f.prim_count; p += gridDim.x * blockDim.x) {
-    f.split_items[p] = root_item(f, p);
+    static_cast<PatchItem<float, K>*>(f.split_items)[p] = root_item<K>(f, p);
     store_release(f.split_ready + p, f.epoch);
   }
   unsigned idle = 0, idle_sleep = 64;
@@ -178,19 +184,19 @@ __global__ void __launch_bounds__(kBlockThreads, MinBlocks) megakernel(DeviceFra
     unsigned n;
     unsigned first = claim(f, kSampleQueue, f.cap.grids, 1, n);
     if (n) {
-      sample_step(f, first);
+      sample_step<K, Moving>(f, first);
       idle_sleep = 64;
       continue;
     }
     first = claim(f, kDiceQueue, f.cap.dice_items, 1, n);
     if (n) {
-      dice_step(f, first);
+      dice_step<K, Moving>(f, first);
       idle_sleep = 64;
       continue;
     }
     first = claim(f, kSplitQueue, f.cap.split_items, 32, n);
     if (n) {
-      split_step(f, first, n);
+      split_step<K>(f, first, n);
       idle_sleep = 64;
       continue;
     }
@@ -207,23 +213,29 @@ __global__ void __launch_bounds__(kBlockThreads, MinBlocks) megakernel(DeviceFra
 
 using Kernel = void (*)(DeviceFrame);
 
-Kernel megakernel_variant(int min_blocks) {
+// Static frames: every min-blocks variant. Moving frames: min blocks 1 only, per key count
+// (each variant is a full kernel to compile; check_gpu_variant refuses the others).
+Kernel megakernel_variant(int min_blocks, int slots, bool moving) {
+  if (moving)
+    return slots == 1   ? megakernel<1, 1, true>
+           : slots == 2 ? megakernel<1, 2, true>
+                        : megakernel<1, 4, true>;
   switch (min_blocks) {
     case 2:
-      return megakernel<2>;
+      return megakernel<2, 1, false>;
     case 4:
-      return megakernel<4>;
+      return megakernel<4, 1, false>;
     default:
-      return megakernel<1>;
+      return megakernel<1, 1, false>;
   }
 }
 
 }  // namespace
 
-int megakernel_blocks(int device, int min_blocks) {
+int megakernel_blocks(int device, int min_blocks, int slots, bool moving) {
   int per_sm = 0, sms = 0;
   REYES_CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(
-      &per_sm, megakernel_variant(min_blocks), kBlockThreads, 0));
+      &per_sm, megakernel_variant(min_blocks, slots, moving), kBlockThreads, 0));
   REYES_CUDA_CHECK(cudaDeviceGetAttribute(&sms, cudaDevAttrMultiProcessorCount, device));
   return per_sm * sms;
 }
@@ -235,8 +247,12 @@ int megakernel_warps_per_block() {
 void launch_megakernel(const DeviceFrame& f, int min_blocks, cudaStream_t stream) {
   int device = 0;
   REYES_CUDA_CHECK(cudaGetDevice(&device));
+  const int slots = f.params.motion_slots;
+  const bool moving = f.params.moving != 0;
   megakernel_variant(
-      min_blocks)<<<megakernel_blocks(device, min_blocks), kBlockThreads, 0, stream>>>(f);
+      min_blocks, slots,
+      moving)<<<megakernel_blocks(device, min_blocks, slots, moving), kBlockThreads, 0, stream>>>(
+      f);
   REYES_CUDA_CHECK(cudaGetLastError());
 }
 

@@ -2,6 +2,8 @@
 // launch per split level, breadth first over a level array, with the level's size read back
 // by the host between launches; then one launch dicing and shading every leaf; then one
 // launch sampling every grid. Same procedures as the megakernel, so the same image.
+#include <utility>
+
 #include "dice_shade.cuh"
 #include "kernels.cuh"
 #include "sample.cuh"
@@ -13,16 +15,18 @@ namespace {
 
 constexpr int kThreads = 256;
 
+template <int K>
 __global__ void seed_roots(DeviceFrame f) {
   const unsigned p = blockIdx.x * blockDim.x + threadIdx.x;
-  if (p < f.prim_count) f.split_items[p] = root_item(f, p);
+  if (p < f.prim_count) static_cast<PatchItem<float, K>*>(f.split_items)[p] = root_item<K>(f, p);
 }
 
 // One split level: a thread per item. The loop runs whole warps so the warp helpers see
 // every lane.
+template <int K>
 __global__ void __launch_bounds__(kThreads)
-    split_level(DeviceFrame f, const PatchItem<float>* in, unsigned in_count, PatchItem<float>* out,
-                unsigned* out_count) {
+    split_level(DeviceFrame f, const PatchItem<float, K>* in, unsigned in_count,
+                PatchItem<float, K>* out, unsigned* out_count) {
   const unsigned stride = gridDim.x * blockDim.x;
   for (unsigned base = blockIdx.x * blockDim.x; base < in_count; base += stride) {
     const unsigned idx = base + threadIdx.x;
@@ -30,7 +34,7 @@ __global__ void __launch_bounds__(kThreads)
     SplitOutcome o;
     clear_outcome(o);
     unsigned depth = 0;
-    PatchItem<float> item;
+    PatchItem<float, K> item;
     if (active) {
       item = in[idx];
       depth = item.depth;
@@ -51,31 +55,34 @@ __global__ void __launch_bounds__(kThreads)
       const unsigned s0 = child_base + child_off, s1 = s0 + 1;
       const bool ok0 = s0 < f.cap.split_items, ok1 = s1 < f.cap.split_items;
       if (!ok0 || !ok1) set_overflow(f, kOverflowSplit);
-      emit_children(item, o, ok0 ? out + s0 : nullptr, ok1 ? out + s1 : nullptr);
+      emit_children<K>(item, o, ok0 ? out + s0 : nullptr, ok1 ? out + s1 : nullptr);
     }
     if (o.dice) {
       unsigned slot = dice_base + dice_off;
       if (slot >= f.cap.dice_items)
         set_overflow(f, kOverflowDice);
       else
-        emit_dice(item, o, f.dice_items + slot);
+        emit_dice<K>(item, o, static_cast<DiceItem<K>*>(f.dice_items) + slot);
     }
   }
 }
 
 // Dice + Shade: a warp per leaf.
+template <int K, bool Moving>
 __global__ void __launch_bounds__(kThreads) dice_all(DeviceFrame f, unsigned count) {
   const unsigned warps = gridDim.x * blockDim.x / 32;
+  const auto* items = static_cast<const DiceItem<K>*>(f.dice_items);
   for (unsigned w = (blockIdx.x * blockDim.x + threadIdx.x) / 32; w < count; w += warps)
-    dice_shade_grid(f, f.dice_items[w]);
+    dice_shade_grid<K, Moving>(f, items[w]);
 }
 
 // Sample: a warp per grid.
+template <int K, bool Moving>
 __global__ void __launch_bounds__(kThreads) sample_all(DeviceFrame f, unsigned count) {
   const unsigned warps = gridDim.x * blockDim.x / 32;
   for (unsigned w = (blockIdx.x * blockDim.x + threadIdx.x) / 32; w < count; w += warps) {
     const GridRecord g = f.grids[w];
-    if (!g.culled) sample_grid(f, g);
+    if (!g.culled) sample_grid<K, Moving>(f, g);
   }
 }
 
@@ -93,21 +100,20 @@ unsigned read_u32(const unsigned* p, cudaStream_t stream) {
   return v;
 }
 
-}  // namespace
-
-int run_multipass(const DeviceFrame& f, int device, cudaStream_t stream, float* split_ms,
-                  float* dice_ms, float* sample_ms) {
+template <int K, bool Moving>
+int run_multipass_keyed(const DeviceFrame& f, int device, cudaStream_t stream, float* split_ms,
+                        float* dice_ms, float* sample_ms) {
   cudaEvent_t e0, e1, e2, e3;
   REYES_CUDA_CHECK(cudaEventCreate(&e0));
   REYES_CUDA_CHECK(cudaEventCreate(&e1));
   REYES_CUDA_CHECK(cudaEventCreate(&e2));
   REYES_CUDA_CHECK(cudaEventCreate(&e3));
   REYES_CUDA_CHECK(cudaEventRecord(e0, stream));
-  seed_roots<<<(f.prim_count + kThreads - 1) / kThreads, kThreads, 0, stream>>>(f);
+  seed_roots<K><<<(f.prim_count + kThreads - 1) / kThreads, kThreads, 0, stream>>>(f);
   REYES_CUDA_CHECK(cudaGetLastError());
-  const int split_blocks = blocks_for(reinterpret_cast<const void*>(split_level), device);
-  PatchItem<float>* in = f.split_items;
-  PatchItem<float>* out = f.split_items_next;
+  const int split_blocks = blocks_for(reinterpret_cast<const void*>(split_level<K>), device);
+  auto* in = static_cast<PatchItem<float, K>*>(f.split_items);
+  auto* out = static_cast<PatchItem<float, K>*>(f.split_items_next);
   unsigned count = f.prim_count;
   int levels = 0;
   unsigned long long overflow = 0;
@@ -116,7 +122,7 @@ int run_multipass(const DeviceFrame& f, int device, cudaStream_t stream, float* 
     REYES_CUDA_CHECK(cudaMemsetAsync(next, 0, sizeof(unsigned), stream));
     unsigned want = (count + kThreads - 1) / kThreads;
     unsigned blocks = want < unsigned(split_blocks) ? want : unsigned(split_blocks);
-    split_level<<<blocks, kThreads, 0, stream>>>(f, in, count, out, next);
+    split_level<K><<<blocks, kThreads, 0, stream>>>(f, in, count, out, next);
     REYES_CUDA_CHECK(cudaGetLastError());
     ++levels;
     count = read_u32(next, stream);
@@ -125,22 +131,21 @@ int run_multipass(const DeviceFrame& f, int device, cudaStream_t stream, float* 
     REYES_CUDA_CHECK(cudaStreamSynchronize(stream));
     if (overflow) break;
     if (count > f.cap.split_items) break;  // flagged already
-    PatchItem<float>* t = in;
-    in = out;
-    out = t;
+    std::swap(in, out);
   }
   REYES_CUDA_CHECK(cudaEventRecord(e1, stream));
   if (!overflow) {
     unsigned dice_count = read_u32(&f.q->tail[kDiceQueue], stream);
     if (dice_count > f.cap.dice_items) dice_count = f.cap.dice_items;
-    const int dice_blocks = blocks_for(reinterpret_cast<const void*>(dice_all), device);
-    if (dice_count) dice_all<<<dice_blocks, kThreads, 0, stream>>>(f, dice_count);
+    const int dice_blocks = blocks_for(reinterpret_cast<const void*>(dice_all<K, Moving>), device);
+    if (dice_count) dice_all<K, Moving><<<dice_blocks, kThreads, 0, stream>>>(f, dice_count);
     REYES_CUDA_CHECK(cudaGetLastError());
     REYES_CUDA_CHECK(cudaEventRecord(e2, stream));
     unsigned grid_count = read_u32(&f.q->grid_count, stream);
     if (grid_count > f.cap.grids) grid_count = f.cap.grids;
-    const int sample_blocks = blocks_for(reinterpret_cast<const void*>(sample_all), device);
-    if (grid_count) sample_all<<<sample_blocks, kThreads, 0, stream>>>(f, grid_count);
+    const int sample_blocks =
+        blocks_for(reinterpret_cast<const void*>(sample_all<K, Moving>), device);
+    if (grid_count) sample_all<K, Moving><<<sample_blocks, kThreads, 0, stream>>>(f, grid_count);
     REYES_CUDA_CHECK(cudaGetLastError());
   } else {
     REYES_CUDA_CHECK(cudaEventRecord(e2, stream));
@@ -152,6 +157,22 @@ int run_multipass(const DeviceFrame& f, int device, cudaStream_t stream, float* 
   REYES_CUDA_CHECK(cudaEventElapsedTime(sample_ms, e2, e3));
   for (cudaEvent_t e : {e0, e1, e2, e3}) cudaEventDestroy(e);
   return levels;
+}
+
+}  // namespace
+
+int run_multipass(const DeviceFrame& f, int device, cudaStream_t stream, float* split_ms,
+                  float* dice_ms, float* sample_ms) {
+  if (!f.params.moving)
+    return run_multipass_keyed<1, false>(f, device, stream, split_ms, dice_ms, sample_ms);
+  switch (f.params.motion_slots) {
+    case 1:
+      return run_multipass_keyed<1, true>(f, device, stream, split_ms, dice_ms, sample_ms);
+    case 2:
+      return run_multipass_keyed<2, true>(f, device, stream, split_ms, dice_ms, sample_ms);
+    default:
+      return run_multipass_keyed<4, true>(f, device, stream, split_ms, dice_ms, sample_ms);
+  }
 }
 
 }  // namespace reyes::gpu::detail

@@ -33,14 +33,13 @@ __device__ __forceinline__ void write_sample_color(const DeviceFrame& f, uint32_
 
 // The earlier pass 2 for one grid: re-rasterize every micropolygon and write the colour where
 // it holds the sample's key.
+template <int K, bool Moving>
 __device__ inline void resolve_grid(const DeviceFrame& f, const GridRecord& g, unsigned slot) {
   const unsigned mps = grid_micropolygon_count(g.nu, g.nv);
   const bool sides_one = (g.flags & kGridSidesOne) != 0;
   const bool flip = (g.flags & kGridFlipNormal) != 0;
   for (unsigned m = unsigned(lane_id()); m < mps; m += 32) {
-    RasterVertex<float> c[4];
     uint32_t idx[4];
-    micropolygon_corners(f, g, m, c, idx);
     const uint32_t id = micropolygon_id(g.leaf_hash, m);
     auto visit = [&](uint32_t sample, float z, const float* w) {
       if (__ldcg(f.keys + sample) != (unsigned long long)visibility_key(z, id)) return;
@@ -50,18 +49,28 @@ __device__ inline void resolve_grid(const DeviceFrame& f, const GridRecord& g, u
         f.winner_mp[sample] = m;
       }
     };
-    rasterize_micropolygon(f.params.target, c, sides_one, flip, visit);
+    if constexpr (Moving) {
+      Vec3<float> P[4][K];
+      micropolygon_key_corners<K>(f, g, m, P, idx);
+      rasterize_moving_micropolygon<K>(f.params.target, f.params.camera, f.params.motion, P,
+                                       sides_one, flip, visit);
+    } else {
+      RasterVertex<float> c[4];
+      micropolygon_corners(f, g, m, c, idx);
+      rasterize_micropolygon(f.params.target, c, sides_one, flip, visit);
+    }
   }
 }
 
 // Pass 2 by re-rasterization (the earlier design, kept for comparison: --gpu-resolve raster):
 // a warp per grid re-rasterizes every micropolygon.
+template <int K, bool Moving>
 __global__ void __launch_bounds__(kThreads) resolve_all(DeviceFrame f) {
   const unsigned count = min(load_relaxed(&f.q->grid_count), f.cap.grids);
   const unsigned warps = gridDim.x * blockDim.x / 32;
   for (unsigned w = (blockIdx.x * blockDim.x + threadIdx.x) / 32; w < count; w += warps) {
     const GridRecord g = f.grids[w];
-    if (!g.culled) resolve_grid(f, g, w);
+    if (!g.culled) resolve_grid<K, Moving>(f, g, w);
   }
 }
 
@@ -143,14 +152,14 @@ __global__ void __launch_bounds__(kThreads) build_table(DeviceFrame f) {
 
 // Writes the sample's colour (and winner) when micropolygon m of pool slot `slot` covers it at
 // exactly the key's depth; as the re-rasterizing resolve, the last triangle that does wins.
+// Sample s of pixel (px, py) sits at fixed-point (sx, sy).
+template <int K, bool Moving>
 __device__ inline bool resolve_candidate(const DeviceFrame& f, uint32_t sample,
-                                         unsigned long long key, unsigned slot, unsigned m,
-                                         int64_t px, int64_t py, int32_t sx, int32_t sy) {
+                                         unsigned long long key, unsigned slot, unsigned m, int px,
+                                         int py, int s, int32_t sx, int32_t sy) {
   const GridRecord g = f.grids[slot];
   if (g.culled || m >= unsigned(g.nu) * unsigned(g.nv)) return false;
-  RasterVertex<float> c[4];
   uint32_t idx[4];
-  micropolygon_corners(f, g, m, c, idx);
   const bool sides_one = (g.flags & kGridSidesOne) != 0;
   const bool flip = (g.flags & kGridFlipNormal) != 0;
   const uint32_t id = uint32_t(key);
@@ -161,7 +170,16 @@ __device__ inline bool resolve_candidate(const DeviceFrame& f, uint32_t sample,
     for (int q = 0; q < 4; ++q) wk[q] = w[q];
     hit = true;
   };
-  rasterize_micropolygon_sample(f.params.target, c, sides_one, flip, px, py, sx, sy, visit);
+  if constexpr (Moving) {
+    Vec3<float> P[4][K];
+    micropolygon_key_corners<K>(f, g, m, P, idx);
+    rasterize_moving_sample<K>(f.params.target, f.params.camera, f.params.motion, P, sides_one,
+                               flip, px, py, s, sx, sy, visit);
+  } else {
+    RasterVertex<float> c[4];
+    micropolygon_corners(f, g, m, c, idx);
+    rasterize_micropolygon_sample(f.params.target, c, sides_one, flip, px, py, sx, sy, visit);
+  }
   if (!hit) return false;
   write_sample_color(f, sample, resolve_sample_color(idx, wk, grid_colors(f, g)));
   if (f.params.keep_winners) {
@@ -171,6 +189,7 @@ __device__ inline bool resolve_candidate(const DeviceFrame& f, uint32_t sample,
   return true;
 }
 
+template <int K, bool Moving>
 __global__ void __launch_bounds__(kThreads) resolve_samples(DeviceFrame f) {
   if (overflowed(f)) return;  // the frame is rendered again
   const uint32_t mask = table_mask(f);
@@ -206,31 +225,32 @@ __global__ void __launch_bounds__(kThreads) resolve_samples(DeviceFrame f) {
     const uint32_t payload = uint32_t(e);
     bool found = false;
     if (payload != kAmbiguous) {
-      found = resolve_candidate(f, i, key, payload >> 8, payload & 0xffu, x, y, sx, sy);
+      found =
+          resolve_candidate<K, Moving>(f, i, key, payload >> 8, payload & 0xffu, x, y, s, sx, sy);
     } else {
       atomicAdd(&f.counters[kResolveAmbiguous], 1ull);
       for (unsigned k = 0; k < ncoll; ++k) {
         const uint2 cand = f.collisions[k];
         if (cand.x == id)
-          found |= resolve_candidate(f, i, key, cand.y >> 8, cand.y & 0xffu, x, y, sx, sy);
+          found |=
+              resolve_candidate<K, Moving>(f, i, key, cand.y >> 8, cand.y & 0xffu, x, y, s, sx, sy);
       }
     }
     if (!found) atomicAdd(&f.counters[kResolveMissed], 1ull);
   }
 }
 
-}  // namespace
-
-void launch_resolve(const DeviceFrame& f, GpuResolve choice, cudaStream_t stream) {
+template <int K, bool Moving>
+void launch_resolve_keyed(const DeviceFrame& f, GpuResolve choice, cudaStream_t stream) {
   const int sms = f.multiprocessors;
   // The table packs (pool slot << 8 | mp index) into 32 bits below two markers: grids of more
   // than 256 micropolygons or more than 2^24 - 2 pool slots take the re-rasterizing resolve.
   const bool packable = f.params.split.grid_size <= 256 && f.cap.grids <= (1u << 24) - 2;
   if (!packable || choice == GpuResolve::kRaster) {
     int per_sm = 0;
-    REYES_CUDA_CHECK(
-        cudaOccupancyMaxActiveBlocksPerMultiprocessor(&per_sm, resolve_all, kThreads, 0));
-    resolve_all<<<per_sm * sms, kThreads, 0, stream>>>(f);
+    REYES_CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(&per_sm, resolve_all<K, Moving>,
+                                                                   kThreads, 0));
+    resolve_all<K, Moving><<<per_sm * sms, kThreads, 0, stream>>>(f);
     REYES_CUDA_CHECK(cudaGetLastError());
     return;
   }
@@ -244,8 +264,22 @@ void launch_resolve(const DeviceFrame& f, GpuResolve choice, cudaStream_t stream
   unsigned blocks = (f.sample_count + kThreads - 1) / kThreads;
   const unsigned most = unsigned(sms) * 64u;
   blocks = blocks < most ? blocks : most;
-  resolve_samples<<<blocks ? blocks : 1, kThreads, 0, stream>>>(f);
+  resolve_samples<K, Moving><<<blocks ? blocks : 1, kThreads, 0, stream>>>(f);
   REYES_CUDA_CHECK(cudaGetLastError());
+}
+
+}  // namespace
+
+void launch_resolve(const DeviceFrame& f, GpuResolve choice, cudaStream_t stream) {
+  if (!f.params.moving) return launch_resolve_keyed<1, false>(f, choice, stream);
+  switch (f.params.motion_slots) {
+    case 1:
+      return launch_resolve_keyed<1, true>(f, choice, stream);
+    case 2:
+      return launch_resolve_keyed<2, true>(f, choice, stream);
+    default:
+      return launch_resolve_keyed<4, true>(f, choice, stream);
+  }
 }
 
 }  // namespace reyes::gpu::detail

@@ -1,7 +1,9 @@
 // The sample buffer's per-frame setup: clearing the visibility keys, and the sample pattern
 // (each sample's fixed-point position for the rasterizer's table, and its offset inside its
-// pixel for the filter), a pure function of resolution, sampler and seed.
+// pixel for the filter; for moving frames its time and lens position), a pure function of
+// resolution, sampler and seed.
 #include "kernels.cuh"
+#include "reyes/core/rasterize_moving.h"
 
 namespace reyes::gpu::detail {
 
@@ -31,6 +33,28 @@ __global__ void sample_pattern(DeviceFrame f, int32_t* xy) {
   }
 }
 
+// Moving frames: the time/lens pattern (time_lens_entry per tabulated entry) and, per pattern
+// cell, which sample lies in each time stratum (the inverse of the time permutation), as the
+// reference's time_lens_table and time_stratum_table.
+__global__ void time_lens_pattern(DeviceFrame f, float* table, uint16_t* strata, uint32_t count) {
+  const SamplerParams& sp = f.params.target.sampler;
+  const int W = f.params.target.width;
+  const unsigned stride = gridDim.x * blockDim.x;
+  for (unsigned i = blockIdx.x * blockDim.x + threadIdx.x; i < count; i += stride) {
+    const SampleTimeLens e = time_lens_entry(sp, W, i);
+    table[size_t(i) * 3 + 0] = e.time;
+    table[size_t(i) * 3 + 1] = e.lens_x;
+    table[size_t(i) * 3 + 2] = e.lens_y;
+  }
+  const unsigned spp = unsigned(sp.spp());
+  for (unsigned cell = blockIdx.x * blockDim.x + threadIdx.x; cell < count / spp; cell += stride) {
+    int px, py, s;
+    time_lens_pixel(sp, W, uint64_t(cell) * spp, px, py, s);
+    for (unsigned k = 0; k < spp; ++k)
+      strata[size_t(cell) * spp + time_stratum(sp, px, py, int(k))] = uint16_t(k);
+  }
+}
+
 // Enough blocks to cover the buffer, at most 16 per multiprocessor (grid-stride loops).
 unsigned stride_blocks(const DeviceFrame& f) {
   const unsigned want = (f.sample_count + kThreads - 1) / kThreads;
@@ -48,6 +72,14 @@ void launch_clear(const DeviceFrame& f, cudaStream_t stream) {
 
 void launch_sample_pattern(const DeviceFrame& f, int32_t* xy, cudaStream_t stream) {
   sample_pattern<<<stride_blocks(f), kThreads, 0, stream>>>(f, xy);
+  REYES_CUDA_CHECK(cudaGetLastError());
+}
+
+void launch_time_lens_pattern(const DeviceFrame& f, float* table, uint16_t* strata,
+                              cudaStream_t stream) {
+  const uint64_t n =
+      time_lens_count(f.params.target.sampler, f.params.target.width, f.params.target.height);
+  time_lens_pattern<<<stride_blocks(f), kThreads, 0, stream>>>(f, table, strata, uint32_t(n));
   REYES_CUDA_CHECK(cudaGetLastError());
 }
 

@@ -9,9 +9,11 @@
 
 namespace reyes::gpu::detail {
 
-// A leaf to dice: its control points, the leaf record it belongs to and its dice rate.
+// A leaf to dice: its control points at the frame's K motion keys, the leaf record it belongs
+// to and its dice rate.
+template <int K>
 struct DiceItem {
-  PatchItem<float> item;
+  PatchItem<float, K> item;
   uint32_t leaf_index;
   uint16_t nu, nv;
 };
@@ -38,11 +40,11 @@ __device__ __forceinline__ void clear_outcome(SplitOutcome& o) {
 // Bounds one item and decides; appends its leaf record when it is a leaf. The children and dice
 // items are written afterwards, straight to their queue slots (emit_*), so no patch copies stay
 // in registers.
-__device__ inline void bound_split_item(const DeviceFrame& f, const PatchItem<float>& item,
+template <int K>
+__device__ inline void bound_split_item(const DeviceFrame& f, const PatchItem<float, K>& item,
                                         SplitOutcome& out) {
   clear_outcome(out);
-  const BoundDecision<float> d =
-      decide_bound(item.patch, item.depth, item.eye_splits, f.params.split);
+  const BoundDecision<float> d = decide_item(item, f.params.split);
   out.action = d.action;
   if (is_leaf_action(d.action)) {
     out.culled_frustum = d.action == BoundAction::kCullFrustum ? 1 : 0;
@@ -71,22 +73,22 @@ __device__ inline void bound_split_item(const DeviceFrame& f, const PatchItem<fl
 
 // The two halves of a split item, written where they go (either pointer may be null: dropped
 // after an overflow).
-__device__ inline void emit_children(const PatchItem<float>& item, const SplitOutcome& o,
-                                     PatchItem<float>* lo, PatchItem<float>* hi) {
-  BezierPatch<float> a, b;
-  split_patch(item.patch, splits_in_u(o.action), a, b);
-  if (lo) {
-    lo->patch = a;
-    set_child_bookkeeping(item, o.action, 0, *lo);
+template <int K>
+__device__ inline void emit_children(const PatchItem<float, K>& item, const SplitOutcome& o,
+                                     PatchItem<float, K>* lo, PatchItem<float, K>* hi) {
+  for (int k = 0; k < K; ++k) {
+    BezierPatch<float> a, b;
+    split_patch(item.keys[k], splits_in_u(o.action), a, b);
+    if (lo) lo->keys[k] = a;
+    if (hi) hi->keys[k] = b;
   }
-  if (hi) {
-    hi->patch = b;
-    set_child_bookkeeping(item, o.action, 1, *hi);
-  }
+  if (lo) set_child_bookkeeping(item, o.action, 0, *lo);
+  if (hi) set_child_bookkeeping(item, o.action, 1, *hi);
 }
 
-__device__ inline void emit_dice(const PatchItem<float>& item, const SplitOutcome& o,
-                                 DiceItem* dst) {
+template <int K>
+__device__ inline void emit_dice(const PatchItem<float, K>& item, const SplitOutcome& o,
+                                 DiceItem<K>* dst) {
   dst->item = item;
   dst->leaf_index = o.leaf_index;
   dst->nu = o.nu;
@@ -105,8 +107,21 @@ __device__ inline void count_split_batch(const DeviceFrame& f, bool active, cons
   warp_count_max(f, kMaxSplitDepth, active ? depth : 0u);
 }
 
-__device__ inline PatchItem<float> root_item(const DeviceFrame& f, uint32_t prim) {
-  return root_work_item(f.patches[prim], prim);
+// The root of primitive prim: its control points at the K keys (prim-major in f.patches).
+template <int K>
+__device__ inline PatchItem<float, K> root_item(const DeviceFrame& f, uint32_t prim) {
+  return root_work_item<K>(f.patches + size_t(prim) * K, prim);
+}
+
+// Bytes of one queue item of a frame with `slots` motion key slots (1, 2 or 4): what the
+// context allocates per split and dice queue entry.
+inline size_t split_item_bytes(int slots) {
+  return slots == 1   ? sizeof(PatchItem<float, 1>)
+         : slots == 2 ? sizeof(PatchItem<float, 2>)
+                      : sizeof(PatchItem<float, 4>);
+}
+inline size_t dice_item_bytes(int slots) {
+  return slots == 1 ? sizeof(DiceItem<1>) : slots == 2 ? sizeof(DiceItem<2>) : sizeof(DiceItem<4>);
 }
 
 }  // namespace reyes::gpu::detail
