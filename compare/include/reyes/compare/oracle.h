@@ -45,7 +45,10 @@ enum OracleSampleFlags : uint8_t {
 };
 
 struct OracleOptions {
-  double depth_tolerance = 1e-5;       // relative: |z_r - z_e| <= tol * max(z_r, z_e)
+  double depth_tolerance = 1e-5;  // relative: |z_r - z_e| <= tol * max(z_r, z_e)
+  // Moving frames: how far apart (relative) two surfaces' depths may be for Embree's first hit
+  // along the ray and the rasterizer's least screen-interpolated depth to order them differently.
+  double moving_order_tolerance = 1e-3;
   int64_t edge_band_units = 2;         // fixed-point units (1/256 px)
   bool keep_sample_categories = true;  // fill OracleResult::sample_flags (maps need it)
   size_t max_examples = 20;            // per category
@@ -72,6 +75,7 @@ struct OracleResult {
   uint64_t culled_backfacing = 0;   // triangles (Sides 1)
   uint64_t degenerate = 0;          // zero-area triangles
   int motion_keys = 1;
+  bool moving = false;  // motion or a lens: rays at each sample's time from its lens position
   // Per category: all samples, those in the edge band, and edge-band fill-rule violations.
   std::array<uint64_t, kOracleCategoryCount> count{}, edge_band{}, rule_violations{};
   // Samples whose rasterizer winner does not cover them under the exact fill rule (checked
