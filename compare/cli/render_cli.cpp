@@ -48,8 +48,15 @@ void add_render_cli_options(CLI::App* app, RenderCliOptions& o) {
       ->check(CLI::IsMember({"bbox", "nearest"}))
       ->capture_default_str();
   app->add_option("--sampler", o.sampler,
-                  "Time/lens pattern across pixels: coherent, random or repetitive")
+                  "How motion-blur times and lens positions are shared across pixels: coherent "
+                  "(every pixel's sample s has the same ones: fastest, correlated error), random "
+                  "(each sample its own: least structured error, most samples tested) or "
+                  "repetitive (a --repeat-tile square of pixels repeats across the image)")
       ->check(CLI::IsMember({"coherent", "random", "repetitive"}))
+      ->capture_default_str();
+  app->add_option("--repeat-tile", o.repeat_tile,
+                  "Tile size in pixels of the repetitive sampler (1 is coherent)")
+      ->check(CLI::Range(1, 64))
       ->capture_default_str();
   app->add_option("--seed", o.seed, "Seed of the sample-position hash")->capture_default_str();
   app->add_flag("--quiet,-q", o.quiet, "No progress or summary on stderr");
@@ -179,6 +186,7 @@ RenderSettings render_settings_for(const RenderCliOptions& o, Backend backend) {
   s.time_lens = o.sampler == "coherent"     ? TimeLensStrategy::kCoherent
                 : o.sampler == "repetitive" ? TimeLensStrategy::kRepetitive
                                             : TimeLensStrategy::kRandom;
+  s.repeat_tile = o.repeat_tile;
   if (backend == Backend::kCpu) {
     if (o.any_gpu_option_given() && o.backend == "cpu")
       throw SettingRefused("the --gpu-* options do not apply to --backend cpu");
@@ -216,6 +224,8 @@ std::string settings_summary(const Scene& scene, const RenderSettings& s) {
   return "spp=" + std::to_string(scene.options.pixel_samples_x * scene.options.pixel_samples_y) +
          " shading_rate=" + std::to_string(scene.options.shading_rate) +
          " raster=" + rasterizer_name(s.rasterizer) + " sampler=" + time_lens_name(s.time_lens) +
+         (s.time_lens == TimeLensStrategy::kRepetitive ? ":" + std::to_string(s.repeat_tile)
+                                                       : std::string()) +
          " seed=" + std::to_string(s.seed);
 }
 

@@ -27,6 +27,7 @@ struct RenderCliOptions {
   std::string precision = "float";
   std::string raster = "bbox";
   std::string sampler = "random";
+  int repeat_tile = 4;
   uint32_t seed = 0;
   std::string backend = "cpu";
   bool quiet = false;

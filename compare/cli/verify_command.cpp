@@ -39,6 +39,7 @@ std::string overrides_text(const RenderCliOptions& o) {
   if (o.precision != "float") s += " --precision " + o.precision;
   if (o.raster != "bbox") s += " --raster " + o.raster;
   if (o.sampler != "random") s += " --sampler " + o.sampler;
+  if (o.repeat_tile != 4) s += " --repeat-tile " + std::to_string(o.repeat_tile);
   if (o.seed) s += " --seed " + std::to_string(o.seed);
   return s.empty() ? s : s.substr(1);
 }

@@ -19,14 +19,12 @@ namespace {
 using detail::Counter;
 
 // The kernel variants this build has: static frames every --gpu-min-blocks, moving ones 1 (each
-// variant is a whole megakernel to compile and keep).
+// variant is a whole megakernel to compile and keep). The backend refuses the others with the
+// reason (check_settings in reyes/backend/render.h); this guards direct callers.
 void check_gpu_variant(const FrameMotion& motion, const GpuSettings& gpu) {
-  if (motion.sampled_3d() && gpu.schedule == GpuSchedule::kMegakernel &&
-      gpu.megakernel_min_blocks != 1)
-    throw std::invalid_argument("--gpu-min-blocks " + std::to_string(gpu.megakernel_min_blocks) +
-                                ": the megakernel for motion blur and depth of field is built "
-                                "with min blocks 1 only; leave --gpu-min-blocks at 1 for this "
-                                "scene");
+  if (motion.sampled_3d() && gpu.megakernel_min_blocks != 1)
+    throw std::invalid_argument("no megakernel variant for a moving frame at min blocks " +
+                                std::to_string(gpu.megakernel_min_blocks));
 }
 
 detail::HostScene host_scene(const Scene& scene, const RenderSettings& settings) {

@@ -130,7 +130,7 @@ TEST(GpuMotion, MovingFrameRefusesStaticOnlyKernelVariants) {
   try {
     gpu_render(scene, s, GpuSchedule::kMegakernel);
     FAIL() << "a moving frame ran a static-only megakernel variant";
-  } catch (const std::invalid_argument& e) {
+  } catch (const SettingRefused& e) {
     EXPECT_NE(std::string(e.what()).find("--gpu-min-blocks"), std::string::npos) << e.what();
   }
   // The same scene with the shutter closed is static, and every variant runs it.

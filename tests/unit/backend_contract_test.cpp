@@ -46,6 +46,29 @@ TEST(BackendContract, CpuRefusesGpuSettings) {
   EXPECT_EQ(out.stats.frame_ms, out.stats.total_ms);
 }
 
+TEST(BackendContract, MovingScenesRefuseWhatTheyCannotUse) {
+  Scene scene = test::wavy_scene(32, 32, 2);
+  scene.options.fstop = 2;  // a lens: sampling is 3D
+  scene.options.focal_length = 1;
+  scene.options.focal_distance = 5;
+  update_camera(scene.options);
+  RenderSettings s;
+  s.rasterizer = Rasterizer::kNearest;
+  EXPECT_THROW(check_settings(scene, s), SettingRefused);
+  s.rasterizer = Rasterizer::kBoundingBox;
+  s.backend = Backend::kGpu;
+  s.gpu.megakernel_min_blocks = 2;
+  try {
+    check_settings(scene, s);
+    FAIL() << "min blocks 2 accepted for a frame with depth of field";
+  } catch (const SettingRefused& e) {
+    EXPECT_NE(std::string(e.what()).find("--gpu-min-blocks 2"), std::string::npos) << e.what();
+  }
+  scene.options.fstop = 0;  // a pinhole again: every variant is there
+  update_camera(scene.options);
+  EXPECT_NO_THROW(check_settings(scene, s));
+}
+
 TEST(BackendContract, UnavailableGpuIsReportedNotRendered) {
   std::string reason;
   if (backend_available(Backend::kGpu, &reason)) GTEST_SKIP() << "a GPU is present";
@@ -59,9 +82,8 @@ class ExitCodes : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::path(::testing::TempDir()) /
-           ("reyes_exit_" + std::string(::testing::UnitTest::GetInstance()
-                                            ->current_test_info()
-                                            ->name()));
+           ("reyes_exit_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }

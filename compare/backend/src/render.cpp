@@ -1,6 +1,7 @@
 #include "reyes/backend/render.h"
 
 #include "reyes/cpu/cpu_renderer.h"
+#include "reyes/frame/frame_setup.h"
 #ifdef REYES_HAVE_GPU
 #include "reyes/gpu/gpu_renderer.h"
 #endif
@@ -29,6 +30,20 @@ void check_settings(const RenderSettings& s) {
   if (s.gpu != GpuSettings{})
     throw SettingRefused("GPU settings (" + gpu_settings_text(s.gpu) +
                          ") do not apply to the CPU backend; drop them or use --backend gpu");
+}
+
+void check_settings(const Scene& scene, const RenderSettings& s) {
+  check_settings(s);
+  try {
+    check_frame_settings(scene, s);
+  } catch (const std::invalid_argument& e) {
+    throw SettingRefused(e.what());
+  }
+  if (s.backend == Backend::kGpu && s.gpu.megakernel_min_blocks != 1 &&
+      frame_motion(scene).sampled_3d())
+    throw SettingRefused("--gpu-min-blocks " + std::to_string(s.gpu.megakernel_min_blocks) +
+                         ": the megakernel for motion blur and depth of field is built with min "
+                         "blocks 1 only; leave --gpu-min-blocks at 1 for this scene");
 }
 
 bool gpu_backend_built() {
@@ -78,7 +93,7 @@ bool gpu_verification_build() {
 }
 
 FrameOutput render_frame(const Scene& scene, const RenderSettings& settings) {
-  check_settings(settings);
+  check_settings(scene, settings);
   if (settings.backend == Backend::kCpu) return render_cpu(scene, settings);
   std::string reason;
   if (!backend_available(Backend::kGpu, &reason, settings.gpu.device))

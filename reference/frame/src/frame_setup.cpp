@@ -102,6 +102,7 @@ SamplerParams sampler_for(const Scene& scene, const RenderSettings& settings) {
   p.jitter = scene.options.jitter;
   p.seed = settings.seed;
   p.time_lens = settings.time_lens;
+  p.repeat_tile = settings.repeat_tile;
   return p;
 }
 
@@ -181,6 +182,11 @@ std::vector<std::string> image_channel_names(bool moments) {
 void write_settings_metadata(const RenderSettings& settings, Image& image) {
   image.metadata["reyes:backend"] = backend_name(settings.backend);
   image.metadata["reyes:precision"] = precision_name(settings.precision);
+  image.metadata["reyes:sampler"] =
+      std::string(time_lens_name(settings.time_lens)) +
+      (settings.time_lens == TimeLensStrategy::kRepetitive
+           ? " " + std::to_string(settings.repeat_tile) + "x" + std::to_string(settings.repeat_tile)
+           : std::string());
   if (settings.backend == Backend::kGpu) {
     image.metadata["reyes:gpu_schedule"] = gpu_schedule_name(settings.gpu.schedule);
     image.metadata["reyes:gpu_settings"] = gpu_settings_text(settings.gpu);

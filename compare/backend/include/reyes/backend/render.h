@@ -24,6 +24,9 @@ struct BackendUnavailable : std::runtime_error {
 
 // Throws SettingRefused naming the setting and what to do instead.
 void check_settings(const RenderSettings& settings);
+// The same for settings this scene cannot use (a frame with motion blur or depth of field has
+// no nearest-neighbour fill, and its GPU megakernel is built for --gpu-min-blocks 1 only).
+void check_settings(const Scene& scene, const RenderSettings& settings);
 
 // Whether `backend` can render on this machine; the reason when not.
 bool backend_available(Backend backend, std::string* reason, int gpu_device = 0);

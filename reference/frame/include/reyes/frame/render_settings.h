@@ -56,7 +56,8 @@ struct RenderSettings {
   Rasterizer rasterizer = Rasterizer::kBoundingBox;
   uint32_t seed = 0;
   TimeLensStrategy time_lens = TimeLensStrategy::kRandom;
-  bool moments = false;          // add R.sum R.sumsq ... count channels (reyes diff --welch)
+  int repeat_tile = 4;   // repetitive strategy: pixels this far apart share times and lenses
+  bool moments = false;  // add R.sum R.sumsq ... count channels (reyes diff --welch)
   bool keep_stage_data = false;  // fill FrameOutput::stages (for --dump and the checks)
   GpuSettings gpu;               // read by the GPU backend only
   // Called with (stage name, fraction done) from the rendering thread; may be empty.
