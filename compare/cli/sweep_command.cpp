@@ -16,6 +16,7 @@
 #include "reyes/compare/slurm.h"
 #include "reyes/compare/sweep.h"
 #include "reyes/compare/sweep_axes.h"
+#include "reyes/frame/frame_setup.h"
 
 namespace reyes {
 
@@ -42,6 +43,7 @@ nlohmann::json options_to_json(const RenderCliOptions& o) {
           {"precision", o.precision},
           {"raster", o.raster},
           {"sampler", o.sampler},
+          {"repeat_tile", o.repeat_tile},
           {"seed", o.seed},
           {"backend", o.backend},
           {"gpu_schedule", o.gpu_schedule},
@@ -61,6 +63,7 @@ RenderCliOptions options_from_json(const nlohmann::json& j, bool quiet) {
   o.precision = j.at("precision").get<std::string>();
   o.raster = j.at("raster").get<std::string>();
   o.sampler = j.at("sampler").get<std::string>();
+  o.repeat_tile = j.at("repeat_tile").get<int>();
   o.seed = j.at("seed").get<uint32_t>();
   o.backend = j.at("backend").get<std::string>();
   o.gpu_schedule = j.at("gpu_schedule").get<std::string>();
@@ -98,7 +101,7 @@ SweepProgress progress_printer(bool quiet) {
 }
 
 // The plan from the command line; throws std::invalid_argument for a bad --axis.
-SweepPlan make_plan(const SweepArgs& a) {
+SweepPlan make_plan(const SweepArgs& a, const Scene& scene) {
   SweepPlan plan;
   plan.scene_path = fs::absolute(a.scene).lexically_normal().string();
   plan.scene_digest = file_digest(plan.scene_path);
@@ -108,7 +111,8 @@ SweepPlan make_plan(const SweepArgs& a) {
   plan.backends = backends_of(a.render.backend);
   std::vector<SweepAxisValues> axes;
   for (const std::string& spec : a.axes) axes.push_back(parse_axis_spec(spec));
-  plan.axes = normalise_axes(axes.empty() ? default_sweep_axes() : axes);
+  plan.axes =
+      normalise_axes(axes.empty() ? default_sweep_axes(frame_motion(scene).sampled_3d()) : axes);
   if (!a.reference.empty())
     plan.reference_file = fs::absolute(a.reference).lexically_normal().string();
   plan.points = expand_sweep(plan.axes, plan.backends);
@@ -295,6 +299,7 @@ std::string reproduce_command(const SweepArgs& a) {
   if (a.render.precision != "float") s += " --precision " + a.render.precision;
   if (a.render.raster != "bbox") s += " --raster " + a.render.raster;
   if (a.render.sampler != "random") s += " --sampler " + a.render.sampler;
+  if (a.render.repeat_tile != 4) s += " --repeat-tile " + std::to_string(a.render.repeat_tile);
   if (a.render.seed) s += " --seed " + std::to_string(a.render.seed);
   return s + " --report " + shell_quote(a.report);
 }
@@ -322,7 +327,7 @@ int run_sweep(SweepArgs a) {
   c.options = a.render;
   if (int rc = load_scene_or_report(a.scene, a.render, "sweep", c.scene)) return rc;
   try {
-    c.plan = make_plan(a);
+    c.plan = make_plan(a, c.scene);
   } catch (const std::exception& e) {
     return report_error("sweep", e);
   }

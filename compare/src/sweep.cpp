@@ -315,6 +315,7 @@ nlohmann::json point_to_json(const SweepPointResult& r) {
   j["samples_tested"] = r.samples_tested;
   j["samples_total"] = r.samples_total;
   j["samples_covered"] = r.samples_covered;
+  j["samples_hit"] = r.samples_hit;
   j["peak_rss_bytes"] = r.peak_rss_bytes;
   if (r.status == "ok") j["error"] = r.error;
   return j;
@@ -336,6 +337,7 @@ SweepPointResult point_from_json(const nlohmann::json& j) {
   r.samples_tested = j.at("samples_tested").get<uint64_t>();
   r.samples_total = j.at("samples_total").get<uint64_t>();
   r.samples_covered = j.at("samples_covered").get<uint64_t>();
+  r.samples_hit = j.at("samples_hit").get<uint64_t>();
   r.peak_rss_bytes = j.at("peak_rss_bytes").get<uint64_t>();
   if (r.status == "ok") r.error = j.at("error").get<PointError>();
   return r;
@@ -368,6 +370,7 @@ void measure_point(const SweepPlan& plan, const Scene& point_scene, const Render
   r.samples_tested = s.samples_tested;
   r.samples_total = s.samples_total;
   r.samples_covered = s.samples_covered;
+  r.samples_hit = s.samples_hit;
   if (size_t bad = count_non_finite(last.image))
     throw std::runtime_error(std::to_string(bad) + " NaN/Inf values in the image");
   r.error = point_error(last.image, reference, silhouette_band(reference));

@@ -1,12 +1,8 @@
-// The sweep's axis table. To add an axis (sampler strategy, repeat tile, crack-free dicing,
-// displacement on/off as they land) add one entry to kAxes below: a name, a description, the
-// accepted values, a canonical() that checks and normalises a value (reuse
-// canonical_positive_number, canonical_int_in or canonical_choice), and an apply() that sets it on
-// the scene or the settings. Nothing else changes: the sweep, its cache keys, points.csv and
-// report.html pick it up. For example, once RenderSettings has the repeat tile:
-//   {"repeat_tile", "repetitive sampler's tile size in pixels", "an integer >= 1",
-//    canonical_grid_size, [](const std::string& v, Scene&, RenderSettings& s) {
-//      s.repeat_tile = std::stoi(v); }},
+// The sweep's axis table. To add an axis (crack-free dicing, displacement on/off as they land)
+// add one entry to kAxes below: a name, a description, the accepted values, a canonical() that
+// checks and normalises a value (reuse canonical_positive_number, canonical_int_in or
+// canonical_choice), and an apply() that sets it on the scene or the settings. Nothing else
+// changes: the sweep, its cache keys, points.csv and report.html pick it up.
 #include "reyes/compare/sweep_axes.h"
 
 #include <algorithm>
@@ -72,6 +68,21 @@ std::string canonical_raster(const std::string& v) {
   return canonical_choice(v, {"bbox", "nearest"});
 }
 
+std::string canonical_fraction(const std::string& v) {
+  const char* accepted = "a number from 0 to 1";
+  const double d = parse_number(v, accepted);
+  if (!(d >= 0 && d <= 1)) throw std::invalid_argument("'" + v + "' is not " + accepted);
+  return format_number(d);
+}
+
+std::string canonical_sampler(const std::string& v) {
+  return canonical_choice(v, {"coherent", "random", "repetitive"});
+}
+
+std::string canonical_repeat_tile(const std::string& v) {
+  return canonical_int_in(v, 1, 64, "an integer from 1 to 64");
+}
+
 std::string canonical_precision(const std::string& v) {
   return canonical_choice(v, {"float", "double"});
 }
@@ -120,6 +131,22 @@ const std::vector<SweepAxis> kAxes = {
      canonical_precision,
      [](const std::string& v, Scene&, RenderSettings& s) {
        s.precision = v == "double" ? Precision::kDouble : Precision::kFloat;
+     }},
+    {"sampler", "how motion-blur times and lens positions are shared across pixels (--sampler)",
+     "coherent, random, repetitive", canonical_sampler,
+     [](const std::string& v, Scene&, RenderSettings& s) {
+       s.time_lens = v == "coherent"     ? TimeLensStrategy::kCoherent
+                     : v == "repetitive" ? TimeLensStrategy::kRepetitive
+                                         : TimeLensStrategy::kRandom;
+     }},
+    {"repeat_tile", "tile size in pixels of the repetitive sampler (--repeat-tile)",
+     "an integer from 1 to 64", canonical_repeat_tile,
+     [](const std::string& v, Scene&, RenderSettings& s) { s.repeat_tile = std::stoi(v); }},
+    {"shutter", "fraction of the scene's shutter interval kept open (0: no motion blur)",
+     "a number from 0 to 1", canonical_fraction,
+     [](const std::string& v, Scene& scene, RenderSettings&) {
+       RenderOptions& o = scene.options;
+       o.shutter_close = o.shutter_open + (o.shutter_close - o.shutter_open) * std::stod(v);
      }},
     {"grid_size", "largest grid in micropolygons (Option \"limits\" \"gridsize\")",
      "an integer from 1 to 1048576", canonical_grid_size,
@@ -186,7 +213,11 @@ SweepAxisValues parse_axis_spec(const std::string& spec) {
   return out;
 }
 
-std::vector<SweepAxisValues> default_sweep_axes() {
+std::vector<SweepAxisValues> default_sweep_axes(bool sampled_3d) {
+  if (sampled_3d)
+    return {{"shading_rate", {"4", "1", "0.25"}},
+            {"spp", {"1", "4", "16"}},
+            {"sampler", {"coherent", "random", "repetitive"}}};
   return {{"shading_rate", {"4", "1", "0.25"}},
           {"spp", {"1", "4", "16"}},
           {"raster", {"bbox", "nearest"}}};

@@ -1,5 +1,6 @@
 #include "reyes/compare/sweep_error.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -54,6 +55,52 @@ std::vector<uint8_t> silhouette_band(const Image& ref, int radius, double depth_
   return band;
 }
 
+namespace {
+
+// The R G B mean error per pixel, mean-free (non-finite values count as 0).
+std::vector<double> centred_error(const Image& test, const Image& ref) {
+  const char* rgb[] = {"R", "G", "B"};
+  int tc[3], rc[3];
+  for (int k = 0; k < 3; ++k) tc[k] = test.channel_index(rgb[k]), rc[k] = ref.channel_index(rgb[k]);
+  std::vector<double> e(size_t(test.width) * size_t(test.height), 0.0);
+  double mean = 0;
+  for (int y = 0; y < test.height; ++y)
+    for (int x = 0; x < test.width; ++x) {
+      double d = 0;
+      for (int k = 0; k < 3; ++k) {
+        const double t = test.at(x, y, tc[k]), r = ref.at(x, y, rc[k]);
+        if (std::isfinite(t) && std::isfinite(r)) d += (t - r) / 3.0;
+      }
+      e[size_t(y) * size_t(test.width) + size_t(x)] = d;
+      mean += d;
+    }
+  mean /= double(std::max<size_t>(e.size(), 1));
+  for (double& v : e) v -= mean;
+  return e;
+}
+
+double autocorrelation(const std::vector<double>& e, int w, int h, int lag) {
+  double var = 0;
+  for (double v : e) var += v * v;
+  var /= double(std::max<size_t>(e.size(), 1));
+  if (!(var > 0)) return 0;
+  double cov = 0;
+  int64_t pairs = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double v = e[size_t(y) * size_t(w) + size_t(x)];
+      if (x + lag < w) cov += v * e[size_t(y) * size_t(w) + size_t(x + lag)], ++pairs;
+      if (y + lag < h) cov += v * e[size_t(y + lag) * size_t(w) + size_t(x)], ++pairs;
+    }
+  return pairs ? cov / double(pairs) / var : 0;
+}
+
+}  // namespace
+
+double error_autocorrelation(const Image& test, const Image& ref, int lag) {
+  return autocorrelation(centred_error(test, ref), test.width, test.height, lag);
+}
+
 PointError point_error(const Image& test, const Image& ref, const std::vector<uint8_t>& band) {
   const std::vector<std::string> rgb = {"R", "G", "B"};
   DiffThresholds th;
@@ -95,6 +142,14 @@ PointError point_error(const Image& test, const Image& ref, const std::vector<ui
   e.rmse_band = values[1] ? std::sqrt(sq[1] / double(values[1])) : 0;
   e.mae_interior = values[0] ? ab[0] / double(values[0]) : 0;
   e.mae_band = values[1] ? ab[1] / double(values[1]) : 0;
+  const std::vector<double> centred = centred_error(test, ref);
+  e.error_corr_lag1 = autocorrelation(centred, test.width, test.height, 1);
+  e.error_corr_peak = -1;
+  for (int lag = 2; lag <= 16; ++lag) {
+    const double r = autocorrelation(centred, test.width, test.height, lag);
+    // The smallest lag of a tie: a period's multiples correlate as much as the period.
+    if (r > e.error_corr_peak + 1e-9) e.error_corr_peak = r, e.error_corr_peak_lag = lag;
+  }
   return e;
 }
 
@@ -110,7 +165,10 @@ void to_json(nlohmann::json& j, const PointError& e) {
        {"mae_interior", e.mae_interior},
        {"band_pixels", e.band_pixels},
        {"interior_pixels", e.interior_pixels},
-       {"see_through_pixels", e.see_through_pixels}};
+       {"see_through_pixels", e.see_through_pixels},
+       {"error_corr_lag1", e.error_corr_lag1},
+       {"error_corr_peak", e.error_corr_peak},
+       {"error_corr_peak_lag", e.error_corr_peak_lag}};
 }
 
 void from_json(const nlohmann::json& j, PointError& e) {
@@ -127,6 +185,9 @@ void from_json(const nlohmann::json& j, PointError& e) {
   e.band_pixels = j.at("band_pixels").get<int64_t>();
   e.interior_pixels = j.at("interior_pixels").get<int64_t>();
   e.see_through_pixels = j.at("see_through_pixels").get<int64_t>();
+  e.error_corr_lag1 = j.at("error_corr_lag1").get<double>();
+  e.error_corr_peak = j.at("error_corr_peak").get<double>();
+  e.error_corr_peak_lag = j.at("error_corr_peak_lag").get<int>();
 }
 
 }  // namespace reyes

@@ -97,7 +97,7 @@ std::string sweep_points_csv(const nlohmann::json& report) {
   o << "index,label,backend";
   for (const std::string& a : axes) o << "," << a;
   o << ",status,median_ms,frames,micropolygons,grids,samples_tested,samples_total,"
-       "samples_covered,peak_rss_mib";
+       "samples_covered,samples_hit,sample_test_efficiency,peak_rss_mib";
   const char* error_columns[] = {"rmse",
                                  "psnr",
                                  "ssim",
@@ -109,7 +109,10 @@ std::string sweep_points_csv(const nlohmann::json& report) {
                                  "mae_interior",
                                  "band_pixels",
                                  "interior_pixels",
-                                 "see_through_pixels"};
+                                 "see_through_pixels",
+                                 "error_corr_lag1",
+                                 "error_corr_peak",
+                                 "error_corr_peak_lag"};
   for (const char* c : error_columns) o << "," << c;
   for (const SweepMetric& m : sweep_metrics()) o << ",pareto_" << m.key;
   o << ",message\n";
@@ -129,6 +132,11 @@ std::string sweep_points_csv(const nlohmann::json& report) {
         << "," << p.at("micropolygons").get<uint64_t>() << "," << p.at("grids").get<uint64_t>()
         << "," << p.at("samples_tested").get<uint64_t>() << ","
         << p.at("samples_total").get<uint64_t>() << "," << p.at("samples_covered").get<uint64_t>()
+        << "," << p.at("samples_hit").get<uint64_t>() << ","
+        << csv_number(p.at("samples_tested").get<uint64_t>()
+                          ? double(p.at("samples_hit").get<uint64_t>()) /
+                                double(p.at("samples_tested").get<uint64_t>())
+                          : std::nan(""))
         << "," << csv_number(double(p.at("peak_rss_bytes").get<uint64_t>()) / (1 << 20));
       const auto& e = p.at("error");
       for (const char* c : error_columns)
@@ -136,7 +144,7 @@ std::string sweep_points_csv(const nlohmann::json& report) {
       for (const SweepMetric& m : sweep_metrics())
         o << "," << (p.at("pareto").value(m.key, false) ? "1" : "0");
     } else {
-      o << std::string(8 + std::size(error_columns) + sweep_metrics().size(), ',');
+      o << std::string(10 + std::size(error_columns) + sweep_metrics().size(), ',');
     }
     o << "," << csv_field(p.value("message", "")) << "\n";
   }

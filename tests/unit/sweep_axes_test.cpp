@@ -41,6 +41,9 @@ TEST(SweepAxes, RefusesBadInputClearly) {
   EXPECT_NE(error_of("raster=fast").find("bbox, nearest"), std::string::npos);
   EXPECT_NE(error_of("filter=sinc").find("box, triangle, gaussian, catmull-rom"),
             std::string::npos);
+  EXPECT_NE(error_of("sampler=stratified").find("coherent, random, repetitive"), std::string::npos);
+  EXPECT_NE(error_of("repeat_tile=0").find("integer from 1 to 64"), std::string::npos);
+  EXPECT_NE(error_of("shutter=1.5").find("from 0 to 1"), std::string::npos);
   EXPECT_THROW(reyes::normalise_axes({{"spp", {"1"}}, {"spp", {"4"}}}), std::invalid_argument);
 }
 
@@ -60,6 +63,16 @@ TEST(SweepAxes, EachAxisSetsWhatItNames) {
   EXPECT_EQ(s.precision, reyes::Precision::kDouble);
   apply("grid_size", "64");
   EXPECT_EQ(scene.options.grid_size, 64);
+  apply("sampler", "repetitive");
+  EXPECT_EQ(s.time_lens, reyes::TimeLensStrategy::kRepetitive);
+  apply("repeat_tile", "8");
+  EXPECT_EQ(s.repeat_tile, 8);
+  scene.options.shutter_open = 1;
+  scene.options.shutter_close = 3;
+  apply("shutter", "0.25");
+  EXPECT_DOUBLE_EQ(scene.options.shutter_close, 1.5);
+  apply("shutter", "0");
+  EXPECT_DOUBLE_EQ(scene.options.shutter_close, 1.0);  // a closed shutter: no motion blur
   apply("filter", "box:1");
   EXPECT_EQ(scene.options.filter.type, reyes::FilterType::kBox);
   EXPECT_FLOAT_EQ(scene.options.filter.xwidth, 1.0f);
@@ -76,6 +89,11 @@ TEST(SweepAxes, ExpandsEveryCombinationInTableOrder) {
   EXPECT_EQ(points[3].label(), "cpu spp=4 raster=nearest");
   EXPECT_EQ(points[4].label(), "gpu spp=1 raster=bbox");
   EXPECT_EQ(reyes::expand_sweep(reyes::default_sweep_axes(), {reyes::Backend::kCpu}).size(), 18u);
+  // A moving scene has no nearest-neighbour fill: its default sweeps the sampler instead.
+  const auto moving = reyes::default_sweep_axes(true);
+  ASSERT_EQ(moving.size(), 3u);
+  EXPECT_EQ(moving[2].name, "sampler");
+  for (const auto& axis : moving) EXPECT_NE(axis.name, "raster");
 }
 
 }  // namespace

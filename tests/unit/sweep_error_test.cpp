@@ -148,4 +148,38 @@ TEST(SweepError, SeeThroughPixelsCountHoles) {
   EXPECT_EQ(point_error(holed, ref, no_band(ref)).see_through_pixels, 1);
 }
 
+// The error's structure in closed form. White noise: every lag's autocorrelation is 0 (its
+// standard error over 2 x 256 x 256 pairs is 0.003, so 0.02 is seven of them). A random 4 x 4
+// tile repeated over the image (what a repetitive sampler's error looks like): exactly 1 at lag
+// 4, its first peak. A smooth error (a sine of period 64 px along x, constant along y): near 1
+// at lag 1, (1 + cos(2 pi / 64)) / 2 = 0.9976 in the limit.
+TEST(SweepError, ErrorStructureWhiteTiledAndSmooth) {
+  const int n = 256;
+  const Image ref = constant_image(n, n, 0.5f);
+  Image white = ref, tiled = ref, smooth = ref;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0, 0.05);
+  double tile[4][4];
+  for (auto& row : tile)
+    for (double& v : row) v = noise(rng);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const double w = noise(rng);
+      for (int c = 0; c < 3; ++c) {
+        white.at(x, y, c) = float(0.5 + w);
+        tiled.at(x, y, c) = float(0.5 + tile[y % 4][x % 4]);
+        smooth.at(x, y, c) = float(0.5 + 0.05 * std::sin(2 * M_PI * x / 64.0));
+      }
+    }
+  const PointError w = point_error(white, ref, no_band(ref));
+  EXPECT_LT(std::fabs(w.error_corr_lag1), 0.02);
+  EXPECT_LT(w.error_corr_peak, 0.02);
+  const PointError t = point_error(tiled, ref, no_band(ref));
+  EXPECT_EQ(t.error_corr_peak_lag, 4);
+  EXPECT_NEAR(t.error_corr_peak, 1.0, 1e-6);
+  const PointError s = point_error(smooth, ref, no_band(ref));
+  EXPECT_NEAR(s.error_corr_lag1, (1 + std::cos(2 * M_PI / 64)) / 2, 0.01);
+  EXPECT_EQ(reyes::error_autocorrelation(ref, ref, 1), 0.0);  // no error at all
+}
+
 }  // namespace

@@ -88,6 +88,7 @@ struct SweepPointResult {
   std::string device;
   uint64_t micropolygons = 0, grids = 0, samples_tested = 0, samples_total = 0, samples_covered = 0,
            peak_rss_bytes = 0;
+  uint64_t samples_hit = 0;  // sample tests that covered (efficiency = hit / tested)
   PointError error;
   bool cached = false;  // loaded from the report directory, not rendered now
 };

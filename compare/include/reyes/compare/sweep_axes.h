@@ -40,8 +40,10 @@ struct SweepAxisValues {
 SweepAxisValues parse_axis_spec(const std::string& spec);
 
 // The sweep when no --axis is given: shading rate 4,1,0.25 x spp 1,4,16 x rasterizer
-// bbox,nearest (18 points a backend).
-std::vector<SweepAxisValues> default_sweep_axes();
+// bbox,nearest (18 points a backend); for a scene with motion blur or depth of field
+// (`sampled_3d`, which has no nearest-neighbour fill) the sampler coherent,random,repetitive
+// takes the rasterizer's place.
+std::vector<SweepAxisValues> default_sweep_axes(bool sampled_3d = false);
 
 // Sorts axes into table order and refuses an axis given twice.
 std::vector<SweepAxisValues> normalise_axes(std::vector<SweepAxisValues> axes);

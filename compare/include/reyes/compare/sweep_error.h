@@ -28,7 +28,17 @@ struct PointError {
   // test leaves see-through by more than 0.1 in alpha: holes. (In the band, too few samples
   // alone move alpha that much.)
   int64_t see_through_pixels = 0;
+  // Structure of the error (test - reference, mean of R G B): its normalized autocorrelation
+  // at 1 pixel (x and y lags together; about 0 for white noise, near 1 for smooth or banded
+  // error such as the coherent sampler's) and the highest one over lags 2..16 with its lag (a
+  // periodic error, such as the repetitive sampler's tile, peaks at the tile size).
+  double error_corr_lag1 = 0, error_corr_peak = 0;
+  int error_corr_peak_lag = 0;
 };
+
+// The normalized autocorrelation of the R G B mean error at lag `lag` pixels along x and y
+// together (0 when the error is constant).
+double error_autocorrelation(const Image& test, const Image& reference, int lag);
 
 // Throws std::invalid_argument when the sizes differ or a channel (R G B A) is missing.
 PointError point_error(const Image& test, const Image& reference, const std::vector<uint8_t>& band);
