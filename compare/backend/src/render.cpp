@@ -1,6 +1,7 @@
 #include "reyes/backend/render.h"
 
 #include "reyes/cpu/cpu_renderer.h"
+#include "reyes/frame/resource_limits.h"
 #ifdef REYES_HAVE_GPU
 #include "reyes/gpu/gpu_renderer.h"
 #endif
@@ -79,6 +80,7 @@ bool gpu_verification_build() {
 
 FrameOutput render_frame(const Scene& scene, const RenderSettings& settings) {
   check_settings(settings);
+  check_frame_resources(scene, settings);
   if (settings.backend == Backend::kCpu) return render_cpu(scene, settings);
   std::string reason;
   if (!backend_available(Backend::kGpu, &reason, settings.gpu.device))

@@ -10,6 +10,7 @@
 
 #include "filter.h"
 #include "reyes/frame/frame_setup.h"
+#include "reyes/frame/resource_limits.h"
 #include "stages.h"
 
 namespace reyes {
@@ -58,44 +59,50 @@ template <typename T>
 FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
   FrameOutput out;
   RenderStats& stats = out.stats;
-  auto progress = [&](const char* stage, double f) {
-    if (settings.progress) settings.progress(stage, f);
-  };
   const auto t_frame = Clock::now();
   const RenderOptions& options = scene.options;
   const CameraT<T> camera = options.camera.as<T>();
 
-  progress("bound/split", 0);
   auto t0 = Clock::now();
-  detail::SplitResult<T> split =
-      detail::bound_and_split(scene, split_params_for<T>(options), stats);
+  detail::SplitResult<T> split;
+  {
+    StageProgress progress(settings.progress, "bound/split", scene.primitives.size());
+    split = detail::bound_and_split(scene, split_params_for<T>(options),
+                                    work_item_limit_for(settings), stats, progress);
+  }
   stats.stage_ms["bound_split"] = ms_since(t0);
 
-  progress("dice", 0.1);
   t0 = Clock::now();
-  detail::GridSet<T> grids = detail::dice_grids(scene, split);
+  detail::GridSet<T> grids;
+  {
+    StageProgress progress(settings.progress, "dice", split.diced.size());
+    grids = detail::dice_grids(scene, split, progress);
+  }
   detail::cull_backfacing_grids(camera, grids, split.leaves, stats);
   stats.stage_ms["dice"] = ms_since(t0);
   stats.grids = grids.headers.size();
   stats.vertices = grids.P.size();
   for (const GridHeader& h : grids.headers) stats.micropolygons += uint64_t(h.nu) * h.nv;
 
-  progress("shade", 0.2);
   t0 = Clock::now();
-  detail::shade_grids(scene, grids);
+  {
+    StageProgress progress(settings.progress, "shade", grids.headers.size());
+    detail::shade_grids(scene, grids, progress);
+  }
   stats.stage_ms["shade"] = ms_since(t0);
 
-  progress("sample", 0.3);
   t0 = Clock::now();
   RasterTarget target = raster_target_for(scene, settings);
   std::vector<int32_t> sample_xy = sample_table(target.width, target.height, target.sampler);
   target.sample_xy = sample_xy.data();
   detail::SampleBuffers buffers;
-  detail::sample_grids(target, camera, grids, settings.keep_stage_data, buffers, stats);
+  {
+    StageProgress progress(settings.progress, "sample", 2 * grids.headers.size());
+    detail::sample_grids(target, camera, grids, settings.keep_stage_data, buffers, stats, progress);
+  }
   stats.stage_ms["sample"] = ms_since(t0);
   if (settings.keep_stage_data) copy_stage_data(scene, settings, split.leaves, grids, buffers, out);
 
-  progress("filter", 0.9);
   t0 = Clock::now();
   ResolvedSamples rs;
   rs.width = target.width;
@@ -104,12 +111,14 @@ FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
   rs.color = std::move(buffers.color);
   rs.sample_xy = std::move(sample_xy);
   rs.keys = std::move(buffers.keys);
-  out.image = filter_samples(rs, options, settings.moments);
+  {
+    StageProgress progress(settings.progress, "filter", uint64_t(target.height));
+    out.image = filter_samples(rs, options, settings.moments, progress);
+  }
   stats.stage_ms["filter"] = ms_since(t0);
 
   stats.total_ms = ms_since(t_frame);
   stats.peak_rss_bytes = peak_rss_bytes();
-  progress("done", 1.0);
   return out;
 }
 

@@ -9,7 +9,7 @@
 namespace reyes::detail {
 
 template <typename T>
-GridSet<T> dice_grids(const Scene& scene, const SplitResult<T>& split) {
+GridSet<T> dice_grids(const Scene& scene, const SplitResult<T>& split, StageProgress& progress) {
   GridSet<T> g;
   const size_t n = split.diced.size();
   g.headers.resize(n);
@@ -47,6 +47,7 @@ GridSet<T> dice_grids(const Scene& scene, const SplitResult<T>& split) {
         g.v[idx] = dv.v;
       }
     }
+    progress.advance();
   });
   return g;
 }
@@ -98,7 +99,7 @@ void cull_backfacing_grids(const CameraT<T>& camera, GridSet<T>& grids,
 }
 
 template <typename T>
-void shade_grids(const Scene& scene, GridSet<T>& g) {
+void shade_grids(const Scene& scene, GridSet<T>& g, StageProgress& progress) {
   g.Ci.resize(g.P.size());
   const int light_count = int(scene.lights.size());
   const Light* lights = scene.lights.data();
@@ -113,16 +114,18 @@ void shade_grids(const Scene& scene, GridSet<T>& g) {
                                                  g.leaf_hash[k], uint32_t(i));
       g.Ci[idx] = shade_vertex<T>(m, lights, light_count, g.P[idx], g.N[idx], sp);
     }
+    progress.advance();
   });
 }
 
-template GridSet<float> dice_grids<float>(const Scene&, const SplitResult<float>&);
-template GridSet<double> dice_grids<double>(const Scene&, const SplitResult<double>&);
+template GridSet<float> dice_grids<float>(const Scene&, const SplitResult<float>&, StageProgress&);
+template GridSet<double> dice_grids<double>(const Scene&, const SplitResult<double>&,
+                                            StageProgress&);
 template void cull_backfacing_grids<float>(const CameraT<float>&, GridSet<float>&,
                                            std::vector<LeafRecord>&, RenderStats&);
 template void cull_backfacing_grids<double>(const CameraT<double>&, GridSet<double>&,
                                             std::vector<LeafRecord>&, RenderStats&);
-template void shade_grids<float>(const Scene&, GridSet<float>&);
-template void shade_grids<double>(const Scene&, GridSet<double>&);
+template void shade_grids<float>(const Scene&, GridSet<float>&, StageProgress&);
+template void shade_grids<double>(const Scene&, GridSet<double>&, StageProgress&);
 
 }  // namespace reyes::detail

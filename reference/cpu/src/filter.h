@@ -6,6 +6,7 @@
 
 #include "reyes/core/sampler.h"
 #include "reyes/frame/image.h"
+#include "reyes/frame/progress.h"
 #include "reyes/scene/scene.h"
 
 namespace reyes {
@@ -23,7 +24,9 @@ struct ResolvedSamples {
 std::vector<int32_t> sample_table(int width, int height, const SamplerParams& sampler);
 
 // Filters to an R G B A Z image (Z: nearest sample depth in the pixel, FLT_MAX when empty),
-// applies Exposure, and with `moments` adds R.sum R.sumsq G.sum ... count channels.
-Image filter_samples(const ResolvedSamples& samples, const RenderOptions& options, bool moments);
+// applies Exposure, and with `moments` adds R.sum R.sumsq G.sum ... count channels. Counts
+// one `progress` item per row.
+Image filter_samples(const ResolvedSamples& samples, const RenderOptions& options, bool moments,
+                     StageProgress& progress);
 
 }  // namespace reyes

@@ -46,7 +46,8 @@ std::vector<int32_t> sample_table(int W, int H, const SamplerParams& sampler) {
   return xy;
 }
 
-Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bool moments) {
+Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bool moments,
+                     StageProgress& progress) {
   const int W = rs.width, H = rs.height, spp = rs.sampler.spp();
   Image image(W, H, image_channel_names(moments));
   const std::vector<int32_t> computed =
@@ -62,6 +63,7 @@ Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bo
       finish_pixel(sums, x, y, spp, gain, gamma, moments, view,
                    &image.data[(size_t(y) * size_t(W) + size_t(x)) * nc]);
     }
+    progress.advance();
   });
   return image;
 }

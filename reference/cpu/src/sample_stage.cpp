@@ -47,7 +47,8 @@ void for_each_micropolygon(const CameraT<T>& camera, const GridSet<T>& grids, si
 
 template <typename T>
 void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const GridSet<T>& grids,
-                  bool keep_winners, SampleBuffers& buffers, RenderStats& stats) {
+                  bool keep_winners, SampleBuffers& buffers, RenderStats& stats,
+                  StageProgress& progress) {
   const size_t sample_count =
       size_t(target.width) * size_t(target.height) * size_t(target.sampler.spp());
   buffers.keys.assign(sample_count, kEmptyKey);
@@ -78,6 +79,7 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Gr
           };
           my_tested += rasterize_micropolygon(target, c, sides_one, flip, visit);
         });
+    progress.advance();
   });
 
   // Pass 2: colours (and winners) from the micropolygon that holds each sample's key.
@@ -102,6 +104,7 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Gr
                             };
                             rasterize_micropolygon(target, c, sides_one, flip, visit);
                           });
+    progress.advance();
   });
 
   for (uint64_t t : tested) stats.samples_tested += t;
@@ -113,8 +116,9 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Gr
 }
 
 template void sample_grids<float>(const RasterTarget&, const CameraT<float>&, const GridSet<float>&,
-                                  bool, SampleBuffers&, RenderStats&);
+                                  bool, SampleBuffers&, RenderStats&, StageProgress&);
 template void sample_grids<double>(const RasterTarget&, const CameraT<double>&,
-                                   const GridSet<double>&, bool, SampleBuffers&, RenderStats&);
+                                   const GridSet<double>&, bool, SampleBuffers&, RenderStats&,
+                                   StageProgress&);
 
 }  // namespace reyes::detail

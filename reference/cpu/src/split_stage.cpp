@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "reyes/core/split_item.h"
+#include "reyes/frame/resource_limits.h"
 #include "stages.h"
 
 namespace reyes::detail {
@@ -21,11 +22,35 @@ struct PrimSplit {
   uint32_t max_depth = 0;
 };
 
+// The frame's bound tests, shared by every primitive's split: past the limit every split stops
+// and the frame is refused (a pathological split tree would exhaust the memory first).
+struct WorkItemBudget {
+  static constexpr uint64_t kChunk = 64;  // bound tests taken from the shared count at a time
+  uint64_t limit;
+  std::atomic<uint64_t> used{0};
+  std::atomic<bool> exceeded{false};
+  std::atomic<uint32_t> first_prim{UINT32_MAX};  // a primitive that was splitting when it ran out
+};
+
 template <typename T>
-void split_primitive(const PatchItem<T>& root, const SplitParams<T>& params, PrimSplit<T>& out) {
+void split_primitive(const PatchItem<T>& root, const SplitParams<T>& params, WorkItemBudget& budget,
+                     PrimSplit<T>& out) {
   // Depth-first with an explicit stack: bounded by max_depth, so no recursion limits.
   std::vector<PatchItem<T>> stack{root};
+  uint64_t granted = 0;
   while (!stack.empty()) {
+    if (granted == out.bound_tests) {
+      granted += WorkItemBudget::kChunk;
+      if (budget.exceeded.load(std::memory_order_relaxed) ||
+          budget.used.fetch_add(WorkItemBudget::kChunk, std::memory_order_relaxed) +
+                  WorkItemBudget::kChunk >
+              budget.limit) {
+        uint32_t none = UINT32_MAX;
+        budget.first_prim.compare_exchange_strong(none, root.prim_id);
+        budget.exceeded.store(true, std::memory_order_relaxed);
+        return;
+      }
+    }
     PatchItem<T> item = stack.back();
     stack.pop_back();
     ++out.bound_tests;
@@ -51,13 +76,27 @@ void split_primitive(const PatchItem<T>& root, const SplitParams<T>& params, Pri
 
 template <typename T>
 SplitResult<T> bound_and_split(const Scene& scene, const SplitParams<T>& params,
-                               RenderStats& stats) {
+                               uint64_t max_work_items, RenderStats& stats,
+                               StageProgress& progress) {
   const size_t n = scene.primitives.size();
   std::vector<PrimSplit<T>> per_prim(n);
+  WorkItemBudget budget;
+  budget.limit = max_work_items;
   tbb::parallel_for(size_t(0), n, [&](size_t i) {
     split_primitive(root_work_item(convert_patch<T>(scene.primitives[i].patch), uint32_t(i)),
-                    params, per_prim[i]);
+                    params, budget, per_prim[i]);
+    progress.advance();
   });
+  if (budget.exceeded) {
+    const uint32_t prim = budget.first_prim.load();
+    throw ResourceLimitExceeded(
+        "bound/split: more than " + std::to_string(max_work_items) +
+        " work items (bound tests); the split tree is pathological (primitive " +
+        std::to_string(prim) + ", RIB line " +
+        std::to_string(prim < n ? scene.primitives[prim].source_line : 0) +
+        ", was still splitting); raise --shading-rate or lower --resolution, or raise "
+        "--max-work-items");
+  }
   SplitResult<T> result;
   for (size_t i = 0; i < n; ++i) {
     PrimSplit<T>& p = per_prim[i];
@@ -92,8 +131,8 @@ SplitResult<T> bound_and_split(const Scene& scene, const SplitParams<T>& params,
 }
 
 template SplitResult<float> bound_and_split<float>(const Scene&, const SplitParams<float>&,
-                                                   RenderStats&);
+                                                   uint64_t, RenderStats&, StageProgress&);
 template SplitResult<double> bound_and_split<double>(const Scene&, const SplitParams<double>&,
-                                                     RenderStats&);
+                                                     uint64_t, RenderStats&, StageProgress&);
 
 }  // namespace reyes::detail

@@ -7,6 +7,7 @@
 #include "reyes/core/records.h"
 #include "reyes/core/split_decision.h"
 #include "reyes/cpu/cpu_renderer.h"
+#include "reyes/frame/progress.h"
 
 namespace reyes::detail {
 
@@ -24,10 +25,12 @@ struct SplitResult {
   std::vector<uint32_t> diced_leaf_index;
 };
 
-// Bound/Split over every primitive, in parallel; deterministic.
+// Bound/Split over every primitive, in parallel; deterministic. Throws ResourceLimitExceeded
+// when the frame needs more than `max_work_items` bound tests.
 template <typename T>
 SplitResult<T> bound_and_split(const Scene& scene, const SplitParams<T>& params,
-                               RenderStats& stats);
+                               uint64_t max_work_items, RenderStats& stats,
+                               StageProgress& progress);
 
 // Grids with P, N (camera space), u, v, then shading; fills StageData-shaped arrays.
 template <typename T>
@@ -40,9 +43,9 @@ struct GridSet {
 };
 
 template <typename T>
-GridSet<T> dice_grids(const Scene& scene, const SplitResult<T>& split);
+GridSet<T> dice_grids(const Scene& scene, const SplitResult<T>& split, StageProgress& progress);
 template <typename T>
-void shade_grids(const Scene& scene, GridSet<T>& grids);
+void shade_grids(const Scene& scene, GridSet<T>& grids, StageProgress& progress);
 
 // Backface outcome for Sides 1 grids whose micropolygons all face away; marks the leaves.
 template <typename T>
@@ -57,6 +60,7 @@ struct SampleBuffers {
 
 template <typename T>
 void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const GridSet<T>& grids,
-                  bool keep_winners, SampleBuffers& buffers, RenderStats& stats);
+                  bool keep_winners, SampleBuffers& buffers, RenderStats& stats,
+                  StageProgress& progress);  // counts 2 per grid (visibility, colour)
 
 }  // namespace reyes::detail

@@ -34,8 +34,10 @@ std::string gpu_device_name(int device = 0);
 double gpu_copy_bandwidth_gbs(int device = 0);  // device-to-device, read + write, 1 GiB copies
 bool gpu_verification_build();
 
-// Checks the settings, then renders with settings.backend. Throws SettingRefused,
-// BackendUnavailable, or std::runtime_error from the backend.
+// Checks the settings and the frame's resources (reyes/frame/resource_limits.h: estimated
+// memory, sample count), then renders with settings.backend. Throws SettingRefused,
+// BackendUnavailable, ResourceLimitExceeded (also from the split's work-item limit), or
+// std::runtime_error from the backend.
 FrameOutput render_frame(const Scene& scene, const RenderSettings& settings);
 
 }  // namespace reyes

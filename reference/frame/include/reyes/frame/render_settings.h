@@ -59,7 +59,12 @@ struct RenderSettings {
   bool moments = false;          // add R.sum R.sumsq ... count channels (reyes diff --welch)
   bool keep_stage_data = false;  // fill FrameOutput::stages (for --dump and the checks)
   GpuSettings gpu;               // read by the GPU backend only
-  // Called with (stage name, fraction done) from the rendering thread; may be empty.
+  // Resource limits (reyes/frame/resource_limits.h): host memory the frame may need (0: the
+  // machine's available memory) and Bound/Split work items (0: kDefaultMaxWorkItems).
+  uint64_t max_memory_bytes = 0;
+  uint64_t max_work_items = 0;
+  // Called with (stage name, fraction of that stage done), at most a few times a second and
+  // never from two threads at once (reyes/frame/progress.h); may be empty.
   std::function<void(const char*, double)> progress;
 };
 
