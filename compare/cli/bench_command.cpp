@@ -10,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include "output_paths.h"
 #include "render_cli.h"
 #include "reyes/backend/render.h"
 #include "reyes/compare/commands.h"
@@ -82,6 +83,7 @@ Series time_frames(const Scene& scene, const RenderSettings& settings, const std
 int run_bench(const BenchArgs& a) {
   Scene scene;
   if (int rc = load_scene_or_report(a.scene, a.render, "bench", scene)) return rc;
+  if (int rc = prepare_outputs("bench", {{a.json_file, "--json", OutputKind::kJson}})) return rc;
   const int W = scene.options.xres, H = scene.options.yres;
   const int spp = scene.options.pixel_samples_x * scene.options.pixel_samples_y;
   std::vector<Series> series;

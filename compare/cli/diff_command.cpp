@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "output_paths.h"
 #include "reyes/compare/commands.h"
 #include "reyes/compare/exit_codes.h"
 #include "reyes/compare/heatmap.h"
@@ -110,6 +111,10 @@ int run_welch(const DiffOptions& o, const Image& a, const Image& b) {
 }
 
 int run_diff(const DiffOptions& o) {
+  if (int rc = prepare_outputs("diff", {{o.out_path, "--out", OutputKind::kExr},
+                                        {o.heatmap_path, "--heatmap", OutputKind::kPng},
+                                        {o.json_path, "--json", OutputKind::kJson}}))
+    return rc;
   Image test, reference;
   if (int rc = read_input(o.test_path, "test image", test)) return rc;
   if (int rc = read_input(o.reference_path, "reference image", reference)) return rc;

@@ -5,6 +5,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "output_paths.h"
 #include "render_cli.h"
 #include "reyes/compare/commands.h"
 #include "reyes/compare/dump_diff.h"
@@ -23,6 +24,9 @@ struct DumpDiffArgs {
 };
 
 int run_dump_diff(const DumpDiffArgs& args) {
+  if (int rc = prepare_outputs("dump-diff", {{args.json, "--json", OutputKind::kJson},
+                                             {args.map, "--map", OutputKind::kExr}}))
+    return rc;
   StageData a, b;
   if (int rc = read_dump_or_report(args.a, "dump-diff", a)) return rc;
   if (int rc = read_dump_or_report(args.b, "dump-diff", b)) return rc;

@@ -5,6 +5,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "output_paths.h"
 #include "render_cli.h"
 #include "reyes/compare/commands.h"
 #include "reyes/compare/exit_codes.h"
@@ -25,6 +26,10 @@ struct OracleArgs {
 };
 
 int run_oracle_command(const OracleArgs& a) {
+  if (int rc = prepare_outputs("oracle", {{a.json, "--json", OutputKind::kJson},
+                                          {a.map, "--map", OutputKind::kExr},
+                                          {a.png, "--png", OutputKind::kPng}}))
+    return rc;
   StageData data;
   if (int rc = read_dump_or_report(a.dump, "oracle", data)) return rc;
   OracleOptions opt = a.options;

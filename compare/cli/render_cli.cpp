@@ -1,5 +1,7 @@
 #include "render_cli.h"
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
@@ -11,7 +13,9 @@
 
 #include "reyes/backend/render.h"
 #include "reyes/compare/exit_codes.h"
+#include "reyes/compare/frame_warnings.h"
 #include "reyes/frame/frame_setup.h"
+#include "reyes/frame/resource_limits.h"
 #include "reyes/io/dump.h"
 #include "reyes/scene/rib_parser.h"
 
@@ -52,7 +56,28 @@ void add_render_cli_options(CLI::App* app, RenderCliOptions& o) {
       ->check(CLI::IsMember({"coherent", "random", "repetitive"}))
       ->capture_default_str();
   app->add_option("--seed", o.seed, "Seed of the sample-position hash")->capture_default_str();
-  app->add_flag("--quiet,-q", o.quiet, "No progress or summary on stderr");
+  app->add_flag("--quiet,-q", o.quiet,
+                "No progress or summary on stderr (warnings and errors are still printed)");
+  app->add_flag("--strict", o.strict,
+                "Treat every warning (skipped primitives and requests, unknown surfaces, geometry "
+                "dropped while rendering) as an error: exit 65 with nothing written (for CI)");
+  app->add_option("--max-memory", o.max_memory,
+                  "Refuse a frame whose estimated host memory exceeds this (e.g. 8G, 512M; "
+                  "default: the machine's available memory): exit 71 before anything is "
+                  "allocated")
+      ->check(CLI::Validator(
+          [](std::string& s) -> std::string {
+            uint64_t bytes = 0;
+            if (!parse_byte_size(s, bytes) || bytes == 0)
+              return "'" + s + "' is not a memory size (e.g. 8G, 512M, 1073741824)";
+            return {};
+          },
+          "SIZE"));
+  app->add_option("--max-work-items", o.max_work_items,
+                  "Refuse a frame whose Bound/Split needs more work items (bound tests) than "
+                  "this: exit 71 (default " +
+                      std::to_string(kDefaultMaxWorkItems) + ")")
+      ->check(CLI::PositiveNumber);
 }
 
 void add_backend_option(CLI::App* app, RenderCliOptions& o, bool allow_both) {
@@ -128,7 +153,7 @@ void apply_overrides(Scene& scene, const RenderCliOptions& o) {
 
 Scene load_scene(const std::string& path, const RenderCliOptions& o) {
   RibParseOptions po;
-  po.warnings = o.quiet ? nullptr : &std::cerr;
+  po.warnings = &std::cerr;  // -q silences progress, never warnings
   Scene scene = parse_rib_file(path, po);
   apply_overrides(scene, o);
   return scene;
@@ -147,6 +172,7 @@ int report_error(const char* command, const std::exception& e) {
     return kExitOutOfMemory;
   }
   std::cerr << e.what() << "\n";
+  if (dynamic_cast<const ResourceLimitExceeded*>(&e)) return kExitOutOfMemory;
   if (dynamic_cast<const BackendUnavailable*>(&e)) return kExitUnavailable;
   if (dynamic_cast<const std::invalid_argument*>(&e)) return kExitUsage;  // SettingRefused too
   return kExitInternal;
@@ -156,10 +182,18 @@ int load_scene_or_report(const std::string& path, const RenderCliOptions& o, con
                          Scene& scene) {
   try {
     scene = load_scene(path, o);
-    return kExitOk;
   } catch (const std::exception& e) {
     return report_error(command, e);
   }
+  return check_strict(o, command, scene);
+}
+
+int check_strict(const RenderCliOptions& o, const char* command, const Scene& scene) {
+  if (!o.strict || scene.warnings.empty()) return kExitOk;
+  std::cerr << "reyes " << command << ": --strict: " << scene.warnings.size() << " warning(s) in "
+            << scene.source_path << " (" << warning_counts_text(scene.warning_counts)
+            << "); fix the scene or drop --strict\n";
+  return kExitBadInput;
 }
 
 int read_dump_or_report(const std::string& dir, const char* command, StageData& data) {
@@ -172,6 +206,16 @@ int read_dump_or_report(const std::string& dir, const char* command, StageData& 
     return std::filesystem::is_directory(dir, ec) ? kExitBadInput : kExitNoInput;
   }
 }
+
+namespace {
+
+void apply_limits(const RenderCliOptions& o, RenderSettings& s) {
+  if (!o.max_memory.empty() && !parse_byte_size(o.max_memory, s.max_memory_bytes))
+    throw std::invalid_argument("--max-memory: '" + o.max_memory + "' is not a memory size");
+  s.max_work_items = o.max_work_items;
+}
+
+}  // namespace
 
 std::vector<Backend> backends_of(const std::string& name) {
   if (name == "both") return {Backend::kCpu, Backend::kGpu};
@@ -191,6 +235,7 @@ RenderSettings render_settings_for(const RenderCliOptions& o, Backend backend) {
       throw SettingRefused("the --gpu-* options do not apply to --backend cpu");
     s.precision = o.precision == "double" ? Precision::kDouble : Precision::kFloat;
     s.threads = o.threads;
+    apply_limits(o, s);
     return s;
   }
   if (o.precision != "float")
@@ -206,16 +251,40 @@ RenderSettings render_settings_for(const RenderCliOptions& o, Backend backend) {
   g.sample_table = o.gpu_sample_table != "off";
   g.resolve = o.gpu_resolve == "raster" ? GpuResolve::kRaster : GpuResolve::kTable;
   g.filter = o.gpu_filter == "direct" ? GpuFilter::kDirect : GpuFilter::kTiled;
+  apply_limits(o, s);
   return s;
 }
 
 void attach_progress(RenderSettings& settings, bool quiet) {
   if (quiet) return;
-  auto start =
-      std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
-  settings.progress = [start](const char* stage, double fraction) {
-    double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - *start).count();
-    std::fprintf(stderr, "[reyes %7.2fs] %3d%%  %s\n", s, int(fraction * 100 + 0.5), stage);
+  using Clock = std::chrono::steady_clock;
+  struct State {
+    Clock::time_point frame_start = Clock::now(), stage_start, last_line;
+    std::string stage;
+    bool terminal = ::isatty(STDERR_FILENO) == 1;
+  };
+  auto state = std::make_shared<State>();
+  settings.progress = [state](const char* stage, double fraction) {
+    State& st = *state;
+    const Clock::time_point now = Clock::now();
+    if (st.stage != stage) {
+      st.stage = stage;
+      st.stage_start = now;
+      st.last_line = Clock::time_point();
+    }
+    const double in_stage = std::chrono::duration<double>(now - st.stage_start).count();
+    const double total = std::chrono::duration<double>(now - st.frame_start).count();
+    const bool done = fraction >= 1.0;
+    if (!st.terminal && !done && fraction > 0 && now - st.last_line < std::chrono::seconds(1))
+      return;  // plain lines in logs: the start, the end, and one a second in between
+    st.last_line = now;
+    char left[48] = "";
+    if (!done && fraction > 0.01 && in_stage > 0.5)
+      std::snprintf(left, sizeof left, ", ~%.1f s left", in_stage * (1 - fraction) / fraction);
+    std::fprintf(stderr, "%s[reyes %7.2fs] %-12s %3d%%  %.1f s%s%s", st.terminal ? "\r" : "", total,
+                 stage, int(fraction * 100), in_stage, left, st.terminal ? "\033[K" : "\n");
+    if (st.terminal && done) std::fputc('\n', stderr);
+    std::fflush(stderr);
   };
 }
 

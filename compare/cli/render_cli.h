@@ -28,7 +28,10 @@ struct RenderCliOptions {
   std::string sampler = "random";
   uint32_t seed = 0;
   std::string backend = "cpu";
-  bool quiet = false;
+  bool quiet = false;           // no progress or summary; warnings and errors are still printed
+  bool strict = false;          // any warning (scene or render) is an error: exit 65
+  std::string max_memory;       // "8G"; empty: the machine's available memory
+  uint64_t max_work_items = 0;  // 0: kDefaultMaxWorkItems
   // GPU switches (RenderSettings::gpu).
   std::string gpu_schedule = "megakernel";
   int gpu_device = 0;
@@ -66,8 +69,14 @@ std::vector<Backend> backends_of(const std::string& name);
 // Picks strata for N samples per pixel: the most square factorisation.
 void strata_for_spp(int spp, int& strata_x, int& strata_y);
 
-// Writes "stage ... 42%" progress lines to stderr (nothing when quiet).
+// Shows progress on stderr (nothing when quiet): on a terminal one line per stage that moves
+// in place (percent, time in the stage, time left); otherwise plain lines, at most one a
+// second per stage.
 void attach_progress(RenderSettings& settings, bool quiet);
+
+// With --strict, a scene with warnings (or a frame with render warnings, `frame_warnings` > 0)
+// is refused: prints why and returns kExitBadInput; else kExitOk.
+int check_strict(const RenderCliOptions& o, const char* command, const Scene& scene);
 
 // Prints "reyes COMMAND: what" (a RIB error as it is) and returns the exit code for an error
 // that happened while reading input or rendering: 64 refused setting or bad value, 65 invalid

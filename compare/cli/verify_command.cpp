@@ -3,10 +3,12 @@
 #include <iostream>
 #include <memory>
 
+#include "output_paths.h"
 #include "render_cli.h"
 #include "reyes/backend/render.h"
 #include "reyes/compare/commands.h"
 #include "reyes/compare/verify.h"
+#include "reyes/frame/resource_limits.h"
 #include "reyes/scene/rib_parser.h"
 
 namespace reyes {
@@ -54,6 +56,9 @@ int run_verify_command(const VerifyArgs& a) {
       if (!backend_available(b, &reason, opt.renders.back().gpu.device))
         throw BackendUnavailable(std::string("--backend ") + backend_name(b) + ": " + reason);
     }
+    for (const RenderSettings& s : opt.renders) check_frame_resources(scene, s);
+    if (int rc = prepare_outputs("verify", {{a.report, "--report", OutputKind::kDirectory}}))
+      return rc;
     rep = run_verify(scene, opt, render_frame);
   } catch (const std::exception& e) {
     return report_error("verify", e);

@@ -9,6 +9,7 @@
 #include <map>
 
 #include "reyes/compare/dump_diff.h"
+#include "reyes/compare/frame_warnings.h"
 #include "reyes/compare/heatmap.h"
 #include "reyes/compare/image_metrics.h"
 #include "reyes/compare/oracle.h"
@@ -354,6 +355,9 @@ Report run_verify(const Scene& scene, const VerifyOptions& opt, const VerifyRend
                     opt.report_dir + run.overrides;
 
   render_backends(run);
+  std::vector<std::pair<std::string, const RenderStats*>> rendered;
+  for (const auto& [b, f] : run.frames) rendered.emplace_back(b, &f.stats);
+  run.rep.checks.push_back(warnings_check(scene, rendered));
   for (const auto& [b, f] : run.frames) {
     run.rep.checks.push_back(oracle_check(run, b, f));
     if (opt.physical) run.rep.checks.push_back(physical_check(run, b, f));

@@ -329,8 +329,14 @@ TEST(DiffCommand, ExitStatuses) {
   EXPECT_EQ(run_diff({r, r, "--quiet", "--channels", "R,Q"}), 3);
   EXPECT_EQ(run_diff({(diff_dir() / "absent.exr").string(), r, "--quiet"}), kExitNoInput);
   EXPECT_EQ(run_diff({r, text, "--quiet"}), kExitBadInput);
-  EXPECT_EQ(run_diff({r, r, "--quiet", "--out", (diff_dir() / "no" / "d.exr").string()}),
+  // Outputs follow the one rule of every command: parent directories are created; a place that
+  // cannot hold a directory (below a regular file) is exit 73, a foreign extension exit 64.
+  EXPECT_EQ(run_diff({r, r, "--quiet", "--out", (diff_dir() / "new" / "d.exr").string()}), 0);
+  EXPECT_TRUE(fs::exists(diff_dir() / "new" / "d.exr"));
+  EXPECT_EQ(run_diff({r, r, "--quiet", "--out", (fs::path(text) / "d.exr").string()}),
             kExitCannotWrite);
+  EXPECT_EQ(run_diff({r, r, "--quiet", "--out", (diff_dir() / "d.tif").string()}),
+            reyes::kExitUsage);
   EXPECT_EQ(run_diff({r, r, "--quiet", "--hardfail", "inf"}), 0);
   EXPECT_THROW(run_diff({r, r, "--fail", "-1"}), CLI::ParseError);
 }

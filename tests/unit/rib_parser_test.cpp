@@ -601,8 +601,10 @@ TEST(RibParser, SurfacesBecomeDedupedMaterials) {
   EXPECT_FLOAT_EQ(plastic.Kd, 0.5f);
   EXPECT_FLOAT_EQ(plastic.Ks, 0.5f);
   EXPECT_FLOAT_EQ(plastic.roughness, 0.1f);
-  ASSERT_EQ(s.warnings.size(), 1u);
+  ASSERT_EQ(s.warnings.size(), 2u);
   EXPECT_TRUE(contains(s.warnings[0], "unknown surface 'wood': using defaultsurface"));
+  // Lit surfaces (matte, metal, plastic) and no LightSource: they would render black.
+  EXPECT_TRUE(contains(s.warnings[1], "no light source reaches the")) << s.warnings[1];
   EXPECT_EQ(s.materials.size(), 6u);
 }
 

@@ -53,11 +53,13 @@ void write_to_fd(void* context, void* data, int size) {
   }
 }
 
-void write_png_atomic(const std::string& path, int width, int height, const unsigned char* rgb) {
+void write_png_atomic(const std::string& path, int width, int height, int components,
+                      const unsigned char* pixels) {
   int fd = -1;
   std::string temp = io_detail::create_temp_beside(path, &fd);
   FdSink sink{fd};
-  int ok = stbi_write_png_to_func(write_to_fd, &sink, width, height, 3, rgb, width * 3);
+  int ok = stbi_write_png_to_func(write_to_fd, &sink, width, height, components, pixels,
+                                  width * components);
   int close_rc = ::close(fd);
   if (!ok || sink.error != 0 || close_rc != 0) {
     std::string why = sink.error ? std::strerror(sink.error)
@@ -92,11 +94,23 @@ void write_png_preview(const std::string& path, const Image& image, float gain) 
     if (nc != 1) throw ImageError("cannot write '" + path + "': image has no R, G or B channel");
     ci[0] = ci[1] = ci[2] = 0;  // a single-channel image previews as grey
   }
-  std::vector<unsigned char> rgb(npix * 3);
-  for (size_t i = 0; i < npix; ++i)
+  // The image's colours are premultiplied by coverage (as EXR's are); PNG's alpha is straight,
+  // so an edge pixel's colour is divided by its alpha and a viewer's compositing restores it.
+  const int alpha = image.channel_index("A");
+  const size_t components = alpha >= 0 ? 4 : 3;
+  std::vector<unsigned char> pixels(npix * components);
+  for (size_t i = 0; i < npix; ++i) {
+    const float a = alpha >= 0 ? image.data[i * nc + size_t(alpha)] : 1.0f;
+    const float unpremultiply = a > 0.0f && a < 1.0f ? 1.0f / a : 1.0f;
     for (int k = 0; k < 3; ++k)
-      rgb[i * 3 + size_t(k)] = ci[k] < 0 ? 0 : srgb_byte(image.data[i * nc + size_t(ci[k])] * gain);
-  write_png_atomic(path, image.width, image.height, rgb.data());
+      pixels[i * components + size_t(k)] =
+          ci[k] < 0 ? 0 : srgb_byte(image.data[i * nc + size_t(ci[k])] * unpremultiply * gain);
+    if (alpha >= 0) {
+      const float clamped = a > 0.0f ? (a < 1.0f ? a : 1.0f) : 0.0f;  // NaN -> 0
+      pixels[i * components + 3] = (unsigned char)(clamped * 255.0f + 0.5f);
+    }
+  }
+  write_png_atomic(path, image.width, image.height, int(components), pixels.data());
 }
 
 void write_png_rgb(const std::string& path, int width, int height,
@@ -106,7 +120,7 @@ void write_png_rgb(const std::string& path, int width, int height,
     throw ImageError("cannot write '" + path + "': " + std::to_string(rgb.size()) +
                      " bytes given for a " + std::to_string(width) + "x" + std::to_string(height) +
                      " RGB image");
-  write_png_atomic(path, width, height, rgb.data());
+  write_png_atomic(path, width, height, 3, rgb.data());
 }
 
 }  // namespace reyes

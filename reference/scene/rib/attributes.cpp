@@ -18,8 +18,8 @@ void opacity(Parser& p, const Request& r) {
   ArgReader a(r);
   std::vector<double> c = a.numbers(3, "r g b");
   a.finish();
-  if ((c[0] != 1 || c[1] != 1 || c[2] != 1) && p.first_time("opacity"))
-    p.warn(r, "only opaque surfaces are supported; Opacity ignored");
+  if (c[0] != 1 || c[1] != 1 || c[2] != 1)
+    p.warn_once(r, "opacity", "only opaque surfaces are supported; Opacity ignored");
 }
 
 void sides(Parser& p, const Request& r) {
@@ -162,13 +162,22 @@ void surface(Parser& p, const Request& r) {
   p.attributes.surface = m;
 }
 
+// A light joins the attribute state, which the world inherits from the frame: one declared
+// before WorldBegin lights the world (in the coordinate system current when it was declared;
+// before WorldBegin the CTM maps that system to camera space). After WorldEnd, or inside an
+// ignored second world, nothing is left for it to light.
+bool lights_allowed(Parser& p, const Request& r) {
+  if (!p.in_world && !p.world_done) return true;
+  return p.in_world_or_warn(r);
+}
+
 void light_source(Parser& p, const Request& r) {
   ArgReader a(r);
   std::string name = a.string("light shader name");
   // The handle (a number, or a string in newer RIB) precedes the parameter pairs.
   if ((r.args.size() - 1) % 2 == 1) a.handle("a light handle");
   std::vector<Param> params = a.params();
-  if (!p.in_world_or_warn(r)) return;
+  if (!lights_allowed(p, r)) return;
   Light l;
   if (name == "ambientlight") {
     l.type = LightType::kAmbient;
@@ -181,6 +190,7 @@ void light_source(Parser& p, const Request& r) {
     p.check_params(r, params, {"intensity", "lightcolor", "from"});
   } else {
     p.warn(r, "unknown light '" + name + "' skipped");
+    p.count_skipped_request(r);
     return;
   }
   double intensity = 1, lightcolor[3] = {1, 1, 1};
@@ -210,6 +220,11 @@ void light_source(Parser& p, const Request& r) {
   for (int i = 0; i < 3; ++i) {
     l.position[i] = static_cast<float>(pos[i]);
     l.direction[i] = static_cast<float>(dir[i]);
+    if (!std::isfinite(l.position[i]) || !std::isfinite(l.direction[i]) ||
+        !std::isfinite(l.color[i]))
+      fail_at(r,
+              "the light's colour, position or direction is not finite as a float (an "
+              "overflowing intensity or transform)");
   }
   p.scene.lights.push_back(l);
 }
@@ -219,8 +234,8 @@ void illuminate(Parser& p, const Request& r) {
   a.handle("a light handle");
   a.number("on/off");
   a.finish();
-  if (p.first_time("Illuminate"))
-    p.warn(r, "Illuminate is ignored: every light of the world lights every surface");
+  p.warn_once(r, "Illuminate",
+              "Illuminate is ignored: every light of the world lights every surface");
 }
 
 void attribute(Parser& p, const Request& r) {
@@ -228,8 +243,7 @@ void attribute(Parser& p, const Request& r) {
   std::string name = a.string("attribute name");
   a.params();
   if (name == "displacementbound") return;  // accepted; there is no displacement yet
-  if (p.first_time("attribute " + name))
-    p.warn(r, "unsupported Attribute \"" + name + "\" ignored");
+  p.warn_once(r, "attribute " + name, "unsupported Attribute \"" + name + "\" ignored");
 }
 
 void geometric_approximation(Parser& p, const Request& r) {
@@ -237,7 +251,7 @@ void geometric_approximation(Parser& p, const Request& r) {
   a.string("approximation type");
   a.number("value");
   a.finish();
-  if (p.first_time("GeometricApproximation")) p.warn(r, "GeometricApproximation is ignored");
+  p.warn_once(r, "GeometricApproximation", "GeometricApproximation is ignored");
 }
 
 }  // namespace

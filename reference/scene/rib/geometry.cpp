@@ -18,8 +18,7 @@ std::vector<Vec3<double>> read_points(Parser& p, const Request& r, const std::ve
     if (prm.name == "Pw") Pw = &prm;
   }
   if (!P && !Pw) fail_at(r, "missing \"P\" (or \"Pw\") for " + what);
-  if (P && Pw && p.first_time("P and Pw " + r.name))
-    p.warn(r, "both \"P\" and \"Pw\" given: \"Pw\" ignored");
+  if (P && Pw) p.warn_once(r, "P and Pw " + r.name, "both \"P\" and \"Pw\" given: \"Pw\" ignored");
   const Param& prm = P ? *P : *Pw;
   size_t per_point = P ? 3 : 4;
   const Value& v = prm.value;
@@ -38,8 +37,9 @@ std::vector<Vec3<double>> read_points(Parser& p, const Request& r, const std::ve
     rational = rational || w != 1.0;
     pts[i] = Vec3<double>(a[0] / w, a[1] / w, a[2] / w);
   }
-  if (rational && p.first_time("rational " + r.name))
-    p.warn(r, "\"Pw\" with w != 1: rational patches are approximated by dividing by w");
+  if (rational)
+    p.warn_once(r, "rational " + r.name,
+                "\"Pw\" with w != 1: rational patches are approximated by dividing by w");
   return pts;
 }
 

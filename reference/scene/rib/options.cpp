@@ -118,10 +118,10 @@ void shading_rate(Parser& p, const Request& r) {
   // ShadingRate is an attribute in RenderMan; here there is one rate for the frame. Inside the
   // world it is taken while no primitive has been read yet.
   if (p.in_world && !p.scene.primitives.empty()) {
-    if (static_cast<float>(rate) != p.scene.options.shading_rate &&
-        p.first_time("late ShadingRate"))
-      p.warn(r, "per-primitive shading rates are not supported; the frame keeps ShadingRate " +
-                    std::to_string(p.scene.options.shading_rate));
+    if (static_cast<float>(rate) != p.scene.options.shading_rate)
+      p.warn_once(r, "late ShadingRate",
+                  "per-primitive shading rates are not supported; the frame keeps ShadingRate " +
+                      std::to_string(p.scene.options.shading_rate));
     return;
   }
   if (p.ignore_world) return;
@@ -172,8 +172,8 @@ void display(Parser& p, const Request& r) {
   std::vector<Param> params = a.params();
   if (!p.options_allowed(r)) return;
   if (!name.empty() && name[0] == '+') {
-    if (p.first_time("extra display"))
-      p.warn(r, "only one display is supported; additional display '" + name + "' ignored");
+    p.warn_once(r, "extra display",
+                "only one display is supported; additional display '" + name + "' ignored");
     return;
   }
   p.check_params(r, params, {});
@@ -202,7 +202,7 @@ void option(Parser& p, const Request& r) {
   std::vector<Param> params = a.params();
   if (!p.options_allowed(r)) return;
   if (name != "limits") {
-    if (p.first_time("option " + name)) p.warn(r, "unsupported Option \"" + name + "\" ignored");
+    p.warn_once(r, "option " + name, "unsupported Option \"" + name + "\" ignored");
     return;
   }
   p.check_params(r, params, {"gridsize", "eyesplits", "bucketsize"});

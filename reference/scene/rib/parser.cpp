@@ -3,6 +3,7 @@
 // Attribute, Transform) and the public entry points.
 #include <cctype>
 #include <cerrno>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -128,8 +129,7 @@ Parser::Parser(Scene& s, const RibParseOptions& o) : scene(s), options(o) {
   scene.materials.assign(1, Material());  // index 0: defaultsurface, Cs 1 1 1
   for (const char* name : kUnsupportedRequests)
     handlers_[name] = [](Parser& p, const Request& r) {
-      if (p.first_time("unsupported request " + r.name))
-        p.warn(r, "'" + r.name + "' is not supported; ignored");
+      p.warn_once(r, "unsupported request " + r.name, "'" + r.name + "' is not supported; ignored");
     };
   add_structure_handlers(handlers_);
   add_option_handlers(handlers_);
@@ -138,14 +138,23 @@ Parser::Parser(Scene& s, const RibParseOptions& o) : scene(s), options(o) {
   add_geometry_handlers(handlers_);
 }
 
-void Parser::warn_at(const std::string& file, int line, int column, const std::string& message) {
+void Parser::warn_at(const std::string& file, int line, int column, const std::string& kind,
+                     const std::string& message) {
+  ++scene.warning_counts[kind];
   std::string text = location_prefix(file, line, column) + "warning: " + message;
   if (options.warnings) *options.warnings << text << '\n';
   scene.warnings.push_back(std::move(text));
 }
 
 void Parser::warn(const Request& r, const std::string& message) {
-  warn_at(r.file, r.line, r.column, message);
+  warn_at(r.file, r.line, r.column, r.name, message);
+}
+
+void Parser::warn_once(const Request& r, const std::string& key, const std::string& message) {
+  if (first_time(key))
+    warn(r, message);
+  else
+    ++scene.warning_counts[r.name];
 }
 
 void Parser::check_params(const Request& r, const std::vector<Param>& params,
@@ -153,22 +162,27 @@ void Parser::check_params(const Request& r, const std::vector<Param>& params,
   for (const Param& p : params) {
     bool found = false;
     for (const char* k : known) found = found || p.name == k;
-    if (!found && first_time("param " + r.name + "\n" + p.name))
-      warn_at(r.file, p.line, p.column, r.name + ": unknown parameter \"" + p.name + "\" ignored");
+    if (found) continue;
+    if (first_time("param " + r.name + "\n" + p.name))
+      warn_at(r.file, p.line, p.column, r.name,
+              r.name + ": unknown parameter \"" + p.name + "\" ignored");
+    else
+      ++scene.warning_counts[r.name];
   }
 }
 
 bool Parser::options_allowed(const Request& r) {
   if (!in_world && !world_done) return true;
-  if (first_time("late option " + r.name))
-    warn(r, r.name + ": options cannot change after WorldBegin; ignored");
+  warn_once(r, "late option " + r.name,
+            r.name + ": options cannot change after WorldBegin; ignored");
   return false;
 }
 
 bool Parser::in_world_or_warn(const Request& r) {
   if (in_world && !ignore_world) return true;
-  if (!in_world && first_time("outside world " + r.name))
-    warn(r, r.name + " outside WorldBegin/WorldEnd is ignored");
+  count_skipped_request(r);
+  if (!in_world)
+    warn_once(r, "outside world " + r.name, r.name + " outside WorldBegin/WorldEnd is ignored");
   return false;
 }
 
@@ -221,11 +235,16 @@ void Parser::push_archive(const Request& r, const std::string& name) {
 }
 
 void Parser::read_arguments(Tokenizer& tk, Request& r) {
+  // Both renderers compute in float: a number must stay finite as a float (1e39 is a finite
+  // double but an infinite float).
   auto check_number = [&](const Token& t) {
-    if (std::isfinite(t.number)) return;
-    std::string what = is_numeric_spelling(t.text) && !std::isnan(t.number)
-                           ? "number " + t.text + " is out of range (overflows a double)"
-                           : "invalid number '" + t.text + "': NaN and infinity are not allowed";
+    if (std::isfinite(t.number) && std::fabs(t.number) <= double(FLT_MAX)) return;
+    std::string what =
+        std::isfinite(t.number)
+            ? "number " + t.text + " is out of range for a float (largest 3.40282347e+38)"
+        : is_numeric_spelling(t.text) && !std::isnan(t.number)
+            ? "number " + t.text + " is out of range (overflows a double)"
+            : "invalid number '" + t.text + "': NaN and infinity are not allowed";
     throw_rib_error(tk.file(), t.line, t.column, r.name + ": " + what);
   };
   for (;;) {
@@ -317,10 +336,28 @@ void Parser::run(std::string text, const std::string& name, const std::string& b
                     std::string(block_begin_name(b.kind)) + " is never closed: expected " +
                         block_end_name(b.kind) + " before the end of " + name);
   }
-  for (const auto& [kind, count] : skipped_)
-    warn_at(name, 0, 0,
+  for (const auto& [kind, count] : skipped_) {
+    warn_at(name, 0, 0, kind,
             "skipped " + std::to_string(count) + " " + kind + " primitive(s): not supported yet");
+    scene.warning_counts[kind] += uint64_t(count) - 1;  // one warning line, every primitive counted
+    scene.skipped[kind] += uint64_t(count);
+  }
+  warn_if_lit_surfaces_have_no_light(name);
   update_camera(scene.options);
+}
+
+void Parser::warn_if_lit_surfaces_have_no_light(const std::string& name) {
+  if (!scene.lights.empty()) return;
+  uint64_t lit = 0;
+  for (const Primitive& prim : scene.primitives) {
+    const SurfaceType t = scene.materials[size_t(prim.material)].surface;
+    lit += t == SurfaceType::kMatte || t == SurfaceType::kPlastic || t == SurfaceType::kMetal;
+  }
+  if (lit == 0) return;
+  warn_at(name, 0, 0, "no light",
+          "no light source reaches the " + std::to_string(lit) +
+              " primitive(s) with a lit surface (matte, plastic, metal): they render black; "
+              "declare a LightSource (ambientlight, distantlight, pointlight)");
 }
 
 int Parser::material_index() {
@@ -348,9 +385,14 @@ void Parser::add_patch(const Request& r, const BezierPatch<double>& object_patch
     glm::dvec4 q = m * glm::dvec4(p.x, p.y, p.z, 1.0);
     if (q.w != 1.0 && q.w != 0.0) q /= q.w;  // projective Transform matrices
     prim.patch.p[i] = Vec3<double>(q.x, q.y, q.z);
-    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+    // The float pipeline must see finite numbers too (an overflow also gives NaN, as inf-inf).
+    auto finite_float = [](double x) {
+      return std::isfinite(x) && std::fabs(x) <= double(FLT_MAX);
+    };
+    if (!finite_float(q.x) || !finite_float(q.y) || !finite_float(q.z))
       fail_at(r, "control point " + std::to_string(i) +
-                     " is not finite in camera space (degenerate or overflowing transform)");
+                     " is not finite as a float in camera space (an overflowing transform or "
+                     "basis, or a projective transform with w = 0)");
   }
   bool negative = glm::determinant(glm::dmat3(m)) < 0;
   switch (attributes.orientation) {
@@ -401,8 +443,8 @@ void add_structure_handlers(HandlerTable& t) {
     p.push_block(r, BlockKind::kWorld);
     if (p.world_done) {
       p.ignore_world = true;
-      if (p.first_time("second world"))
-        p.warn(r, "only the first WorldBegin/WorldEnd block is read; this one is ignored");
+      p.warn_once(r, "second world",
+                  "only the first WorldBegin/WorldEnd block is read; this one is ignored");
     }
     p.in_world = true;
     p.camera_ = p.ctm;  // the current transform at WorldBegin is world -> camera

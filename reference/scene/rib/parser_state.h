@@ -67,16 +67,24 @@ class Parser {
   void push_archive(const Request& r, const std::string& path);
   const std::string& current_dir() const { return sources_.back().dir; }
 
-  void warn(const Request& r, const std::string& message);  // at the request word
-  void warn_at(const std::string& file, int line, int column, const std::string& message);
-  // True the first time `key` is seen (for warn-once messages).
+  // Prints and records a warning at the request word, counted under the request's name.
+  void warn(const Request& r, const std::string& message);
+  // Counts a warning under `kind` and prints it at file:line:column.
+  void warn_at(const std::string& file, int line, int column, const std::string& kind,
+               const std::string& message);
+  // Counts every occurrence under the request's name; prints only the first per `key`.
+  void warn_once(const Request& r, const std::string& key, const std::string& message);
+  // True the first time `key` is seen.
   bool first_time(const std::string& key) { return warned_.insert(key).second; }
+  // The request's primitive or light is not rendered (counted in Scene::skipped).
+  void count_skipped_request(const Request& r) { ++scene.skipped[r.name]; }
   // Warns once per (request, name) about parameters not in `known`.
   void check_params(const Request& r, const std::vector<Param>& params,
                     std::initializer_list<const char*> known);
   // Options may only change before WorldBegin; warns and returns false otherwise.
   bool options_allowed(const Request& r);
-  // Geometry and lights need a world; warns (once per request) and returns false otherwise.
+  // Geometry needs a world; warns (once per request), counts the request as skipped and
+  // returns false otherwise.
   bool in_world_or_warn(const Request& r);
 
   void push_block(const Request& r, BlockKind kind);
@@ -103,6 +111,8 @@ class Parser {
   bool read_request(Request& r);
   void read_arguments(Tokenizer& tk, Request& r);
   int material_index();
+  // A loud warning when lit surfaces would render black for want of any light.
+  void warn_if_lit_surfaces_have_no_light(const std::string& name);
 
   std::vector<Source> sources_;
   std::vector<Block> blocks_;

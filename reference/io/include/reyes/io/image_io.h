@@ -23,7 +23,9 @@ void write_exr(const std::string& path, const Image& image,
                ExrPixelType pixel_type = ExrPixelType::kFloat);
 Image read_exr(const std::string& path);
 
-// An 8-bit sRGB preview of R G B (alpha ignored, values clamped to [0,1] after `gain`).
+// An 8-bit sRGB preview of R G B, values clamped to [0,1] after `gain`; with an A channel an
+// RGBA PNG (straight alpha: colours are divided by A where 0 < A < 1, since the image's are
+// premultiplied), so a silhouette shows even where the colour is black.
 void write_png_preview(const std::string& path, const Image& image, float gain = 1.0f);
 // An 8-bit RGB PNG from interleaved bytes (heatmaps, category maps).
 void write_png_rgb(const std::string& path, int width, int height,

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -81,6 +82,12 @@ struct Scene {
   std::vector<Primitive> primitives;
   std::string source_path;            // the RIB file it was read from
   std::vector<std::string> warnings;  // one line per warning (already printed when parsed)
+  // Every occurrence of a warning, by kind: the request it is about ("Sphere", "Shutter",
+  // "Surface", ...), also the repeats of a warning printed once.
+  std::map<std::string, uint64_t> warning_counts;
+  // What the scene asked for and is not rendered, by request: primitives ("Sphere", "Patch"
+  // outside the world) and lights ("LightSource" of an unknown shader). Verify warns on any.
+  std::map<std::string, uint64_t> skipped;
 };
 
 }  // namespace reyes
