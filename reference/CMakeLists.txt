@@ -36,7 +36,7 @@ reyes_host_flags(reyes_frame)
 file(GLOB REYES_IO_SOURCES CONFIGURE_DEPENDS io/src/*.cpp)
 add_library(reyes_io STATIC ${REYES_IO_SOURCES})
 target_include_directories(reyes_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io/include)
-target_link_libraries(reyes_io PUBLIC reyes_frame PRIVATE OpenEXR::OpenEXR Imath::Imath
+target_link_libraries(reyes_io PUBLIC reyes_frame PRIVATE OpenEXR::OpenEXR OpenEXR::OpenEXRCore Imath::Imath
                       nlohmann_json::nlohmann_json)
 target_include_directories(reyes_io PRIVATE ${STB_INCLUDE_DIR})
 reyes_host_flags(reyes_io)

@@ -171,18 +171,30 @@ StageFile read_stage(const std::filesystem::path& dir, DumpStage stage, void* in
   const std::filesystem::path path = dir / stage_file(stage);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw DumpError(path.string() + ": missing or unreadable dump file");
+  std::error_code ec;
+  const uint64_t file_bytes = std::filesystem::file_size(path, ec);
+  if (ec) throw DumpError(path.string() + ": not a regular file");
   StageFile f{};
   in.read(reinterpret_cast<char*>(&f.header), sizeof f.header);
   if (in.gcount() != std::streamsize(sizeof f.header))
     throw DumpError(path.string() + ": truncated (shorter than the 64-byte header)");
   if (std::memcmp(f.header.magic, kMagic, 8) != 0)
     throw DumpError(path.string() + ": not a reyes dump (bad magic)");
+  if (f.header.reserved != 0 || f.header.padding[0] != 0 || f.header.padding[1] != 0)
+    throw DumpError(path.string() + ": reserved header bytes are not zero (corrupted)");
   if (f.header.version != kDumpVersion)
     throw DumpError(path.string() + ": dump version " + std::to_string(f.header.version) +
                     ", this build reads version " + std::to_string(kDumpVersion));
   if (f.header.stage != uint32_t(stage))
     throw DumpError(path.string() + ": holds stage " + std::to_string(f.header.stage) +
                     ", expected " + std::to_string(uint32_t(stage)));
+  if (f.header.scalar_bytes != 4 && f.header.scalar_bytes != 8)
+    throw DumpError(path.string() + ": bad scalar size " + std::to_string(f.header.scalar_bytes));
+  // Before allocating: the payload must be what is left of the file.
+  if (f.header.payload_bytes != file_bytes - sizeof f.header)
+    throw DumpError(path.string() + ": truncated or padded (header promises " +
+                    std::to_string(f.header.payload_bytes) + " payload bytes, file has " +
+                    std::to_string(file_bytes - sizeof f.header) + ")");
   if (into && f.header.payload_bytes != into_bytes)
     throw DumpError(path.string() + ": payload of " + std::to_string(f.header.payload_bytes) +
                     " bytes, expected " + std::to_string(into_bytes) +
@@ -200,6 +212,30 @@ StageFile read_stage(const std::filesystem::path& dir, DumpStage stage, void* in
   if (fnv1a64(dest, f.header.payload_bytes) != f.header.checksum)
     throw DumpError(path.string() + ": checksum mismatch (corrupted)");
   return f;
+}
+
+// A dump is complete only as info.json describes it: each file must be the one written with
+// it (a file from another, interrupted or concurrent dump has another checksum or size).
+void check_against_info(const std::filesystem::path& dir, DumpStage stage, const FileHeader& h,
+                        const nlohmann::json& files, uint32_t scalar_bytes) {
+  const std::string name = stage_file(stage);
+  const std::string where = (dir / name).string();
+  if (!files.is_object() || !files.contains(name))
+    throw DumpError(where + ": not listed in info.json (incomplete dump)");
+  const nlohmann::json& f = files.at(name);
+  if (f.at("records").get<uint64_t>() != h.record_count ||
+      f.at("payload_bytes").get<uint64_t>() != h.payload_bytes ||
+      f.at("checksum").get<uint64_t>() != h.checksum)
+    throw DumpError(where + ": does not match info.json (a file of another or unfinished dump)");
+  if (h.scalar_bytes != scalar_bytes)
+    throw DumpError(where + ": scalar size differs from the other dump files");
+}
+
+// FNV-1a of info.json's content without its own checksum: a corrupted value is detected.
+uint64_t info_checksum(nlohmann::json info) {
+  info.erase("info_checksum");
+  const std::string text = info.dump();
+  return fnv1a64(text.data(), text.size());
 }
 
 class Reader {
@@ -242,6 +278,10 @@ void write_dump(const std::string& dir_name, const StageData& d, int scalar_byte
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw DumpError(dir_name + ": cannot create dump directory: " + ec.message());
+  // info.json goes first and comes back last: a dump interrupted (killed, disk full) in
+  // between has none, and never reads as complete, not even as the dump it replaces.
+  std::filesystem::remove(dir / "info.json", ec);
+  if (ec) throw DumpError(dir_name + "/info.json: cannot remove the previous one: " + ec.message());
   nlohmann::json files = nlohmann::json::object();
 
   write_stage(dir, DumpStage::kLeaves, uint32_t(scalar_bytes), d.leaves.size(), d.leaves.data(),
@@ -281,35 +321,63 @@ void write_dump(const std::string& dir_name, const StageData& d, int scalar_byte
   info["format"] = "reyes-dump";
   info["version"] = kDumpVersion;
   info["files"] = files;
-  std::ofstream out(dir / "info.json");
-  out << info.dump(2) << "\n";
-  if (!out) throw DumpError(dir_name + "/info.json: write failed");
+  info["info_checksum"] = info_checksum(info);
+  const std::filesystem::path tmp = dir / "info.json.tmp";
+  {
+    std::ofstream out(tmp);
+    out << info.dump(2) << "\n";
+    if (!out) throw DumpError(dir_name + "/info.json: write failed (disk full?)");
+  }
+  std::filesystem::rename(tmp, dir / "info.json");
 }
 
 StageData read_dump(const std::string& dir_name) {
   const std::filesystem::path dir(dir_name);
   StageData d;
+  nlohmann::json files;
+  uint32_t scalar_bytes = 0;
   {
     std::ifstream in(dir / "info.json");
-    if (!in) throw DumpError(dir_name + ": not a dump directory (no info.json)");
+    if (!in)
+      throw DumpError(dir_name +
+                      ": not a complete dump (no info.json: not a dump directory, or the render "
+                      "that wrote it did not finish)");
     nlohmann::json j;
     try {
       in >> j;
-      if (j.value("format", "") != "reyes-dump") throw DumpError("format is not reyes-dump");
+      if (!j.is_object() || j.value("format", "") != "reyes-dump")
+        throw DumpError("format is not reyes-dump");
+      if (j.at("version").get<uint32_t>() != kDumpVersion)
+        throw DumpError("dump version " + j.at("version").dump() + ", this build reads version " +
+                        std::to_string(kDumpVersion));
+      if (j.at("info_checksum").get<uint64_t>() != info_checksum(j))
+        throw DumpError("checksum mismatch (corrupted or edited)");
       d.info = info_from_json(j);
+      files = j.at("files");
     } catch (const std::exception& e) {
       throw DumpError(dir_name + "/info.json: " + e.what());
     }
+    const std::string precision = d.info.precision;
+    if (precision != "float" && precision != "double")
+      throw DumpError(dir_name + "/info.json: precision \"" + precision +
+                      "\" is not float or double");
+    scalar_bytes = precision == "double" ? 8 : 4;
+    if (d.info.width <= 0 || d.info.height <= 0 || d.info.sampler.strata_x <= 0 ||
+        d.info.sampler.strata_y <= 0)
+      throw DumpError(dir_name + "/info.json: resolution or strata not positive");
   }
   StageFile lf = read_stage(dir, DumpStage::kLeaves);
-  if (lf.header.payload_bytes != lf.header.record_count * sizeof(LeafRecord))
+  check_against_info(dir, DumpStage::kLeaves, lf.header, files, scalar_bytes);
+  if (lf.header.payload_bytes % sizeof(LeafRecord) != 0 ||
+      lf.header.record_count != lf.header.payload_bytes / sizeof(LeafRecord))
     throw DumpError(dir_name + "/leaves.rdump: size does not match its record count");
   d.leaves.resize(lf.header.record_count);
-  std::memcpy(d.leaves.data(), lf.payload.data(), lf.payload.size());
+  // memcpy from an empty vector's null data() is undefined even for 0 bytes (fuzz_dump).
+  if (!lf.payload.empty()) std::memcpy(d.leaves.data(), lf.payload.data(), lf.payload.size());
 
   StageFile gf = read_stage(dir, DumpStage::kGrids);
+  check_against_info(dir, DumpStage::kGrids, gf.header, files, scalar_bytes);
   const uint32_t sb = gf.header.scalar_bytes;
-  if (sb != 4 && sb != 8) throw DumpError(dir_name + "/grids.rdump: bad scalar size");
   Reader gr(gf, dir_name + "/grids.rdump");
   const size_t approx_vertices = gf.payload.size() / (6 * sb + 8);
   d.P.reserve(approx_vertices * 3);
@@ -337,6 +405,7 @@ StageData read_dump(const std::string& dir_name) {
   if (!gr.done()) throw DumpError(dir_name + "/grids.rdump: trailing bytes after the last grid");
 
   StageFile sf = read_stage(dir, DumpStage::kShaded);
+  check_against_info(dir, DumpStage::kShaded, sf.header, files, scalar_bytes);
   Reader sr(sf, dir_name + "/shaded.rdump");
   if (sf.header.record_count != d.grids.size())
     throw DumpError(dir_name + "/shaded.rdump: grid count differs from grids.rdump");
@@ -352,10 +421,25 @@ StageData read_dump(const std::string& dir_name) {
   }
   if (!sr.done()) throw DumpError(dir_name + "/shaded.rdump: trailing bytes");
 
-  const uint64_t expected =
-      uint64_t(d.info.width) * uint64_t(d.info.height) * uint64_t(d.info.sampler.spp());
+  // The sample buffer is the big one: its size is checked against the file before it is
+  // allocated (a foreign info.json must not make the reader allocate terabytes).
+  const uint64_t expected = uint64_t(d.info.width) * uint64_t(d.info.height) *
+                            uint64_t(d.info.sampler.strata_x) * uint64_t(d.info.sampler.strata_y);
+  const std::filesystem::path samples_path = dir / stage_file(DumpStage::kSamples);
+  std::error_code ec;
+  const uint64_t samples_file = std::filesystem::file_size(samples_path, ec);
+  if (ec || expected > (UINT64_MAX - sizeof(FileHeader)) / sizeof(SampleDumpRecord) ||
+      samples_file != sizeof(FileHeader) + expected * sizeof(SampleDumpRecord))
+    throw DumpError(samples_path.string() + ": " +
+                    (ec ? "missing or unreadable dump file"
+                        : "size does not match the " + std::to_string(expected) +
+                              " samples info.json describes (truncated or foreign)"));
   d.samples.resize(expected);
-  read_stage(dir, DumpStage::kSamples, d.samples.data(), expected * sizeof(SampleDumpRecord));
+  const StageFile samples =
+      read_stage(dir, DumpStage::kSamples, d.samples.data(), expected * sizeof(SampleDumpRecord));
+  check_against_info(dir, DumpStage::kSamples, samples.header, files, scalar_bytes);
+  if (samples.header.record_count != expected)
+    throw DumpError(samples_path.string() + ": record count differs from info.json's samples");
   return d;
 }
 

@@ -11,6 +11,7 @@
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfTestFile.h>
+#include <OpenEXR/openexr.h>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -21,9 +22,12 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <map>
 #include <random>
 #include <set>
 
+#include "reyes/frame/resource_limits.h"
+#include "reyes/io/dump.h"
 #include "reyes/io/image_io.h"
 
 namespace reyes {
@@ -112,6 +116,95 @@ void validate_for_write(const std::string& path, const Image& image) {
     if (kv.first.empty()) fail("a metadata entry has an empty name");
 }
 
+// EXR carries no checksum: a flipped bit in stored pixels reads back as another value with no
+// error. Images this code writes carry one of their own (FNV-1a 64 over the size, the channel
+// names and values as they will read back, in canonical channel order, and the metadata),
+// checked on reading; an EXR without it (not written by reyes) is read unchecked.
+constexpr const char* kChecksumAttribute = "reyes:checksum";
+
+// `value_of(channel, pixel)` gives the value as it will be read back.
+template <typename ValueOf>
+std::string content_checksum(int w, int h, const std::vector<std::string>& channels,
+                             const std::map<std::string, std::string>& metadata, ValueOf value_of) {
+  uint64_t sum = fnv1a64(&w, sizeof w);
+  sum = fnv1a64(&h, sizeof h, sum);
+  const size_t npix = size_t(w) * size_t(h);
+  for (const std::string& name : canonical_order(channels)) {
+    sum = fnv1a64(name.c_str(), name.size() + 1, sum);
+    size_t c = 0;
+    while (channels[c] != name) ++c;
+    for (size_t i = 0; i < npix; ++i) {
+      const float v = value_of(c, i);
+      sum = fnv1a64(&v, sizeof v, sum);
+    }
+  }
+  for (const auto& [key, value] : metadata) {
+    if (key == kChecksumAttribute) continue;
+    sum = fnv1a64(key.c_str(), key.size() + 1, sum);
+    sum = fnv1a64(value.c_str(), value.size() + 1, sum);
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", (unsigned long long)sum);
+  return hex;
+}
+
+bool one_bit_apart(const std::string& a, const std::string& b) {
+  if (a.size() != b.size()) return false;
+  int bits = 0;
+  for (size_t i = 0; i < a.size(); ++i)
+    bits += __builtin_popcount(unsigned((unsigned char)a[i] ^ (unsigned char)b[i]));
+  return bits == 1;
+}
+
+// No EXR compression expands more than this (deflate: ~1032; PIZ's Huffman runs: a few
+// thousand): a file can hold at most this many times its size in pixels, plus slack.
+constexpr double kMaxExrExpansion = 4096;
+
+// OpenEXR 3.1's C++ reader trusts the sizes in a header: a string attribute that claims 2 GB
+// is allocated and cleared before anything is read, and a data window the file cannot hold
+// makes it allocate line buffers for it (both found by fuzz_exr). OpenEXRCore's strict header
+// parser checks every attribute against the file, so it vets the header first, and the pixel
+// buffer the header asks for is held to what the file's size can hold and the machine's
+// available memory.
+void check_header_with_core(const std::string& path, uint64_t file_bytes) {
+  struct Captured {
+    std::string message;
+  } captured;
+  exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+  init.user_data = &captured;
+  init.flags |= EXR_CONTEXT_FLAG_STRICT_HEADER;
+  init.error_handler_fn = [](exr_const_context_t ctxt, exr_result_t, const char* message) {
+    void* user = nullptr;
+    exr_get_user_data(ctxt, &user);
+    auto* c = static_cast<Captured*>(user);
+    if (c && c->message.empty()) c->message = message;
+  };
+  exr_context_t ctxt = nullptr;
+  exr_result_t rv = exr_start_read(&ctxt, path.c_str(), &init);
+  exr_attr_box2i_t window{};
+  const exr_attr_chlist_t* channels = nullptr;
+  if (rv == EXR_ERR_SUCCESS) rv = exr_get_data_window(ctxt, 0, &window);
+  if (rv == EXR_ERR_SUCCESS) rv = exr_get_channels(ctxt, 0, &channels);
+  const int channel_count = channels ? channels->num_channels : 0;
+  if (ctxt) exr_finish(&ctxt);
+  if (rv != EXR_ERR_SUCCESS || !captured.message.empty())
+    throw ImageError(
+        "cannot read '" + path + "': invalid EXR header: " +
+        (captured.message.empty() ? exr_get_default_error_message(rv) : captured.message));
+  const double w = double(window.max.x) - window.min.x + 1;
+  const double h = double(window.max.y) - window.min.y + 1;
+  const double bytes = w * h * std::max(channel_count, 1) * sizeof(float);
+  const std::string size = std::to_string(int64_t(w)) + "x" + std::to_string(int64_t(h)) +
+                           " pixels of " + std::to_string(channel_count) + " channels";
+  if (bytes > double(file_bytes) * kMaxExrExpansion + (1 << 20))
+    throw ImageError("cannot read '" + path + "': its header claims " + size + ", more than a " +
+                     std::to_string(file_bytes) + "-byte file can hold (truncated or corrupt)");
+  const uint64_t available = available_memory_bytes();
+  if (available != 0 && bytes > double(available))
+    throw ImageError("cannot read '" + path + "': " + size + " need " + format_bytes(bytes) +
+                     ", more than the available " + format_bytes(double(available)));
+}
+
 }  // namespace
 
 void write_exr(const std::string& path, const Image& image, ExrPixelType pixel_type) {
@@ -127,7 +220,16 @@ void write_exr(const std::string& path, const Image& image, ExrPixelType pixel_t
   header.compression() = Imf::ZIP_COMPRESSION;
   Imf::FrameBuffer fb;
   try {
+    header.insert(kChecksumAttribute,
+                  Imf::StringAttribute(content_checksum(
+                      w, h, image.channels, image.metadata, [&](size_t c, size_t i) {
+                        const float v = image.data[i * nc + c];
+                        return pixel_type == ExrPixelType::kHalf && is_rgba(image.channels[c])
+                                   ? float(half(v))
+                                   : v;
+                      })));
     for (const auto& kv : image.metadata) {
+      if (kv.first == kChecksumAttribute) continue;
       auto existing = header.find(kv.first);
       if (existing != header.end() &&
           !dynamic_cast<const Imf::StringAttribute*>(&existing.attribute()))
@@ -192,6 +294,7 @@ Image read_exr(const std::string& path) {
   if (!Imf::isOpenExrFile(path.c_str(), tiled, deep, multipart))
     throw ImageError("cannot read '" + path + "': not an OpenEXR file (bad magic number)");
   if (deep) throw ImageError("cannot read '" + path + "': deep EXR images are not supported");
+  check_header_with_core(path, uint64_t(st.st_size));
 
   try {
     Imf::InputFile in(path.c_str());
@@ -211,6 +314,17 @@ Image read_exr(const std::string& path) {
       names.push_back(it.name());
     }
     if (names.empty()) throw ImageError("cannot read '" + path + "': the file has no channels");
+    // Before the pixel buffer is allocated: a truncated file, or one whose header promises
+    // more pixels than this machine can hold, is refused.
+    if (!in.isComplete())
+      throw ImageError("cannot read '" + path + "': the file is incomplete (truncated?)");
+    const double bytes = double(w64) * double(h64) * double(names.size()) * sizeof(float);
+    const uint64_t available = available_memory_bytes();
+    if (available != 0 && bytes > double(available))
+      throw ImageError("cannot read '" + path + "': " + std::to_string(w64) + "x" +
+                       std::to_string(h64) + " pixels of " + std::to_string(names.size()) +
+                       " channels need " + format_bytes(bytes) + ", more than the available " +
+                       format_bytes(double(available)));
 
     Image image(int(w64), int(h64), canonical_order(names));
     const size_t nc = image.channels.size();
@@ -220,13 +334,29 @@ Image read_exr(const std::string& path) {
                 Imf::Slice::Make(Imf::FLOAT, image.data.data() + c, dw, sizeof(float) * nc,
                                  sizeof(float) * nc * size_t(w64)));
     in.setFrameBuffer(fb);
-    if (!in.isComplete())
-      throw ImageError("cannot read '" + path + "': the file is incomplete (truncated?)");
     in.readPixels(dw.min.y, dw.max.y);
 
     for (auto it = header.begin(); it != header.end(); ++it)
       if (auto* s = dynamic_cast<const Imf::StringAttribute*>(&it.attribute()))
         image.metadata[it.name()] = s->value();
+    const auto stored = image.metadata.find(kChecksumAttribute);
+    if (stored != image.metadata.end()) {
+      const size_t n = image.channels.size();
+      const std::string expected =
+          content_checksum(image.width, image.height, image.channels, image.metadata,
+                           [&](size_t c, size_t i) { return image.data[i * n + c]; });
+      if (stored->second != expected)
+        throw ImageError("cannot read '" + path +
+                         "': checksum mismatch (the pixels or metadata are corrupted)");
+      image.metadata.erase(stored);
+    } else {
+      // Images written before the checksum existed (fixtures/ref) have none and are read
+      // unchecked; but a name one bit away from it is the checksum with its name corrupted.
+      for (const auto& kv : image.metadata)
+        if (one_bit_apart(kv.first, kChecksumAttribute))
+          throw ImageError("cannot read '" + path + "': attribute '" + kv.first + "' is " +
+                           kChecksumAttribute + " corrupted");
+    }
     return image;
   } catch (const ImageError&) {
     throw;
