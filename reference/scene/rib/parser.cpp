@@ -104,6 +104,11 @@ std::string read_file(const std::string& path, std::string& error) {
     error = "is a directory, not a RIB file";
     return {};
   }
+  // A device or a FIFO (/dev/zero, /dev/stdin) would be read forever or block.
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
+    error = "is not a regular file";
+    return {};
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     error = "cannot open file (" + std::string(std::strerror(errno)) + ")";
@@ -383,7 +388,11 @@ void Parser::add_patch(const Request& r, const BezierPatch<double>& object_patch
   for (int i = 0; i < 16; ++i) {
     const Vec3<double>& p = object_patch.p[i];
     glm::dvec4 q = m * glm::dvec4(p.x, p.y, p.z, 1.0);
-    if (q.w != 1.0 && q.w != 0.0) q /= q.w;  // projective Transform matrices
+    if (q.w == 0.0)
+      fail_at(r, "control point " + std::to_string(i) +
+                     " is at infinity in camera space (a projective transform with w = 0); "
+                     "not finite as a float");
+    if (q.w != 1.0) q /= q.w;  // projective Transform matrices
     prim.patch.p[i] = Vec3<double>(q.x, q.y, q.z);
     // The float pipeline must see finite numbers too (an overflow also gives NaN, as inf-inf).
     auto finite_float = [](double x) {
