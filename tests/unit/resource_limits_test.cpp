@@ -1,0 +1,189 @@
+// Resource limits (reyes/frame/resource_limits.h): the memory estimate against closed forms and
+// against the renderer's own counts and the kernel's peak RSS, the limits that refuse a frame
+// before it allocates, and the split's work-item cap.
+#include "reyes/frame/resource_limits.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "command_fixture.h"
+#include "reyes/backend/render.h"
+#include "reyes/compare/exit_codes.h"
+#include "reyes/cpu/cpu_renderer.h"
+#include "reyes/scene/rib_parser.h"
+#include "test_scenes.h"
+
+namespace fs = std::filesystem;
+
+namespace reyes {
+namespace {
+
+const char* const kBigFormat =
+    "Format 1000000 1000000 1\n"
+    "Projection \"perspective\" \"fov\" 45\n"
+    "Translate 0 0 5\n"
+    "WorldBegin\n"
+    "Patch \"bilinear\" \"P\" [-1 -1 0  1 -1 0  -1 1 0  1 1 0]\n"
+    "WorldEnd\n";
+
+// A flat, screen-aligned w x h pixel rectangle in an orthographic raster scene.
+Scene rectangle_scene(int W, int H, int strata, double w, double h, float shading_rate) {
+  Scene s = test::orthographic_raster_scene(W, H, strata);
+  s.options.shading_rate = shading_rate;
+  Primitive prim;
+  prim.material = 1;
+  prim.patch = test::flat_patch(10, 10, 10 + w, 10 + h, 5.0);
+  s.primitives.push_back(prim);
+  return s;
+}
+
+TEST(ResourceLimits, SampleBufferAndImageTermsAreTheClosedForm) {
+  const Scene s = rectangle_scene(64, 48, 4, 20, 10, 1);
+  RenderSettings cpu;
+  const FrameMemoryEstimate e = estimate_frame_memory(s, cpu);
+  EXPECT_EQ(e.samples, 64.0 * 48 * 16);
+  EXPECT_EQ(e.bytes_per_sample, 28.0);  // position 8, key 8, colour 12
+  EXPECT_EQ(e.sample_buffers, 64.0 * 48 * 16 * 28);
+  EXPECT_EQ(e.image, 64.0 * 48 * (5 * 4 + 4));  // R G B A Z floats and an RGBA preview
+  cpu.keep_stage_data = true;
+  EXPECT_EQ(estimate_frame_memory(s, cpu).bytes_per_sample, 68.0);  // + winners, dump records
+  RenderSettings gpu;
+  gpu.backend = Backend::kGpu;
+  EXPECT_EQ(estimate_frame_memory(s, gpu).sample_buffers, 0.0);  // on the device, not the host
+  gpu.keep_stage_data = true;
+  EXPECT_EQ(estimate_frame_memory(s, gpu).bytes_per_sample, 60.0);
+}
+
+TEST(ResourceLimits, GeometryEstimateFollowsTheRenderersMicropolygonCount) {
+  // A 40 x 30 px rectangle at shading rate 0.25: 4800 micropolygons by area; the renderer's
+  // own count must agree (within its rounding of dice rates to whole grids).
+  for (float rate : {1.0f, 0.25f}) {
+    const Scene s = rectangle_scene(128, 96, 1, 40, 30, rate);
+    const FrameMemoryEstimate e = estimate_frame_memory(s, RenderSettings{});
+    EXPECT_DOUBLE_EQ(e.micropolygons, 40 * 30 / double(rate));
+    const FrameOutput out = render_cpu(s, RenderSettings{});
+    EXPECT_GT(double(out.stats.micropolygons), 0.8 * e.micropolygons) << rate;
+    EXPECT_LT(double(out.stats.micropolygons), 1.25 * e.micropolygons) << rate;
+  }
+  // Off screen: nothing.
+  Scene off = rectangle_scene(64, 48, 1, 10, 10, 1);
+  off.primitives[0].patch = test::flat_patch(500, 500, 510, 510, 5);
+  EXPECT_EQ(estimate_frame_memory(off, RenderSettings{}).micropolygons, 0.0);
+}
+
+TEST(ResourceLimits, RefusesAFrameOverTheMemoryLimitBeforeRendering) {
+  const Scene s = parse_rib_string(kBigFormat, "big.rib");
+  RenderSettings settings;
+  try {
+    render_frame(s, settings);
+    FAIL() << "rendered a 10^12-pixel frame";
+  } catch (const ResourceLimitExceeded& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("1000000x1000000 at 4 spp"), std::string::npos) << m;
+    EXPECT_NE(m.find("needs an estimated"), std::string::npos) << m;
+    EXPECT_NE(m.find("MemAvailable"), std::string::npos) << m;
+    EXPECT_NE(m.find("lower --resolution"), std::string::npos) << m;
+  }
+  // With the memory allowed, the 32-bit sample index still refuses it.
+  settings.max_memory_bytes = UINT64_MAX;
+  try {
+    check_frame_resources(s, settings);
+    FAIL() << "4e12 samples accepted";
+  } catch (const ResourceLimitExceeded& e) {
+    EXPECT_NE(std::string(e.what()).find("32-bit sample indices"), std::string::npos) << e.what();
+  }
+  // A small explicit limit names --max-memory.
+  const Scene small = rectangle_scene(64, 64, 4, 10, 10, 1);
+  settings.max_memory_bytes = 1 << 16;
+  try {
+    check_frame_resources(small, settings);
+    FAIL() << "64 KiB limit not applied";
+  } catch (const ResourceLimitExceeded& e) {
+    EXPECT_NE(std::string(e.what()).find("(--max-memory)"), std::string::npos) << e.what();
+  }
+  settings.max_memory_bytes = 1 << 30;
+  EXPECT_NO_THROW(check_frame_resources(small, settings));
+}
+
+TEST(ResourceLimits, WorkItemCapStopsAPathologicalSplit) {
+  // A 60 x 60 px rectangle at shading rate 0.0001 would split into ~140 thousand grids.
+  const Scene s = rectangle_scene(64, 64, 1, 60, 60, 1e-4f);
+  RenderSettings settings;
+  settings.max_work_items = 1000;
+  try {
+    render_cpu(s, settings);
+    FAIL() << "split past the work-item cap";
+  } catch (const ResourceLimitExceeded& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("more than 1000 work items"), std::string::npos) << m;
+    EXPECT_NE(m.find("--max-work-items"), std::string::npos) << m;
+  }
+  // The same frame at a sane rate is far below the default cap.
+  const FrameOutput ok = render_cpu(rectangle_scene(64, 64, 1, 60, 60, 1), RenderSettings{});
+  EXPECT_LT(ok.stats.bound_tests, kDefaultMaxWorkItems);
+  EXPECT_GT(ok.stats.grids, 0u);
+}
+
+TEST(ResourceLimits, ParsesMemorySizes) {
+  uint64_t b = 0;
+  ASSERT_TRUE(parse_byte_size("8G", b));
+  EXPECT_EQ(b, 8ull << 30);
+  ASSERT_TRUE(parse_byte_size("512MiB", b));
+  EXPECT_EQ(b, 512ull << 20);
+  ASSERT_TRUE(parse_byte_size("1.5k", b));
+  EXPECT_EQ(b, 1536u);
+  ASSERT_TRUE(parse_byte_size("4096", b));
+  EXPECT_EQ(b, 4096u);
+  for (const char* bad : {"", "G", "8X", "-1G", "8GG", "nan", "1e30T"})
+    EXPECT_FALSE(parse_byte_size(bad, b)) << bad;
+  EXPECT_GT(available_memory_bytes(), 0u);  // /proc/meminfo on Linux
+}
+
+class LimitsCommand : public test::CommandTest {};
+
+TEST_F(LimitsCommand, HugeFormatExits71AtOnceWithNothingWritten) {
+  std::ofstream(dir_ / "big.rib") << kBigFormat;
+  const fs::path out = dir_ / "new_dir" / "big.exr";
+  EXPECT_EQ(reyes("render " + (dir_ / "big.rib").string() + " -o " + out.string() + " --dump " +
+                  (dir_ / "dump").string()),
+            kExitOutOfMemory);
+  EXPECT_NE(err().find("needs an estimated"), std::string::npos) << err();
+  EXPECT_FALSE(fs::exists(dir_ / "new_dir"));  // not even the directory
+  EXPECT_FALSE(fs::exists(dir_ / "dump"));
+  EXPECT_EQ(err().find("bound/split"), std::string::npos) << "rendering started: " << err();
+}
+
+TEST_F(LimitsCommand, PeakMemoryStaysWithinTheEstimate) {
+  // The estimate is a model of what the renderer allocates: check it against the kernel's
+  // peak RSS of a frame whose sample buffers dominate (1024 x 1024 x 16 spp: 470 MB).
+  const std::string teapot = std::string(REYES_FIXTURES_DIR) + "/teapot.rib";
+  ASSERT_EQ(reyes("render " + teapot + " -q --resolution 1024x1024 --spp 16 -o " +
+                  (dir_ / "t.exr").string() + " --stats " + (dir_ / "s.json").string()),
+            0)
+      << err();
+  nlohmann::json stats;
+  std::ifstream(dir_ / "s.json") >> stats;
+  Scene scene = parse_rib_file(teapot);
+  scene.options.xres = scene.options.yres = 1024;
+  scene.options.pixel_samples_x = scene.options.pixel_samples_y = 4;
+  update_camera(scene.options);
+  const FrameMemoryEstimate e = estimate_frame_memory(scene, RenderSettings{});
+  const double peak = stats["peak_rss_bytes"].get<double>();
+  const double process_baseline = 150.0 * (1 << 20);  // code, libraries, the parsed scene
+  EXPECT_LT(peak, e.total() + process_baseline) << e.describe();
+  EXPECT_GT(peak, 0.9 * e.sample_buffers) << e.describe();
+  // And --max-memory below the estimate refuses the same frame.
+  EXPECT_EQ(reyes("render " + teapot + " -q --resolution 1024x1024 --spp 16 --max-memory 256M -o " +
+                  (dir_ / "u.exr").string()),
+            kExitOutOfMemory);
+  EXPECT_NE(err().find("256 MiB (--max-memory)"), std::string::npos) << err();
+  EXPECT_FALSE(fs::exists(dir_ / "u.exr"));
+}
+
+}  // namespace
+}  // namespace reyes
