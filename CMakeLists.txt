@@ -9,6 +9,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(REYES_WERROR "Treat warnings as errors (CI turns this on)" OFF)
+option(REYES_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang; see scripts/fuzz)" OFF)
 option(REYES_VERIFICATION_BUILD
        "Strict IEEE arithmetic on host and device (no FMA contraction) so stage outputs compare in ULPs"
        OFF)

@@ -3,6 +3,15 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(REYES_FIXTURES_DIR ${PROJECT_SOURCE_DIR}/fixtures)
+
+# What the fuzzers drive; the unit suite replays the kept findings through it.
+add_library(reyes_fuzz_targets STATIC fuzz/fuzz_targets.cpp)
+target_include_directories(reyes_fuzz_targets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+target_link_libraries(reyes_fuzz_targets PUBLIC reyes_rib reyes_io)
+reyes_host_flags(reyes_fuzz_targets)
+if(REYES_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 foreach(label unit oracle regression gpu slow)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/*_test.cpp)
   if(NOT sources)
@@ -15,11 +24,12 @@ foreach(label unit oracle regression gpu slow)
   set(target reyes_${label}_tests)
   add_executable(${target} ${sources})
   target_link_libraries(${target} PRIVATE reyes_cli reyes_backend reyes_compare reyes_rib
-                        reyes_cpu reyes_io GTest::gtest_main TBB::tbb)
+                        reyes_cpu reyes_io reyes_fuzz_targets GTest::gtest_main TBB::tbb)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                              ${CMAKE_CURRENT_SOURCE_DIR}/support ${GLM_INCLUDE_DIR})
   target_compile_definitions(${target} PRIVATE REYES_FIXTURES_DIR="${REYES_FIXTURES_DIR}"
                              REYES_BINARY_DIR="${CMAKE_BINARY_DIR}"
+                             REYES_FUZZ_REGRESSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions"
                              REYES_BIN="$<TARGET_FILE:reyes>")
   add_dependencies(${target} reyes)
   reyes_host_flags(${target})
