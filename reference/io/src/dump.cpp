@@ -1,10 +1,13 @@
 // Writing and reading per-stage dumps. Layout documented in docs/dump-format.md.
 #include "reyes/io/dump.h"
 
+#include <cfloat>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <type_traits>
 #include <vector>
 
 namespace reyes {
@@ -122,25 +125,40 @@ nlohmann::json info_json(const FrameInfo& i) {
   return j;
 }
 
+// An integer field of info.json, in the range of T. A float or out-of-range value is
+// corruption, and converting it would be undefined behaviour (found by fuzz_dump).
+template <typename T>
+T json_integer(const nlohmann::json& j, const char* key) {
+  const nlohmann::json& v = j.at(key);
+  if (v.is_number_unsigned()) {
+    const uint64_t u = v.get<uint64_t>();
+    if (u <= uint64_t(std::numeric_limits<T>::max())) return T(u);
+  } else if (v.is_number_integer()) {
+    const int64_t i = v.get<int64_t>();
+    if (std::is_signed<T>::value && i >= int64_t(std::numeric_limits<T>::min())) return T(i);
+  }
+  throw DumpError(std::string("\"") + key + "\" is not an integer in range: " + v.dump());
+}
+
 FrameInfo info_from_json(const nlohmann::json& j) {
   FrameInfo i;
   i.backend = j.at("backend").get<std::string>();
   i.precision = j.at("precision").get<std::string>();
   i.scene = j.at("scene").get<std::string>();
-  i.width = j.at("width").get<int>();
-  i.height = j.at("height").get<int>();
+  i.width = json_integer<int>(j, "width");
+  i.height = json_integer<int>(j, "height");
   const auto& s = j.at("sampler");
-  i.sampler.strata_x = s.at("strata_x").get<int>();
-  i.sampler.strata_y = s.at("strata_y").get<int>();
-  i.sampler.seed = s.at("seed").get<uint32_t>();
+  i.sampler.strata_x = json_integer<int>(s, "strata_x");
+  i.sampler.strata_y = json_integer<int>(s, "strata_y");
+  i.sampler.seed = json_integer<uint32_t>(s, "seed");
   i.sampler.jitter = s.at("jitter").get<bool>();
-  i.sampler.time_lens = TimeLensStrategy(s.at("time_lens").get<int>());
-  i.sampler.repeat_tile = s.at("repeat_tile").get<int>();
+  i.sampler.time_lens = TimeLensStrategy(json_integer<int>(s, "time_lens"));
+  i.sampler.repeat_tile = json_integer<int>(s, "repeat_tile");
   i.rasterizer = j.at("rasterizer").get<std::string>() == "nearest" ? Rasterizer::kNearest
                                                                     : Rasterizer::kBoundingBox;
   const auto& c = j.at("camera");
-  i.camera.xres = c.at("xres").get<int>();
-  i.camera.yres = c.at("yres").get<int>();
+  i.camera.xres = json_integer<int>(c, "xres");
+  i.camera.yres = json_integer<int>(c, "yres");
   i.camera.projection = c.at("projection").get<std::string>() == "perspective"
                             ? Projection::kPerspective
                             : Projection::kOrthographic;
@@ -152,9 +170,12 @@ FrameInfo info_from_json(const nlohmann::json& j) {
   i.camera.screen_top = sw.at(3).get<double>();
   i.camera.near_clip = c.at("near").get<double>();
   i.camera.far_clip = c.at("far").get<double>();
-  i.shading_rate = j.at("shading_rate").get<float>();
-  i.grid_size = j.at("grid_size").get<int>();
-  i.eye_split_limit = j.at("eye_split_limit").get<int>();
+  const double rate = j.at("shading_rate").get<double>();
+  if (!(rate > 0 && rate <= double(FLT_MAX)))
+    throw DumpError("\"shading_rate\" is not a positive float: " + j.at("shading_rate").dump());
+  i.shading_rate = float(rate);
+  i.grid_size = json_integer<int>(j, "grid_size");
+  i.eye_split_limit = json_integer<int>(j, "eye_split_limit");
   return i;
 }
 
@@ -223,9 +244,9 @@ void check_against_info(const std::filesystem::path& dir, DumpStage stage, const
   if (!files.is_object() || !files.contains(name))
     throw DumpError(where + ": not listed in info.json (incomplete dump)");
   const nlohmann::json& f = files.at(name);
-  if (f.at("records").get<uint64_t>() != h.record_count ||
-      f.at("payload_bytes").get<uint64_t>() != h.payload_bytes ||
-      f.at("checksum").get<uint64_t>() != h.checksum)
+  if (json_integer<uint64_t>(f, "records") != h.record_count ||
+      json_integer<uint64_t>(f, "payload_bytes") != h.payload_bytes ||
+      json_integer<uint64_t>(f, "checksum") != h.checksum)
     throw DumpError(where + ": does not match info.json (a file of another or unfinished dump)");
   if (h.scalar_bytes != scalar_bytes)
     throw DumpError(where + ": scalar size differs from the other dump files");
@@ -347,10 +368,10 @@ StageData read_dump(const std::string& dir_name) {
       in >> j;
       if (!j.is_object() || j.value("format", "") != "reyes-dump")
         throw DumpError("format is not reyes-dump");
-      if (j.at("version").get<uint32_t>() != kDumpVersion)
+      if (json_integer<uint32_t>(j, "version") != kDumpVersion)
         throw DumpError("dump version " + j.at("version").dump() + ", this build reads version " +
                         std::to_string(kDumpVersion));
-      if (j.at("info_checksum").get<uint64_t>() != info_checksum(j))
+      if (json_integer<uint64_t>(j, "info_checksum") != info_checksum(j))
         throw DumpError("checksum mismatch (corrupted or edited)");
       d.info = info_from_json(j);
       files = j.at("files");
