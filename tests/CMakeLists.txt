@@ -40,3 +40,11 @@ foreach(label unit oracle regression gpu slow)
   gtest_discover_tests(${target} PROPERTIES LABELS ${label} TIMEOUT ${timeout}
                        DISCOVERY_TIMEOUT 120)
 endforeach()
+
+# The reference's own synchronization, tested on plain threads, for ThreadSanitizer:
+# scripts/sanitize tsan builds only this (docs/reliability.md says why the oneTBB-parallel
+# stages are not in it).
+add_executable(reyes_threaded_tests EXCLUDE_FROM_ALL unit/stage_progress_test.cpp)
+target_link_libraries(reyes_threaded_tests PRIVATE reyes_frame GTest::gtest_main)
+target_include_directories(reyes_threaded_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+reyes_host_flags(reyes_threaded_tests)

@@ -1,7 +1,7 @@
 // StageProgress: workers on many threads count items; the callback hears a rising fraction at
-// most every kProgressInterval, never from two threads at once, ending at exactly 1.
+// most every kProgressInterval, never from two threads at once, ending at exactly 1. Plain
+// std::threads, so ThreadSanitizer sees every synchronization (scripts/sanitize tsan).
 #include <gtest/gtest.h>
-#include <tbb/parallel_for.h>
 
 #include <atomic>
 #include <thread>
@@ -17,18 +17,25 @@ TEST(StageProgress, ReportsARisingFractionFromOneThreadAtATime) {
   std::atomic<int> inside{0};
   bool overlapped = false;
   StageProgress::Callback callback = [&](const char* stage, double f) {
-    if (inside.fetch_add(1) != 0) overlapped = true;
+    // Relaxed, so this check adds no synchronization of its own: only StageProgress's may
+    // order the callbacks (ThreadSanitizer reports `seen` otherwise).
+    if (inside.fetch_add(1, std::memory_order_relaxed) != 0) overlapped = true;
     EXPECT_STREQ(stage, "work");
     seen.push_back(f);
-    inside.fetch_sub(1);
+    inside.fetch_sub(1, std::memory_order_relaxed);
   };
-  const int items = 400;
+  const int items = 400, workers = 8;
   {
     StageProgress progress(callback, "work", items);
-    tbb::parallel_for(0, items, [&](int) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));  // ~0.4-0.8 s in all
-      progress.advance();
-    });
+    std::vector<std::thread> threads;
+    for (int w = 0; w < workers; ++w)
+      threads.emplace_back([&] {
+        for (int i = 0; i < items / workers; ++i) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(8));  // ~0.4 s in all
+          progress.advance();
+        }
+      });
+    for (std::thread& t : threads) t.join();
   }
   EXPECT_FALSE(overlapped);
   ASSERT_GE(seen.size(), 4u) << "the fraction did not move within the stage";
