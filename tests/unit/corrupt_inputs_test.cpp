@@ -44,11 +44,11 @@ void spit(const fs::path& p, const std::string& bytes) {
   std::ofstream(p, std::ios::binary | std::ios::trunc) << bytes;
 }
 
-StageData rendered_stage_data(int size, uint32_t seed) {
+StageData rendered_stage_data(int size, uint32_t seed, double shift = 0) {
   Scene scene = test::orthographic_raster_scene(size, size, 2);
   Primitive prim;
   prim.material = 1;
-  prim.patch = test::flat_patch(1.3, 2.1, size - 2.7, size - 1.2, 5.0);
+  prim.patch = test::flat_patch(1.3 + shift, 2.1, size - 2.7 + shift, size - 1.2, 5.0);
   scene.primitives.push_back(prim);
   RenderSettings s;
   s.keep_stage_data = true;
@@ -217,10 +217,15 @@ TEST_F(CorruptDump, TheCommandsAnswer65ForCorruptAnd66ForMissing) {
 
 TEST(KilledDump, NeverReadsAsComplete) {
   // A child rewrites the same directory with two different dumps in turn; it is killed at a
-  // random moment. Whatever is left must read as one of the two, or as an error.
+  // random moment. Whatever is left must read as one of the two, or as an error. The two have
+  // the same structure (counts, dice rates) and different contents (vertices shifted by a
+  // hundredth of a pixel, another seed), so a mix of their files would read without a
+  // structural error: only the completeness rules stop it.
   const fs::path dir = scratch("killed");
-  const StageData a = rendered_stage_data(96, 1), b = rendered_stage_data(96, 2);
+  const StageData a = rendered_stage_data(96, 1), b = rendered_stage_data(96, 2, 0.01);
   ASSERT_FALSE(same_bytes(a.samples, b.samples));
+  ASSERT_NE(a.P, b.P);
+  ASSERT_TRUE(same_bytes(a.grids, b.grids)) << "the same structure";
   std::mt19937 rng(12345);
   int complete = 0, incomplete = 0;
   for (int round = 0; round < 40; ++round) {

@@ -93,11 +93,13 @@ FrameOutput render_typed(const Scene& scene, const RenderSettings& settings) {
 
   t0 = Clock::now();
   RasterTarget target = raster_target_for(scene, settings);
-  std::vector<int32_t> sample_xy = sample_table(target.width, target.height, target.sampler);
-  target.sample_xy = sample_xy.data();
+  std::vector<int32_t> sample_xy;
   detail::SampleBuffers buffers;
   {
+    // The stage starts with the sample positions: a terminal should not sit still meanwhile.
     StageProgress progress(settings.progress, "sample", 2 * grids.headers.size());
+    sample_xy = sample_table(target.width, target.height, target.sampler);
+    target.sample_xy = sample_xy.data();
     detail::sample_grids(target, camera, grids, settings.keep_stage_data, buffers, stats, progress);
   }
   stats.stage_ms["sample"] = ms_since(t0);
