@@ -5,6 +5,7 @@
 #include <iostream>
 #include <memory>
 
+#include "output_paths.h"
 #include "render_cli.h"
 #include "reyes/backend/render.h"
 #include "reyes/compare/commands.h"
@@ -12,6 +13,7 @@
 #include "reyes/compare/slurm.h"
 #include "reyes/compare/verify.h"
 #include "reyes/compare/verify_index.h"
+#include "reyes/frame/resource_limits.h"
 #include "reyes/scene/rib_parser.h"
 
 namespace reyes {
@@ -66,6 +68,9 @@ int run_verify_command(const VerifyArgs& a) {
       if (!backend_available(b, &reason, opt.renders.back().gpu.device))
         throw BackendUnavailable(std::string("--backend ") + backend_name(b) + ": " + reason);
     }
+    for (const RenderSettings& s : opt.renders) check_frame_resources(scene, s);
+    if (int rc = prepare_outputs("verify", {{a.report, "--report", OutputKind::kDirectory}}))
+      return rc;
     rep = run_verify(scene, opt, render_frame);
   } catch (const std::exception& e) {
     return report_error("verify", e);

@@ -9,7 +9,7 @@
 namespace reyes::detail {
 
 template <typename T, int K>
-GridSet<T> dice_grids(const Scene& scene, const SplitResult<T, K>& split) {
+GridSet<T> dice_grids(const Scene& scene, const SplitResult<T, K>& split, StageProgress& progress) {
   GridSet<T> g;
   g.keys = K;
   const size_t n = split.diced.size();
@@ -40,8 +40,8 @@ GridSet<T> dice_grids(const Scene& scene, const SplitResult<T, K>& split) {
     const bool flip = (h.flags & kGridFlipNormal) != 0;
     for (int j = 0; j <= d.nv; ++j) {
       for (int i = 0; i <= d.nu; ++i) {
-        DicedVertex<T> dv = dice_vertex(d.item.keys[0], d.item.u0, d.item.u1, d.item.v0,
-                                        d.item.v1, d.nu, d.nv, i, j, flip);
+        DicedVertex<T> dv = dice_vertex(d.item.keys[0], d.item.u0, d.item.u1, d.item.v0, d.item.v1,
+                                        d.nu, d.nv, i, j, flip);
         size_t idx = h.vertex_offset + size_t(j * (d.nu + 1) + i);
         g.P[idx] = dv.P;
         g.N[idx] = dv.N;
@@ -52,6 +52,7 @@ GridSet<T> dice_grids(const Scene& scene, const SplitResult<T, K>& split) {
               dice_key_position(d.item.keys[key], d.nu, d.nv, i, j);
       }
     }
+    progress.advance();
   });
   return g;
 }
@@ -104,7 +105,7 @@ void cull_backfacing_grids(const CameraT<T>& camera, GridSet<T>& grids,
 }
 
 template <typename T>
-void shade_grids(const Scene& scene, GridSet<T>& g) {
+void shade_grids(const Scene& scene, GridSet<T>& g, StageProgress& progress) {
   g.Ci.resize(g.P.size());
   const int light_count = int(scene.lights.size());
   const Light* lights = scene.lights.data();
@@ -119,20 +120,24 @@ void shade_grids(const Scene& scene, GridSet<T>& g) {
                                                  g.leaf_hash[k], uint32_t(i));
       g.Ci[idx] = shade_vertex<T>(m, lights, light_count, g.P[idx], g.N[idx], sp);
     }
+    progress.advance();
   });
 }
 
-template GridSet<float> dice_grids<float, 1>(const Scene&, const SplitResult<float, 1>&);
-template GridSet<float> dice_grids<float, 2>(const Scene&, const SplitResult<float, 2>&);
-template GridSet<float> dice_grids<float, 4>(const Scene&, const SplitResult<float, 4>&);
-template GridSet<double> dice_grids<double, 1>(const Scene&, const SplitResult<double, 1>&);
-template GridSet<double> dice_grids<double, 2>(const Scene&, const SplitResult<double, 2>&);
-template GridSet<double> dice_grids<double, 4>(const Scene&, const SplitResult<double, 4>&);
+#define REYES_INSTANTIATE_DICE(T, K) \
+  template GridSet<T> dice_grids<T, K>(const Scene&, const SplitResult<T, K>&, StageProgress&);
+REYES_INSTANTIATE_DICE(float, 1)
+REYES_INSTANTIATE_DICE(float, 2)
+REYES_INSTANTIATE_DICE(float, 4)
+REYES_INSTANTIATE_DICE(double, 1)
+REYES_INSTANTIATE_DICE(double, 2)
+REYES_INSTANTIATE_DICE(double, 4)
+#undef REYES_INSTANTIATE_DICE
 template void cull_backfacing_grids<float>(const CameraT<float>&, GridSet<float>&,
                                            std::vector<LeafRecord>&, RenderStats&);
 template void cull_backfacing_grids<double>(const CameraT<double>&, GridSet<double>&,
                                             std::vector<LeafRecord>&, RenderStats&);
-template void shade_grids<float>(const Scene&, GridSet<float>&);
-template void shade_grids<double>(const Scene&, GridSet<double>&);
+template void shade_grids<float>(const Scene&, GridSet<float>&, StageProgress&);
+template void shade_grids<double>(const Scene&, GridSet<double>&, StageProgress&);
 
 }  // namespace reyes::detail

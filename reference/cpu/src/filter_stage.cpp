@@ -80,7 +80,8 @@ std::vector<uint16_t> time_stratum_table(int width, int height, const SamplerPar
   return table;
 }
 
-Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bool moments) {
+Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bool moments,
+                     StageProgress& progress) {
   const int W = rs.width, H = rs.height, spp = rs.sampler.spp();
   Image image(W, H, image_channel_names(moments));
   const std::vector<int32_t> computed =
@@ -96,6 +97,7 @@ Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bo
       finish_pixel(sums, x, y, spp, gain, gamma, moments, view,
                    &image.data[(size_t(y) * size_t(W) + size_t(x)) * nc]);
     }
+    progress.advance();
   });
   return image;
 }

@@ -55,18 +55,18 @@ struct StaticCoverage {
   template <typename Fn>
   void operator()(size_t k, std::vector<RasterVertex<T>>& scratch, uint64_t& outside,
                   Fn&& fn) const {
-    for_each_micropolygon(camera, grids, k, scratch,
-                          [&](uint32_t mp, const RasterVertex<T>* c, const uint32_t* idx,
-                              bool sides_one, bool flip) {
-                            if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) {
-                              ++outside;
-                              return;
-                            }
-                            auto raster = [&](auto& visit) {
-                              return rasterize_micropolygon(target, c, sides_one, flip, visit);
-                            };
-                            fn(mp, idx, raster);
-                          });
+    for_each_micropolygon(
+        camera, grids, k, scratch,
+        [&](uint32_t mp, const RasterVertex<T>* c, const uint32_t* idx, bool sides_one, bool flip) {
+          if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) {
+            ++outside;
+            return;
+          }
+          auto raster = [&](auto& visit) {
+            return rasterize_micropolygon(target, c, sides_one, flip, visit);
+          };
+          fn(mp, idx, raster);
+        });
   }
 };
 
@@ -109,7 +109,7 @@ struct MovingCoverage {
 // micropolygon holding each sample's key), over any coverage.
 template <typename T, typename Coverage>
 void sample_passes(const Coverage& cover, const GridSet<T>& grids, bool keep_winners,
-                   SampleBuffers& buffers, RenderStats& stats) {
+                   SampleBuffers& buffers, RenderStats& stats, StageProgress& progress) {
   uint64_t* keys = buffers.keys.data();
   tbb::enumerable_thread_specific<std::vector<RasterVertex<T>>> scratch;
   tbb::enumerable_thread_specific<uint64_t> tested(0), hits(0), outside(0);
@@ -126,28 +126,30 @@ void sample_passes(const Coverage& cover, const GridSet<T>& grids, bool keep_win
     });
     tested.local() += my_tested;
     hits.local() += my_hits;
+    progress.advance();
   });
   tbb::parallel_for(size_t(0), grids.headers.size(), [&](size_t k) {
     const uint32_t lh = grids.leaf_hash[k];
     const size_t voff = grids.headers[k].vertex_offset;
     uint64_t ignored = 0;
-    cover(k, scratch.local(), ignored, [&](uint32_t mp, const uint32_t* corner_index,
-                                           auto& raster) {
-      const uint32_t id = micropolygon_id(lh, mp);
-      auto visit = [&](uint32_t sample, T z, const T* w) {
-        if (keys[sample] != visibility_key(float(z), id)) return;
-        const Vec3<T> color = resolve_sample_color(
-            corner_index, w, [&](uint32_t v) { return grids.Ci[voff + v]; });
-        buffers.color[size_t(sample) * 3 + 0] = float(color.x);
-        buffers.color[size_t(sample) * 3 + 1] = float(color.y);
-        buffers.color[size_t(sample) * 3 + 2] = float(color.z);
-        if (keep_winners) {
-          buffers.winner_grid[sample] = uint32_t(k);
-          buffers.winner_mp[sample] = mp;
-        }
-      };
-      raster(visit);
-    });
+    cover(k, scratch.local(), ignored,
+          [&](uint32_t mp, const uint32_t* corner_index, auto& raster) {
+            const uint32_t id = micropolygon_id(lh, mp);
+            auto visit = [&](uint32_t sample, T z, const T* w) {
+              if (keys[sample] != visibility_key(float(z), id)) return;
+              const Vec3<T> color = resolve_sample_color(
+                  corner_index, w, [&](uint32_t v) { return grids.Ci[voff + v]; });
+              buffers.color[size_t(sample) * 3 + 0] = float(color.x);
+              buffers.color[size_t(sample) * 3 + 1] = float(color.y);
+              buffers.color[size_t(sample) * 3 + 2] = float(color.z);
+              if (keep_winners) {
+                buffers.winner_grid[sample] = uint32_t(k);
+                buffers.winner_mp[sample] = mp;
+              }
+            };
+            raster(visit);
+          });
+    progress.advance();
   });
   for (uint64_t t : tested) stats.samples_tested += t;
   for (uint64_t h : hits) stats.samples_hit += h;
@@ -159,7 +161,7 @@ void sample_passes(const Coverage& cover, const GridSet<T>& grids, bool keep_win
 template <typename T>
 void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const MotionKeys& motion,
                   bool moving, const GridSet<T>& grids, bool keep_winners, SampleBuffers& buffers,
-                  RenderStats& stats) {
+                  RenderStats& stats, StageProgress& progress) {
   const size_t sample_count =
       size_t(target.width) * size_t(target.height) * size_t(target.sampler.spp());
   buffers.keys.assign(sample_count, kEmptyKey);
@@ -169,16 +171,17 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Mo
     buffers.winner_mp.assign(sample_count, ~0u);
   }
   if (!moving) {
-    sample_passes(StaticCoverage<T>{target, camera, grids}, grids, keep_winners, buffers, stats);
+    sample_passes(StaticCoverage<T>{target, camera, grids}, grids, keep_winners, buffers, stats,
+                  progress);
   } else if (grids.keys == 1) {
-    sample_passes(MovingCoverage<T, 1>{target, camera, motion, grids}, grids, keep_winners,
-                  buffers, stats);
+    sample_passes(MovingCoverage<T, 1>{target, camera, motion, grids}, grids, keep_winners, buffers,
+                  stats, progress);
   } else if (grids.keys == 2) {
-    sample_passes(MovingCoverage<T, 2>{target, camera, motion, grids}, grids, keep_winners,
-                  buffers, stats);
+    sample_passes(MovingCoverage<T, 2>{target, camera, motion, grids}, grids, keep_winners, buffers,
+                  stats, progress);
   } else {
-    sample_passes(MovingCoverage<T, 4>{target, camera, motion, grids}, grids, keep_winners,
-                  buffers, stats);
+    sample_passes(MovingCoverage<T, 4>{target, camera, motion, grids}, grids, keep_winners, buffers,
+                  stats, progress);
   }
   stats.samples_total = sample_count;
   uint64_t covered = 0;
@@ -187,9 +190,10 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Mo
 }
 
 template void sample_grids<float>(const RasterTarget&, const CameraT<float>&, const MotionKeys&,
-                                  bool, const GridSet<float>&, bool, SampleBuffers&, RenderStats&);
+                                  bool, const GridSet<float>&, bool, SampleBuffers&, RenderStats&,
+                                  StageProgress&);
 template void sample_grids<double>(const RasterTarget&, const CameraT<double>&, const MotionKeys&,
-                                   bool, const GridSet<double>&, bool, SampleBuffers&,
-                                   RenderStats&);
+                                   bool, const GridSet<double>&, bool, SampleBuffers&, RenderStats&,
+                                   StageProgress&);
 
 }  // namespace reyes::detail

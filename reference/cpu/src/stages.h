@@ -10,6 +10,7 @@
 #include "reyes/core/split_decision.h"
 #include "reyes/cpu/cpu_renderer.h"
 #include "reyes/frame/frame_setup.h"
+#include "reyes/frame/progress.h"
 
 namespace reyes::detail {
 
@@ -28,9 +29,11 @@ struct SplitResult {
 };
 
 // Bound/Split over every primitive (at the frame's motion keys), in parallel; deterministic.
+// Throws ResourceLimitExceeded when the frame needs more than `max_work_items` bound tests.
 template <typename T, int K>
 SplitResult<T, K> bound_and_split(const Scene& scene, const FrameMotion& motion,
-                                  const SplitParams<T>& params, RenderStats& stats);
+                                  const SplitParams<T>& params, uint64_t max_work_items,
+                                  RenderStats& stats, StageProgress& progress);
 
 // Grids with P (every key), N (the first key), u, v (camera space), then shading.
 template <typename T>
@@ -48,9 +51,9 @@ struct GridSet {
 };
 
 template <typename T, int K>
-GridSet<T> dice_grids(const Scene& scene, const SplitResult<T, K>& split);
+GridSet<T> dice_grids(const Scene& scene, const SplitResult<T, K>& split, StageProgress& progress);
 template <typename T>
-void shade_grids(const Scene& scene, GridSet<T>& grids);
+void shade_grids(const Scene& scene, GridSet<T>& grids, StageProgress& progress);
 
 // Backface outcome for Sides 1 grids whose micropolygons all face away; marks the leaves. Not
 // applied when sampling is 3D (a grid can turn towards the camera during the shutter or face a
@@ -70,6 +73,6 @@ struct SampleBuffers {
 template <typename T>
 void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const MotionKeys& motion,
                   bool moving, const GridSet<T>& grids, bool keep_winners, SampleBuffers& buffers,
-                  RenderStats& stats);
+                  RenderStats& stats, StageProgress& progress);  // counts 2 per grid
 
 }  // namespace reyes::detail

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,7 @@ struct RenderOptions {
   float shading_rate = 1;                             // ShadingRate: micropolygon area in pixels
   PixelFilter filter;
   float exposure_gain = 1, exposure_gamma = 1;
-  bool jitter = true;             // Hider "hidden" "jitter"
+  bool jitter = true;                          // Hider "hidden" "jitter"
   double shutter_open = 0, shutter_close = 0;  // Shutter (RenderMan's default 0 0: no blur)
   // DepthOfField fstop focallength focaldistance; fstop 0 (or infinite): a pinhole.
   double fstop = 0, focal_length = 0, focal_distance = 1;
@@ -93,6 +94,12 @@ struct Scene {
   std::vector<Primitive> primitives;
   std::string source_path;            // the RIB file it was read from
   std::vector<std::string> warnings;  // one line per warning (already printed when parsed)
+  // Every occurrence of a warning, by kind: the request it is about ("Sphere", "Shutter",
+  // "Surface", ...), also the repeats of a warning printed once.
+  std::map<std::string, uint64_t> warning_counts;
+  // What the scene asked for and is not rendered, by request: primitives ("Sphere", "Patch"
+  // outside the world) and lights ("LightSource" of an unknown shader). Verify warns on any.
+  std::map<std::string, uint64_t> skipped;
 };
 
 }  // namespace reyes
