@@ -14,6 +14,7 @@
 #include "reyes/core/rasterize.h"
 #include "reyes/cpu/cpu_renderer.h"
 #include "reyes/io/dump.h"
+#include "scratch_dir.h"
 
 namespace reyes {
 namespace {
@@ -235,7 +236,8 @@ TEST(PlantedFaults, VertexMovedByUlpsIsReportedInTheGridStage) {
   float x = float(bad.P[v * 3]);
   for (int k = 0; k < 3; ++k) x = std::nextafter(x, 1e30f);
   bad.P[v * 3] = double(x);
-  const std::string dir_a = ::testing::TempDir() + "/pf_a", dir_b = ::testing::TempDir() + "/pf_b";
+  const test::ScratchDir scratch;
+  const std::string dir_a = scratch.file("a"), dir_b = scratch.file("b");
   write_dump(dir_a, f.stages, 4);
   write_dump(dir_b, bad, 4);
   const StageData ra = read_dump(dir_a), rb = read_dump(dir_b);

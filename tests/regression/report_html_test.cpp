@@ -8,6 +8,8 @@
 #include <fstream>
 #include <string>
 
+#include "scratch_dir.h"
+
 #define STB_IMAGE_IMPLEMENTATION
 #include <stb/stb_image.h>  // tests do not get STB_INCLUDE_DIR; Debian puts stb in /usr/include/stb
 
@@ -24,7 +26,8 @@ std::string slurp(const std::string& path) {
 }
 
 TEST(ReportHtml, SelfContained) {
-  const std::string dir = ::testing::TempDir() + "/report_html_sc";
+  const reyes::test::ScratchDir scratch;
+  const std::string dir = scratch.str();
   ASSERT_EQ(run(std::string(REYES_BIN) + " verify " + REYES_FIXTURES_DIR +
                 "/sphere.rib --resolution 96x96 --spp 4 -q --report " + dir + " > /dev/null 2>&1"),
             0);
@@ -40,7 +43,8 @@ TEST(ReportHtml, SelfContained) {
 TEST(ReportHtml, RendersInHeadlessChromium) {
   if (run("command -v chromium > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "chromium is not on PATH (scripts/test installs Debian's chromium)";
-  const std::string dir = ::testing::TempDir() + "/report_html_chromium";
+  const reyes::test::ScratchDir scratch;
+  const std::string dir = scratch.str();
   ASSERT_EQ(
       run(std::string(REYES_BIN) + " verify " + REYES_FIXTURES_DIR +
           "/teapot.rib --resolution 128x128 --spp 4 -q --report " + dir + " > /dev/null 2>&1"),

@@ -10,6 +10,7 @@
 
 #include "reyes/backend/render.h"
 #include "reyes/compare/exit_codes.h"
+#include "scratch_dir.h"
 
 using namespace reyes;
 
@@ -23,7 +24,8 @@ int run(const std::string& cmd) {
 class VerifyFixture : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(VerifyFixture, CpuPasses) {
-  const std::string dir = ::testing::TempDir() + "/verify_" + GetParam();
+  const test::ScratchDir scratch;
+  const std::string dir = scratch.file("report");
   const std::string cmd = std::string(REYES_BIN) + " verify " + REYES_FIXTURES_DIR + "/" +
                           GetParam() + ".rib --backend cpu --resolution 256x256 --spp 4 -q " +
                           "--report " + dir + " > " + dir + ".log 2>&1";
@@ -50,7 +52,8 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, VerifyFixture,
 
 // A reference image that is 1% brighter than the render: the image check fails.
 TEST(Verify, FailsAgainstAWrongReference) {
-  const std::string ref = ::testing::TempDir() + "/verify_refs";
+  const test::ScratchDir scratch;
+  const std::string ref = scratch.file("refs");
   std::filesystem::create_directories(ref);
   const std::string bin = REYES_BIN, scene = std::string(REYES_FIXTURES_DIR) + "/flat_patch.rib";
   // A reference rendered at other settings (different spp, so different samples) is fine
@@ -59,7 +62,7 @@ TEST(Verify, FailsAgainstAWrongReference) {
   ASSERT_EQ(run(bin + " render " + std::string(REYES_FIXTURES_DIR) +
                 "/shared_edge.rib --resolution 64x64 --spp 4 -q -o " + ref + "/flat_patch.exr"),
             0);
-  const std::string dir = ::testing::TempDir() + "/verify_wrongref";
+  const std::string dir = scratch.file("report");
   const int rc =
       run(bin + " verify " + scene + " --resolution 64x64 --spp 4 -q --no-drift --ref-dir " + ref +
           " --report " + dir + " > /dev/null 2>&1");
@@ -84,10 +87,11 @@ TEST(Verify, FailsAgainstAWrongReference) {
 TEST(Verify, GpuBackendUnavailableSaysSo) {
   std::string reason;
   if (backend_available(Backend::kGpu, &reason)) GTEST_SKIP() << "a GPU is present";
-  const std::string log = ::testing::TempDir() + "/verify_gpu.log";
+  const test::ScratchDir scratch;
+  const std::string log = scratch.file("verify_gpu.log");
   const int rc = run(std::string(REYES_BIN) + " verify " + REYES_FIXTURES_DIR +
                      "/flat_patch.rib --backend gpu -q --resolution 32x32 --report " +
-                     ::testing::TempDir() + "/verify_gpu > " + log + " 2>&1");
+                     scratch.file("report") + " > " + log + " 2>&1");
   EXPECT_EQ(rc, kExitUnavailable);
   std::ifstream in(log);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

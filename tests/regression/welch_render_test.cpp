@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "scratch_dir.h"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -16,8 +18,8 @@ int run(const std::string& args) {
 }
 
 TEST(WelchOnRenders, TwoSeedsPassAndAOnePercentBiasFails) {
-  const fs::path dir = fs::temp_directory_path() / "reyes_welch_render_test";
-  fs::create_directories(dir);
+  const reyes::test::ScratchDir scratch;
+  const fs::path dir = scratch.path();
   const std::string teapot = std::string(REYES_FIXTURES_DIR) + "/teapot.rib";
   const std::string common = " --resolution 96x96 --spp 16 --moments -q ";
   ASSERT_EQ(run("render " + teapot + common + "--seed 1 -o " + (dir / "a.exr").string()), 0);
@@ -31,7 +33,6 @@ TEST(WelchOnRenders, TwoSeedsPassAndAOnePercentBiasFails) {
             0);
   EXPECT_EQ(run("diff --welch " + (dir / "a.exr").string() + " " + (dir / "b.exr").string()), 0);
   EXPECT_EQ(run("diff --welch " + (dir / "c.exr").string() + " " + (dir / "a.exr").string()), 2);
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "reyes/compare/exit_codes.h"
+#include "scratch_dir.h"
 
 namespace reyes {
 namespace {
@@ -74,13 +75,14 @@ TEST(DumpDiff, SplitNearThresholdIsExplained) {
 
 TEST(DumpDiff, CommandExitStatuses) {
   const std::string bin = REYES_BIN;
-  const std::string missing = ::testing::TempDir() + "/no_such_dump";
+  const test::ScratchDir scratch;
+  const std::string missing = scratch.file("no_such_dump");
   int rc = std::system((bin + " dump-diff " + missing + " " + missing + " -q").c_str());
   EXPECT_EQ(WEXITSTATUS(rc), kExitNoInput);
   // A directory that is not a dump is invalid input.
-  rc = std::system((bin + " dump-diff " + ::testing::TempDir() + " " + missing + " -q").c_str());
+  rc = std::system((bin + " dump-diff " + scratch.str() + " " + missing + " -q").c_str());
   EXPECT_EQ(WEXITSTATUS(rc), kExitBadInput);
-  const std::string d = ::testing::TempDir() + "/dd_flat";
+  const std::string d = scratch.file("dd_flat");
   const std::string render = bin + " render " + REYES_FIXTURES_DIR +
                              "/flat_patch.rib --resolution 64x64 --spp 1 -q -o " + d +
                              ".exr --dump " + d;

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "scratch_dir.h"
+
 #if defined(__GNUC__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmissing-field-initializers"
@@ -32,13 +34,6 @@ using reyes::Image;
 using reyes::ImageError;
 
 namespace {
-
-fs::path test_dir(const std::string& name) {
-  fs::path d = fs::path(REYES_BINARY_DIR) / "test-tmp" / "image_io" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 std::string slurp(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
@@ -76,7 +71,8 @@ void expect_error_naming(const std::string& path, const std::string& fragment) {
 }  // namespace
 
 TEST(ImageIo, FloatRoundTripKeepsEveryChannelAndMetadata) {
-  fs::path d = test_dir("float");
+  const reyes::test::ScratchDir scratch;
+  const fs::path d = scratch.path();
   Image im = random_image(7, 5, {"R", "G", "B", "A", "Z", "R.sum", "count"}, 1);
   im.at(3, 2, 4) = 1e30f;  // Z far away, still float
   im.metadata["reyes:scene"] = "teapot.rib";
@@ -96,7 +92,8 @@ TEST(ImageIo, FloatRoundTripKeepsEveryChannelAndMetadata) {
 }
 
 TEST(ImageIo, HalfRoundTripRoundsColourButNotZOrExtras) {
-  fs::path d = test_dir("half");
+  const reyes::test::ScratchDir scratch;
+  const fs::path d = scratch.path();
   Image im = random_image(9, 4, {"R", "G", "B", "A", "Z", "extra"}, 2);
   std::string path = (d / "h.exr").string();
   reyes::write_exr(path, im, ExrPixelType::kHalf);
@@ -118,7 +115,8 @@ TEST(ImageIo, HalfRoundTripRoundsColourButNotZOrExtras) {
 }
 
 TEST(ImageIo, ChannelsComeBackInCanonicalOrder) {
-  fs::path d = test_dir("order");
+  const reyes::test::ScratchDir scratch;
+  const fs::path d = scratch.path();
   Image im = random_image(3, 3, {"zeta", "B", "A", "count", "R", "Z", "G", "B.sum"}, 3);
   std::string path = (d / "o.exr").string();
   reyes::write_exr(path, im);
@@ -132,7 +130,8 @@ TEST(ImageIo, ChannelsComeBackInCanonicalOrder) {
 }
 
 TEST(ImageIo, WriteIntoMissingDirectoryThrowsAndCreatesNothing) {
-  fs::path d = test_dir("missing_dir");
+  const reyes::test::ScratchDir scratch;
+  const fs::path d = scratch.path();
   fs::path path = d / "no" / "such" / "dir" / "a.exr";
   Image im = random_image(2, 2, {"R", "G", "B", "A"}, 4);
   EXPECT_THROW(reyes::write_exr(path.string(), im), ImageError);
@@ -142,7 +141,8 @@ TEST(ImageIo, WriteIntoMissingDirectoryThrowsAndCreatesNothing) {
 }
 
 TEST(ImageIo, FailedWriteLeavesExistingFileUntouched) {
-  fs::path d = test_dir("keep_existing");
+  const reyes::test::ScratchDir scratch;
+  const fs::path d = scratch.path();
   std::string path = (d / "keep.exr").string();
   reyes::write_exr(path, random_image(4, 4, {"R", "G", "B", "A"}, 5));
   std::string before = slurp(path);
@@ -163,7 +163,8 @@ TEST(ImageIo, FailedWriteLeavesExistingFileUntouched) {
 }
 
 TEST(ImageIo, FailedRenameRemovesTheTemporaryFile) {
-  fs::path d = test_dir("rename_fails");
+  const reyes::test::ScratchDir scratch;
+  const fs::path d = scratch.path();
   fs::create_directories(d / "occupied.exr" / "child");  // a non-empty directory: rename fails
   EXPECT_THROW(
       reyes::write_exr((d / "occupied.exr").string(), random_image(2, 2, {"R", "G", "B"}, 8)),
@@ -173,7 +174,8 @@ TEST(ImageIo, FailedRenameRemovesTheTemporaryFile) {
 }
 
 TEST(ImageIo, OverwritingReplacesTheFile) {
-  fs::path d = test_dir("overwrite");
+  const reyes::test::ScratchDir scratch;
+  const fs::path d = scratch.path();
   std::string path = (d / "x.exr").string();
   reyes::write_exr(path, random_image(2, 2, {"R"}, 9));
   Image second = random_image(3, 1, {"R", "G", "B", "A"}, 10);
@@ -184,7 +186,8 @@ TEST(ImageIo, OverwritingReplacesTheFile) {
 }
 
 TEST(ImageIo, MissingNonExrAndTruncatedFilesAreClearErrors) {
-  fs::path d = test_dir("bad_files");
+  const reyes::test::ScratchDir scratch;
+  const fs::path d = scratch.path();
   expect_error_naming((d / "absent.exr").string(), "No such file");
 
   std::string text = (d / "text.exr").string();
@@ -214,7 +217,8 @@ TEST(ImageIo, MissingNonExrAndTruncatedFilesAreClearErrors) {
 }
 
 TEST(ImageIo, PngPreviewIsSrgbEncodedAndClamped) {
-  fs::path d = test_dir("png");
+  const reyes::test::ScratchDir scratch;
+  const fs::path d = scratch.path();
   Image im(4, 1, {"R", "G", "B", "A"});
   float values[4] = {0.0f, 0.5f, 1.0f, 7.0f};
   for (int x = 0; x < 4; ++x) {
@@ -249,7 +253,8 @@ TEST(ImageIo, PngPreviewIsSrgbEncodedAndClamped) {
 }
 
 TEST(ImageIo, PngRgbWritesBytesVerbatim) {
-  fs::path d = test_dir("png_rgb");
+  const reyes::test::ScratchDir scratch;
+  const fs::path d = scratch.path();
   std::vector<unsigned char> rgb = {255, 0, 0, 0, 255, 0, 0, 0, 255, 10, 20, 30};
   std::string path = (d / "rgb.png").string();
   reyes::write_png_rgb(path, 2, 2, rgb);

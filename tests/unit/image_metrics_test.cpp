@@ -18,6 +18,7 @@
 #include "reyes/compare/heatmap.h"
 #include "reyes/compare/welch_test.h"
 #include "reyes/io/image_io.h"
+#include "scratch_dir.h"
 
 namespace fs = std::filesystem;
 using reyes::DiffResult;
@@ -270,18 +271,9 @@ TEST(Heatmap, RampAndNonFinite) {
 
 namespace {
 
-fs::path diff_dir() {
-  static fs::path d = [] {
-    fs::path p = fs::path(REYES_BINARY_DIR) / "test-tmp" / "diff_command";
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
-
-std::string write_image(const std::string& name, const Image& im) {
-  std::string path = (diff_dir() / name).string();
+std::string write_image(const reyes::test::ScratchDir& dir, const std::string& name,
+                        const Image& im) {
+  std::string path = dir.file(name);
   reyes::write_exr(path, im);
   return path;
 }
@@ -301,16 +293,17 @@ int run_diff(std::vector<std::string> args) {
 }  // namespace
 
 TEST(DiffCommand, ExitStatuses) {
+  const reyes::test::ScratchDir dir;
   Image ref = flat(8, 8, 0.5f);
   Image warn = ref, fail = ref;
   warn.at(3, 3, 0) = 0.503f;
   fail.at(5, 6, 1) = 0.6f;
-  std::string r = write_image("ref.exr", ref);
-  std::string w = write_image("warn.exr", warn);
-  std::string f = write_image("fail.exr", fail);
-  std::string small = write_image("small.exr", flat(4, 8, 0.5f));
-  std::string rgb = write_image("rgb.exr", flat(8, 8, 0.5f, {"R", "G", "B"}));
-  std::string text = (diff_dir() / "text.exr").string();
+  std::string r = write_image(dir, "ref.exr", ref);
+  std::string w = write_image(dir, "warn.exr", warn);
+  std::string f = write_image(dir, "fail.exr", fail);
+  std::string small = write_image(dir, "small.exr", flat(4, 8, 0.5f));
+  std::string rgb = write_image(dir, "rgb.exr", flat(8, 8, 0.5f, {"R", "G", "B"}));
+  std::string text = dir.file("text.exr");
   std::ofstream(text) << "not an exr";
 
   EXPECT_EQ(run_diff({r, r, "--quiet"}), 0);
@@ -327,21 +320,21 @@ TEST(DiffCommand, ExitStatuses) {
   EXPECT_EQ(run_diff({rgb, r, "--quiet"}), 3);
   EXPECT_EQ(run_diff({rgb, r, "--quiet", "--channels", "R,G,B"}), 0);
   EXPECT_EQ(run_diff({r, r, "--quiet", "--channels", "R,Q"}), 3);
-  EXPECT_EQ(run_diff({(diff_dir() / "absent.exr").string(), r, "--quiet"}), kExitNoInput);
+  EXPECT_EQ(run_diff({dir.file("absent.exr"), r, "--quiet"}), kExitNoInput);
   EXPECT_EQ(run_diff({r, text, "--quiet"}), kExitBadInput);
-  EXPECT_EQ(run_diff({r, r, "--quiet", "--out", (diff_dir() / "no" / "d.exr").string()}),
-            kExitCannotWrite);
+  EXPECT_EQ(run_diff({r, r, "--quiet", "--out", dir.file("no/d.exr")}), kExitCannotWrite);
   EXPECT_EQ(run_diff({r, r, "--quiet", "--hardfail", "inf"}), 0);
   EXPECT_THROW(run_diff({r, r, "--fail", "-1"}), CLI::ParseError);
 }
 
 TEST(DiffCommand, WritesDifferenceHeatmapAndJson) {
+  const reyes::test::ScratchDir dir;
   Image ref = flat(8, 8, 0.5f);
   Image fail = ref;
   fail.at(5, 6, 1) = 0.6f;
-  std::string r = write_image("ref2.exr", ref);
-  std::string f = write_image("fail2.exr", fail);
-  fs::path out = diff_dir() / "d.exr", heat = diff_dir() / "d.png", js = diff_dir() / "d.json";
+  std::string r = write_image(dir, "ref2.exr", ref);
+  std::string f = write_image(dir, "fail2.exr", fail);
+  fs::path out = dir.file("d.exr"), heat = dir.file("d.png"), js = dir.file("d.json");
   testing::internal::CaptureStdout();
   int status =
       run_diff({f, r, "--out", out.string(), "--heatmap", heat.string(), "--json", js.string()});
@@ -364,6 +357,7 @@ TEST(DiffCommand, WritesDifferenceHeatmapAndJson) {
 }
 
 TEST(DiffCommand, WelchMode) {
+  const reyes::test::ScratchDir dir;
   auto moments = [](double mean, unsigned seed) {
     Image im(16, 16, {"R", "G", "B", "A"});
     reyes::add_moment_channels(im);
@@ -374,16 +368,16 @@ TEST(DiffCommand, WelchMode) {
         for (int s = 0; s < 32; ++s) reyes::add_sample_moments(im, x, y, n(rng), n(rng), n(rng));
     return im;
   };
-  std::string a = write_image("m_a.exr", moments(0.5, 1));
-  std::string b = write_image("m_b.exr", moments(0.5, 2));
+  std::string a = write_image(dir, "m_a.exr", moments(0.5, 1));
+  std::string b = write_image(dir, "m_b.exr", moments(0.5, 2));
   Image planted = moments(0.5, 3);
   {  // one pixel much brighter
     reyes::MomentLayout l = reyes::MomentLayout::find(planted);
     planted.at(7, 7, l.sum[0]) += 32 * 0.3f;
     planted.at(7, 7, l.sumsq[0]) += 32 * (0.8f * 0.8f - 0.5f * 0.5f);
   }
-  std::string c = write_image("m_c.exr", planted);
-  std::string plain = write_image("m_plain.exr", flat(16, 16, 0.5f));
+  std::string c = write_image(dir, "m_c.exr", planted);
+  std::string plain = write_image(dir, "m_plain.exr", flat(16, 16, 0.5f));
   EXPECT_EQ(run_diff({a, b, "--welch", "--quiet"}), 0);
   EXPECT_EQ(run_diff({c, b, "--welch", "--quiet"}), 2);
   EXPECT_EQ(run_diff({plain, b, "--welch", "--quiet"}), 3);

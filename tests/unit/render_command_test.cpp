@@ -6,11 +6,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include "reyes/compare/exit_codes.h"
 #include "reyes/compare/image_metrics.h"
 #include "reyes/io/image_io.h"
+#include "scratch_dir.h"
 
 namespace fs = std::filesystem;
 
@@ -20,13 +22,10 @@ namespace {
 class RenderCommand : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ =
-        fs::temp_directory_path() /
-        ("reyes_render_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-         "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
+    scratch_ = std::make_unique<test::ScratchDir>();
+    dir_ = scratch_->path();
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  void TearDown() override { scratch_.reset(); }
   int reyes(const std::string& args) {
     std::string cmd = std::string(REYES_BIN) + " " + args + " > " + (dir_ / "out.txt").string() +
                       " 2> " + (dir_ / "err.txt").string();
@@ -41,6 +40,7 @@ class RenderCommand : public ::testing::Test {
   }
   std::string path(const std::string& name) { return (dir_ / name).string(); }
   std::string teapot() { return std::string(REYES_FIXTURES_DIR) + "/teapot.rib"; }
+  std::unique_ptr<test::ScratchDir> scratch_;
   fs::path dir_;
 };
 

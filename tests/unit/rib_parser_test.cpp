@@ -7,12 +7,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <string>
 
 #include "reyes/core/bezier.h"
 #include "rib_test_helpers.h"
+#include "scratch_dir.h"
 
 using reyes::BezierPatch;
 using reyes::Primitive;
@@ -635,17 +637,16 @@ TEST(RibParser, LightsAreTransformedToCameraSpace) {
 class ReadArchive : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("rib_parser_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
+    scratch_ = std::make_unique<reyes::test::ScratchDir>();
+    dir_ = scratch_->path();
     std::filesystem::create_directories(dir_ / "sub");
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
+  void TearDown() override { scratch_.reset(); }
   std::string write(const std::string& rel, const std::string& text) {
     std::ofstream(dir_ / rel) << text;
     return (dir_ / rel).string();
   }
+  std::unique_ptr<reyes::test::ScratchDir> scratch_;
   std::filesystem::path dir_;
 };
 

@@ -1,0 +1,55 @@
+// A scratch folder that belongs to one test: created with mkdtemp under <build>/test-tmp and
+// named after the test, so tests that run at the same time (ctest -j, --repeat, two checkouts
+// building side by side) never share, overwrite or delete each other's files. Removed when the
+// test passes; kept, and named on stderr, when it fails, so what it wrote can be looked at.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <cctype>
+#include <filesystem>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+
+namespace reyes::test {
+
+class ScratchDir {
+ public:
+  ScratchDir() {
+    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name =
+        info ? std::string(info->test_suite_name()) + "." + info->name() : std::string("scratch");
+    for (char& c : name)
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_') c = '_';
+    const std::filesystem::path root = std::filesystem::path(REYES_BINARY_DIR) / "test-tmp";
+    std::filesystem::create_directories(root);
+    std::string pattern = (root / (name + ".XXXXXX")).string();
+    if (!mkdtemp(pattern.data()))
+      throw std::runtime_error("cannot create a scratch folder from " + pattern);
+    path_ = pattern;
+  }
+  ~ScratchDir() {
+    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    if (info && info->result()->Failed()) {
+      std::cerr << "[scratch] files of the failed test kept in " << path_.string() << "\n";
+      return;
+    }
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+  // The path of `name` inside the folder (not created).
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  std::string str() const { return path_.string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+}  // namespace reyes::test
