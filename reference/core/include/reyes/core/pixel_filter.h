@@ -17,10 +17,13 @@ struct PixelFilter {
   float xwidth = 2, ywidth = 2;
 };
 
-// Weight of a sample at offset (x, y) from the pixel centre, in pixels.
+// Weight of a sample at offset (x, y) from the pixel centre, in pixels. The support is
+// half-open, [-xwidth/2, xwidth/2) x [-ywidth/2, ywidth/2), like the rasterizer's top-left
+// rule: a sample exactly on the boundary between two supports counts in one of them only, so
+// a box filter one pixel wide weighs exactly the samples inside its pixel (offsets 0..255).
 REYES_HDI float pixel_filter_weight(const PixelFilter& f, float x, float y) {
   const float hx = f.xwidth * 0.5f, hy = f.ywidth * 0.5f;
-  if (std::fabs(x) > hx || std::fabs(y) > hy) return 0.0f;
+  if (x < -hx || x >= hx || y < -hy || y >= hy) return 0.0f;
   switch (f.type) {
     case FilterType::kBox:
       return 1.0f;
