@@ -67,13 +67,32 @@ REYES_HD PatchSample<T> evaluate_patch(const BezierPatch<T>& patch, T u, T v) {
   return s;
 }
 
+// The rounding noise of a derivative of `patch`: its sums weigh four control points with weights
+// up to 3 that cancel, so on a collapsed edge the derivative is a few ULPs of the largest
+// coordinate, not zero, and points anywhere.
+template <typename T>
+REYES_HDI T derivative_noise(const BezierPatch<T>& patch) {
+  T extent = T(0);
+  for (int i = 0; i < 16; ++i) {
+    const T m = std::fmax(std::fabs(patch.p[i].x),
+                          std::fmax(std::fabs(patch.p[i].y), std::fabs(patch.p[i].z)));
+    extent = std::fmax(extent, m);
+  }
+  const T unit_roundoff = sizeof(T) == 4 ? T(1.1920929e-7) : T(2.220446049250313e-16);
+  return extent * unit_roundoff * T(64);
+}
+
 // Geometric normal dPdu x dPdv. Where a derivative vanishes (a collapsed edge, a cusp) the
-// normal is taken a little way towards the patch centre, so degenerate patches still shade.
+// normal is taken a little way towards the patch centre, so degenerate patches still shade. A
+// derivative within rounding noise of zero counts as vanished: its cross product is noise too.
 template <typename T>
 REYES_HD Vec3<T> patch_normal(const BezierPatch<T>& patch, const PatchSample<T>& s, T u, T v) {
   Vec3<T> n = cross(s.dPdu, s.dPdv);
   T scale = dot(s.dPdu, s.dPdu) + dot(s.dPdv, s.dPdv);
-  if (dot(n, n) > scale * scale * T(1e-12) && dot(n, n) > T(0)) return n;
+  const T noise = derivative_noise(patch);
+  const bool vanishing =
+      dot(s.dPdu, s.dPdu) <= noise * noise || dot(s.dPdv, s.dPdv) <= noise * noise;
+  if (!vanishing && dot(n, n) > scale * scale * T(1e-12) && dot(n, n) > T(0)) return n;
   const T nudge = T(1) / T(512);
   for (int attempt = 1; attempt <= 4; ++attempt) {
     T du = (u < T(0.5) ? nudge : -nudge) * T(attempt);
