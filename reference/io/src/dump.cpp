@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "dump_validate.h"
+
 namespace reyes {
 
 static_assert(sizeof(LeafRecord) == 40, "dump layout: LeafRecord is 40 bytes");
@@ -199,7 +201,40 @@ StageFile read_stage(const std::filesystem::path& dir, DumpStage stage, void* in
                     std::to_string(in.gcount()) + ")");
   if (fnv1a64(dest, f.header.payload_bytes) != f.header.checksum)
     throw DumpError(path.string() + ": checksum mismatch (corrupted)");
+  // The checksum covers the payload only: what lies around it must be as the format says.
+  if (in.peek() != std::char_traits<char>::eof())
+    throw DumpError(path.string() + ": trailing bytes after the " +
+                    std::to_string(f.header.payload_bytes) + "-byte payload the header promises");
+  if (f.header.reserved != 0 || f.header.padding[0] != 0 || f.header.padding[1] != 0)
+    throw DumpError(path.string() + ": reserved header fields are not zero");
   return f;
+}
+
+// The header of each binary file must be the one info.json recorded when the dump was written
+// (so files of two renders cannot be mixed), and all four must hold the precision info.json
+// names.
+void check_header_against_info(const std::string& dir, DumpStage stage, const FileHeader& h,
+                               const nlohmann::json& info) {
+  const std::string name = dir + "/" + stage_file(stage);
+  const nlohmann::json* entry = nullptr;
+  if (info.contains("files") && info["files"].contains(stage_file(stage)))
+    entry = &info["files"][stage_file(stage)];
+  if (!entry) throw DumpError(dir + "/info.json: no entry for " + stage_file(stage));
+  try {
+    if (entry->at("records").get<uint64_t>() != h.record_count ||
+        entry->at("payload_bytes").get<uint64_t>() != h.payload_bytes ||
+        entry->at("checksum").get<uint64_t>() != h.checksum)
+      throw DumpError(name +
+                      ": record count, size or checksum differs from info.json (files of "
+                      "different renders?)");
+  } catch (const nlohmann::json::exception& e) {
+    throw DumpError(dir + "/info.json: entry for " + stage_file(stage) + ": " + e.what());
+  }
+  const uint32_t expected_scalar = info.value("precision", "") == "double" ? 8u : 4u;
+  if (h.scalar_bytes != expected_scalar)
+    throw DumpError(name + ": scalar size " + std::to_string(h.scalar_bytes) + " bytes, info.json" +
+                    " says " + info.value("precision", std::string("?")) + " (" +
+                    std::to_string(expected_scalar) + ")");
 }
 
 class Reader {
@@ -289,25 +324,27 @@ void write_dump(const std::string& dir_name, const StageData& d, int scalar_byte
 StageData read_dump(const std::string& dir_name) {
   const std::filesystem::path dir(dir_name);
   StageData d;
+  nlohmann::json info;
   {
     std::ifstream in(dir / "info.json");
     if (!in) throw DumpError(dir_name + ": not a dump directory (no info.json)");
-    nlohmann::json j;
     try {
-      in >> j;
-      if (j.value("format", "") != "reyes-dump") throw DumpError("format is not reyes-dump");
-      d.info = info_from_json(j);
+      in >> info;
+      if (info.value("format", "") != "reyes-dump") throw DumpError("format is not reyes-dump");
+      d.info = info_from_json(info);
     } catch (const std::exception& e) {
       throw DumpError(dir_name + "/info.json: " + e.what());
     }
   }
   StageFile lf = read_stage(dir, DumpStage::kLeaves);
+  check_header_against_info(dir_name, DumpStage::kLeaves, lf.header, info);
   if (lf.header.payload_bytes != lf.header.record_count * sizeof(LeafRecord))
     throw DumpError(dir_name + "/leaves.rdump: size does not match its record count");
   d.leaves.resize(lf.header.record_count);
   std::memcpy(d.leaves.data(), lf.payload.data(), lf.payload.size());
 
   StageFile gf = read_stage(dir, DumpStage::kGrids);
+  check_header_against_info(dir_name, DumpStage::kGrids, gf.header, info);
   const uint32_t sb = gf.header.scalar_bytes;
   if (sb != 4 && sb != 8) throw DumpError(dir_name + "/grids.rdump: bad scalar size");
   Reader gr(gf, dir_name + "/grids.rdump");
@@ -337,6 +374,7 @@ StageData read_dump(const std::string& dir_name) {
   if (!gr.done()) throw DumpError(dir_name + "/grids.rdump: trailing bytes after the last grid");
 
   StageFile sf = read_stage(dir, DumpStage::kShaded);
+  check_header_against_info(dir_name, DumpStage::kShaded, sf.header, info);
   Reader sr(sf, dir_name + "/shaded.rdump");
   if (sf.header.record_count != d.grids.size())
     throw DumpError(dir_name + "/shaded.rdump: grid count differs from grids.rdump");
@@ -355,7 +393,14 @@ StageData read_dump(const std::string& dir_name) {
   const uint64_t expected =
       uint64_t(d.info.width) * uint64_t(d.info.height) * uint64_t(d.info.sampler.spp());
   d.samples.resize(expected);
-  read_stage(dir, DumpStage::kSamples, d.samples.data(), expected * sizeof(SampleDumpRecord));
+  const StageFile smp =
+      read_stage(dir, DumpStage::kSamples, d.samples.data(), expected * sizeof(SampleDumpRecord));
+  check_header_against_info(dir_name, DumpStage::kSamples, smp.header, info);
+  if (smp.header.record_count != expected)
+    throw DumpError(dir_name + "/samples.rdump: header counts " +
+                    std::to_string(smp.header.record_count) + " samples, info.json describes " +
+                    std::to_string(expected));
+  dump_detail::validate_records(d, dir_name);
   return d;
 }
 
