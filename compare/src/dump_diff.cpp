@@ -167,6 +167,20 @@ void diff_leaves(const StageData& a, const StageData& b, const DumpDiffOptions& 
       if (s.examples.size() < opt.max_examples)
         s.examples.push_back(leaf_name(la) + ": outcome " + outcome_name(la.outcome) + " vs " +
                              outcome_name(lb.outcome));
+    } else if (la.depth != lb.depth || la.eye_splits != lb.eye_splits || la.nu != lb.nu ||
+               la.nv != lb.nv || la.forced != lb.forced) {
+      // The same leaf reached by another path, diced at another rate, or forced on one side.
+      ++s.field_mismatch;
+      if (s.examples.size() < opt.max_examples) {
+        char b[200];
+        std::snprintf(b, sizeof b,
+                      ": depth %u vs %u, eye splits %u vs %u, dice rate %ux%u vs %ux%u, forced %u "
+                      "vs %u",
+                      unsigned(la.depth), unsigned(lb.depth), unsigned(la.eye_splits),
+                      unsigned(lb.eye_splits), unsigned(la.nu), unsigned(la.nv), unsigned(lb.nu),
+                      unsigned(lb.nv), unsigned(la.forced), unsigned(lb.forced));
+        s.examples.push_back(leaf_name(la) + b);
+      }
     }
     if (float_bits(la.metric_u) != float_bits(lb.metric_u) ||
         float_bits(la.metric_v) != float_bits(lb.metric_v))
@@ -258,7 +272,7 @@ void diff_leaves(const StageData& a, const StageData& b, const DumpDiffOptions& 
     (reg.explained ? s.regions_explained : s.regions_failed)++;
     s.regions.push_back(reg);
   }
-  if (s.regions_failed || s.outcome_mismatch)
+  if (s.regions_failed || s.outcome_mismatch || s.field_mismatch)
     s.status = DumpDiffStatus::kFail;
   else if (!s.regions.empty())
     s.status = DumpDiffStatus::kExplained;
@@ -280,12 +294,22 @@ void diff_info(const FrameInfo& ia, const FrameInfo& ib, DumpDiffResult& r) {
   note(ia.backend != ib.backend, "backend " + ia.backend + " vs " + ib.backend);
   note(ia.precision != ib.precision, "precision " + ia.precision + " vs " + ib.precision);
   note(ia.width != ib.width || ia.height != ib.height, "resolution differs");
-  note(ia.sampler.spp() != ib.sampler.spp() || ia.sampler.seed != ib.sampler.seed ||
-           ia.sampler.jitter != ib.sampler.jitter || ia.sampler.time_lens != ib.sampler.time_lens,
+  note(ia.sampler.strata_x != ib.sampler.strata_x || ia.sampler.strata_y != ib.sampler.strata_y ||
+           ia.sampler.seed != ib.sampler.seed || ia.sampler.jitter != ib.sampler.jitter ||
+           ia.sampler.time_lens != ib.sampler.time_lens ||
+           ia.sampler.repeat_tile != ib.sampler.repeat_tile,
        "sampler differs");
   note(ia.rasterizer != ib.rasterizer, "rasterizer differs");
-  note(ia.shading_rate != ib.shading_rate || ia.grid_size != ib.grid_size,
-       "shading rate or grid size differs");
+  note(ia.shading_rate != ib.shading_rate || ia.grid_size != ib.grid_size ||
+           ia.eye_split_limit != ib.eye_split_limit,
+       "shading rate, grid size or eye-split limit differs");
+  const CameraT<double>&ca = ia.camera, &cb = ib.camera;
+  note(ca.xres != cb.xres || ca.yres != cb.yres || ca.projection != cb.projection ||
+           ca.inv_tan_half_fov != cb.inv_tan_half_fov || ca.screen_left != cb.screen_left ||
+           ca.screen_right != cb.screen_right || ca.screen_bottom != cb.screen_bottom ||
+           ca.screen_top != cb.screen_top || ca.near_clip != cb.near_clip ||
+           ca.far_clip != cb.far_clip,
+       "camera differs (projection, field of view, screen window or clipping)");
 }
 
 // Which grid of each dump belongs to each matched leaf, and how it compares.
@@ -323,6 +347,13 @@ GridMatch diff_grids(const StageData& a, const StageData& b, const DumpDiffOptio
     const GridHeader &ha = a.grids[size_t(ga)], &hb = b.grids[size_t(gb)];
     grid_match_b[size_t(ga)] = gb;
     ++g.grids_compared;
+    if (ha.flags != hb.flags) {
+      ++g.flags_mismatch;
+      grid_differs_a[size_t(ga)] = grid_differs_b[size_t(gb)] = 2;
+      add_example(g.examples, opt.max_examples,
+                  leaf_name(a.leaves[la]) + ": grid flags (Sides 1, flipped normal) " +
+                      std::to_string(ha.flags) + " vs " + std::to_string(hb.flags));
+    }
     if (ha.nu != hb.nu || ha.nv != hb.nv) {
       ++g.dice_rate_mismatch;
       grid_differs_a[size_t(ga)] = grid_differs_b[size_t(gb)] = 2;
@@ -337,6 +368,7 @@ GridMatch diff_grids(const StageData& a, const StageData& b, const DumpDiffOptio
       const size_t va = ha.vertex_offset + k, vb = hb.vertex_offset + k;
       ++g.vertices_compared;
       bool pd = false, nd = false, pov = false, nov = false, cd = false, cov = false;
+      bool od = false, ov = false;  // opacity
       for (int c = 0; c < 3; ++c) {
         for (int which = 0; which < 2; ++which) {
           const double x = (which == 0 ? a.P : a.N)[va * 3 + size_t(c)];
@@ -369,6 +401,12 @@ GridMatch diff_grids(const StageData& a, const StageData& b, const DumpDiffOptio
             g.max_n_rel = std::max(g.max_n_rel, rel);
           }
         }
+        const double oe =
+            std::fabs(double(a.Oi[va * 3 + size_t(c)]) - double(b.Oi[vb * 3 + size_t(c)]));
+        if (oe > 0 || std::isnan(oe)) {
+          od = true;
+          ov = ov || !(oe <= opt.color_tolerance);
+        }
         const double ce =
             std::fabs(double(a.Ci[va * 3 + size_t(c)]) - double(b.Ci[vb * 3 + size_t(c)]));
         if (ce > 0 || std::isnan(ce)) {
@@ -386,21 +424,26 @@ GridMatch diff_grids(const StageData& a, const StageData& b, const DumpDiffOptio
       g.uv_differ += uvd;
       g.color_differ += cd;
       g.color_over += cov;
+      g.opacity_differ += od;
+      g.opacity_over += ov;
       if (pd || nd || uvd) grid_differs_a[size_t(ga)] = grid_differs_b[size_t(gb)] = 1;
-      if ((pd || nd || uvd || cov) && g.examples.size() < opt.max_examples) {
+      if ((pd || nd || uvd || cov || ov) && g.examples.size() < opt.max_examples) {
         char buf[300];
         const int i = int(k % size_t(ha.nu + 1)), j = int(k / size_t(ha.nu + 1));
-        std::snprintf(
-            buf, sizeof buf, "%s vertex (%d,%d): P (%.9g %.9g %.9g) vs (%.9g %.9g %.9g)%s%s%s",
-            leaf_name(a.leaves[la]).c_str(), i, j, a.P[va * 3], a.P[va * 3 + 1], a.P[va * 3 + 2],
-            b.P[vb * 3], b.P[vb * 3 + 1], b.P[vb * 3 + 2], nd ? ", N differs" : "",
-            uvd ? ", u/v differ" : "", cov ? ", Ci beyond tolerance" : "");
+        std::snprintf(buf, sizeof buf,
+                      "%s vertex (%d,%d): P (%.9g %.9g %.9g) vs (%.9g %.9g %.9g)%s%s%s",
+                      leaf_name(a.leaves[la]).c_str(), i, j, a.P[va * 3], a.P[va * 3 + 1],
+                      a.P[va * 3 + 2], b.P[vb * 3], b.P[vb * 3 + 1], b.P[vb * 3 + 2],
+                      nd ? ", N differs" : "", uvd ? ", u/v differ" : "",
+                      cov  ? ", Ci beyond tolerance"
+                      : ov ? ", Oi beyond tolerance"
+                           : "");
         g.examples.push_back(buf);
       }
     }
   }
-  if (g.missing_grids || g.dice_rate_mismatch || g.p_over || g.n_over || g.uv_differ ||
-      g.color_over)
+  if (g.missing_grids || g.dice_rate_mismatch || g.flags_mismatch || g.p_over || g.n_over ||
+      g.uv_differ || g.color_over || g.opacity_over)
     g.status = DumpDiffStatus::kFail;
   else if (g.p_differ || g.n_differ || (g.mixed_precision && g.color_differ))
     g.status = DumpDiffStatus::kExplained;
@@ -475,6 +518,11 @@ void diff_samples(const StageData& a, const StageData& b, const DumpDiffOptions&
           cat = SampleDiffCategory::kWinner;
           ++s.winner_differ;
           fail = !explained_by_geometry;
+        } else if (uint32_t(x.key) != uint32_t(y.key)) {
+          // The same micropolygon under another id: depth ties would break differently.
+          cat = SampleDiffCategory::kWinner;
+          ++s.id_differ;
+          fail = true;
         } else {
           const float da = key_depth(x.key), db = key_depth(y.key);
           if (float_bits(da) != float_bits(db)) {

@@ -34,13 +34,14 @@ std::string dump_diff_summary(const DumpDiffResult& r, const std::string& na,
   const LeafStageDiff& l = r.leaves;
   std::snprintf(b, sizeof b,
                 "  %-8s %-10s %llu vs %llu leaves, %llu matched, %llu only in A, %llu only in "
-                "B, %llu outcome mismatches; %zu divergent regions (%llu explained, %llu "
-                "failed)\n",
+                "B, %llu outcome and %llu field mismatches; %zu divergent regions (%llu "
+                "explained, %llu failed)\n",
                 "leaves", dump_diff_status_name(l.status), (unsigned long long)l.leaves_a,
                 (unsigned long long)l.leaves_b, (unsigned long long)l.matched,
                 (unsigned long long)l.only_a, (unsigned long long)l.only_b,
-                (unsigned long long)l.outcome_mismatch, l.regions.size(),
-                (unsigned long long)l.regions_explained, (unsigned long long)l.regions_failed);
+                (unsigned long long)l.outcome_mismatch, (unsigned long long)l.field_mismatch,
+                l.regions.size(), (unsigned long long)l.regions_explained,
+                (unsigned long long)l.regions_failed);
   o += b;
   const GridStageDiff& g = r.grids;
   if (g.mixed_precision)
@@ -55,18 +56,19 @@ std::string dump_diff_summary(const DumpDiffResult& r, const std::string& na,
                   (unsigned long long)g.color_over);
   else
     std::snprintf(b, sizeof b,
-                  "  %-8s %-10s %llu grids, %llu vertices, %llu dice-rate mismatches, %llu "
-                  "missing; P differs at %llu (max %lld ulps, abs %.3g; %llu beyond), N at %llu "
-                  "(max %lld ulps; %llu beyond); u/v at %llu; Ci at %llu (max %.3g; %llu "
-                  "beyond)\n",
+                  "  %-8s %-10s %llu grids, %llu vertices, %llu dice-rate and %llu flag "
+                  "mismatches, %llu missing; P differs at %llu (max %lld ulps, abs %.3g; %llu "
+                  "beyond), N at %llu (max %lld ulps; %llu beyond); u/v at %llu; Ci at %llu (max "
+                  "%.3g; %llu beyond); Oi beyond at %llu\n",
                   "grids", dump_diff_status_name(g.status), (unsigned long long)g.grids_compared,
                   (unsigned long long)g.vertices_compared, (unsigned long long)g.dice_rate_mismatch,
-                  (unsigned long long)g.missing_grids, (unsigned long long)g.p_differ,
-                  (long long)g.max_p_ulps, g.max_p_abs, (unsigned long long)g.p_over,
-                  (unsigned long long)g.n_differ, (long long)g.max_n_ulps,
-                  (unsigned long long)g.n_over, (unsigned long long)g.uv_differ,
-                  (unsigned long long)g.color_differ, g.max_color_abs,
-                  (unsigned long long)g.color_over);
+                  (unsigned long long)g.flags_mismatch, (unsigned long long)g.missing_grids,
+                  (unsigned long long)g.p_differ, (long long)g.max_p_ulps, g.max_p_abs,
+                  (unsigned long long)g.p_over, (unsigned long long)g.n_differ,
+                  (long long)g.max_n_ulps, (unsigned long long)g.n_over,
+                  (unsigned long long)g.uv_differ, (unsigned long long)g.color_differ,
+                  g.max_color_abs, (unsigned long long)g.color_over,
+                  (unsigned long long)g.opacity_over);
   o += b;
   const SampleStageDiff& s = r.samples;
   if (!s.comparable)
@@ -74,16 +76,17 @@ std::string dump_diff_summary(const DumpDiffResult& r, const std::string& na,
                   dump_diff_status_name(s.status));
   else
     std::snprintf(b, sizeof b,
-                  "  %-8s %-10s %llu samples: coverage A-only %llu, B-only %llu; winner %llu; "
+                  "  %-8s %-10s %llu samples: coverage A-only %llu, B-only %llu; winner %llu (id "
+                  "%llu); "
                   "depth %llu (max %lld ulps; %llu beyond); colour %llu (max %.3g; %llu beyond); "
                   "%llu explained, %llu failed\n",
                   "samples", dump_diff_status_name(s.status), (unsigned long long)s.samples,
                   (unsigned long long)s.coverage_a_only, (unsigned long long)s.coverage_b_only,
-                  (unsigned long long)s.winner_differ, (unsigned long long)s.depth_differ,
-                  (long long)s.max_depth_ulps, (unsigned long long)s.depth_over,
-                  (unsigned long long)s.color_differ, s.max_color_abs,
-                  (unsigned long long)s.color_over, (unsigned long long)s.explained,
-                  (unsigned long long)s.failed);
+                  (unsigned long long)s.winner_differ, (unsigned long long)s.id_differ,
+                  (unsigned long long)s.depth_differ, (long long)s.max_depth_ulps,
+                  (unsigned long long)s.depth_over, (unsigned long long)s.color_differ,
+                  s.max_color_abs, (unsigned long long)s.color_over,
+                  (unsigned long long)s.explained, (unsigned long long)s.failed);
   o += b;
   size_t shown = 0;
   for (const LeafRegion& reg : l.regions) {
@@ -128,6 +131,7 @@ nlohmann::json dump_diff_to_json(const DumpDiffResult& r) {
                  {"only_a", l.only_a},
                  {"only_b", l.only_b},
                  {"outcome_mismatch", l.outcome_mismatch},
+                 {"field_mismatch", l.field_mismatch},
                  {"metric_differences", l.metric_differences},
                  {"regions_explained", l.regions_explained},
                  {"regions_failed", l.regions_failed},
@@ -139,6 +143,7 @@ nlohmann::json dump_diff_to_json(const DumpDiffResult& r) {
                 {"grids_compared", g.grids_compared},
                 {"missing_grids", g.missing_grids},
                 {"dice_rate_mismatch", g.dice_rate_mismatch},
+                {"flags_mismatch", g.flags_mismatch},
                 {"vertices_compared", g.vertices_compared},
                 {"P",
                  {{"differ", g.p_differ},
@@ -157,6 +162,7 @@ nlohmann::json dump_diff_to_json(const DumpDiffResult& r) {
                  {{"differ", g.color_differ},
                   {"beyond_tolerance", g.color_over},
                   {"max_abs", g.max_color_abs}}},
+                {"Oi", {{"differ", g.opacity_differ}, {"beyond_tolerance", g.opacity_over}}},
                 {"examples", g.examples}};
   const SampleStageDiff& s = r.samples;
   j["samples"] = {{"status", dump_diff_status_name(s.status)},
@@ -165,6 +171,7 @@ nlohmann::json dump_diff_to_json(const DumpDiffResult& r) {
                   {"coverage_a_only", s.coverage_a_only},
                   {"coverage_b_only", s.coverage_b_only},
                   {"winner_differ", s.winner_differ},
+                  {"id_differ", s.id_differ},
                   {"depth_differ", s.depth_differ},
                   {"depth_beyond_tolerance", s.depth_over},
                   {"max_depth_ulps", s.max_depth_ulps},

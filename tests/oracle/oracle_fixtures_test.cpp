@@ -5,9 +5,8 @@
 
 #include <string>
 
-#include "render_cli.h"
+#include "fixture_render.h"
 #include "reyes/compare/oracle.h"
-#include "reyes/cpu/cpu_renderer.h"
 
 namespace reyes {
 namespace {
@@ -15,14 +14,7 @@ namespace {
 class OracleFixture : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(OracleFixture, NoGatedMismatches) {
-  RenderCliOptions o;
-  o.resolution = "256x256";
-  o.spp = 4;
-  o.quiet = true;
-  const Scene scene = load_scene(std::string(REYES_FIXTURES_DIR) + "/" + GetParam() + ".rib", o);
-  RenderSettings s = render_settings_for(o, Backend::kCpu);
-  s.keep_stage_data = true;
-  const FrameOutput f = render_cpu(scene, s);
+  const FrameOutput f = test::render_fixture(GetParam(), "256x256", 4);
   const OracleResult r = run_oracle(f.stages);
   SCOPED_TRACE(oracle_summary(r));
   ASSERT_TRUE(r.applicable);
@@ -44,15 +36,7 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, OracleFixture,
                                            "bspline_mesh", "teapot"));
 
 TEST(OracleDouble, TeapotDoublePrecisionDump) {
-  RenderCliOptions o;
-  o.resolution = "128x128";
-  o.spp = 4;
-  o.quiet = true;
-  o.precision = "double";
-  const Scene scene = load_scene(std::string(REYES_FIXTURES_DIR) + "/teapot.rib", o);
-  RenderSettings s = render_settings_for(o, Backend::kCpu);
-  s.keep_stage_data = true;
-  const FrameOutput f = render_cpu(scene, s);
+  const FrameOutput f = test::render_fixture("teapot", "128x128", 4, 0, "double");
   const OracleResult r = run_oracle(f.stages);
   SCOPED_TRACE(oracle_summary(r));
   EXPECT_EQ(r.gated_mismatches(), 0u);

@@ -15,9 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "render_cli.h"
+#include "fixture_render.h"
 #include "reyes/compare/exit_codes.h"
-#include "reyes/cpu/cpu_renderer.h"
 #include "reyes/io/dump.h"
 #include "scratch_dir.h"
 
@@ -27,15 +26,7 @@ namespace reyes {
 namespace {
 
 StageData render_sphere(uint32_t seed = 0) {
-  RenderCliOptions o;
-  o.resolution = "32x32";
-  o.spp = 2;
-  o.quiet = true;
-  const Scene scene = load_scene(std::string(REYES_FIXTURES_DIR) + "/sphere.rib", o);
-  RenderSettings s = render_settings_for(o, Backend::kCpu);
-  s.keep_stage_data = true;
-  s.seed = seed;
-  return render_cpu(scene, s).stages;
+  return test::render_fixture("sphere", "32x32", 2, seed).stages;
 }
 
 std::string slurp(const fs::path& p) {

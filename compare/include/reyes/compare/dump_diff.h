@@ -43,6 +43,7 @@ struct LeafRegion {
 struct LeafStageDiff {
   uint64_t leaves_a = 0, leaves_b = 0, matched = 0, only_a = 0, only_b = 0;
   uint64_t outcome_mismatch = 0;    // matched key, different outcome
+  uint64_t field_mismatch = 0;      // matched key, different depth, eye splits, dice rate, forced
   uint64_t metric_differences = 0;  // matched, metric_u/metric_v bits differ (informational)
   std::vector<LeafRegion> regions;
   uint64_t regions_explained = 0, regions_failed = 0;
@@ -55,6 +56,7 @@ struct GridStageDiff {
   uint64_t grids_compared = 0;
   uint64_t missing_grids = 0;       // matched diced leaf with a grid on one side only
   uint64_t dice_rate_mismatch = 0;  // nu/nv differ
+  uint64_t flags_mismatch = 0;      // Sides 1 / flipped-normal flags differ
   uint64_t vertices_compared = 0;
   uint64_t p_differ = 0, n_differ = 0, uv_differ = 0;  // vertices with any difference
   uint64_t p_over = 0, n_over = 0;                     // beyond max_ulps (or the relative bound)
@@ -62,6 +64,7 @@ struct GridStageDiff {
   double max_p_abs = 0, max_n_abs = 0, max_p_rel = 0, max_n_rel = 0;
   uint64_t color_differ = 0, color_over = 0;
   double max_color_abs = 0;
+  uint64_t opacity_differ = 0, opacity_over = 0;  // Oi, with the colour tolerance
   std::vector<std::string> examples;
   DumpDiffStatus status = DumpDiffStatus::kEqual;
 };
@@ -70,7 +73,7 @@ enum class SampleDiffCategory : uint8_t {
   kEqual = 0,
   kColor = 1,     // same winner and depth, colour differs
   kDepth = 2,     // same winner, depth differs
-  kWinner = 3,    // both covered, different winners
+  kWinner = 3,    // both covered, different winners (or the same one under another id)
   kCoverage = 4,  // covered on one side only
 };
 
@@ -78,6 +81,7 @@ struct SampleStageDiff {
   bool comparable = true;
   uint64_t samples = 0;
   uint64_t coverage_a_only = 0, coverage_b_only = 0, winner_differ = 0;
+  uint64_t id_differ = 0;  // same winner, but the key's micropolygon id differs
   uint64_t depth_differ = 0, depth_over = 0, color_differ = 0, color_over = 0;
   int64_t max_depth_ulps = 0;
   double max_color_abs = 0;
