@@ -148,7 +148,10 @@ const char* oracle_category_name(OracleCategory c) {
 
 uint64_t OracleResult::gated(OracleCategory c) const {
   const int i = int(c);
-  if (c == OracleCategory::kAgree || c == OracleCategory::kDepthTie) return 0;
+  if (c == OracleCategory::kAgree) return 0;
+  // A tie is gated unless explained: in the edge band (Embree's float arithmetic decided a
+  // sample on an edge) or where both micropolygons own the sample and the smaller key won.
+  if (c == OracleCategory::kDepthTie) return ties_unexplained + rule_violations[size_t(i)];
   return count[size_t(i)] - edge_band[size_t(i)] + rule_violations[size_t(i)];
 }
 
@@ -197,6 +200,14 @@ struct Classifier {
   bool mp_owns(uint32_t grid, uint32_t mp, int64_t sx, int64_t sy) const {
     uint64_t k;
     return exact_key(grid, mp, 0, sx, sy, k) || exact_key(grid, mp, 1, sx, sy, k);
+  }
+
+  // Does micropolygon (grid, mp) own the sample with exactly this key (its depth there and its
+  // id)? A winner whose key is another micropolygon's holds a colour that is not the visible one.
+  bool mp_has_key(uint32_t grid, uint32_t mp, int64_t sx, int64_t sy, uint64_t key) const {
+    uint64_t k;
+    return (exact_key(grid, mp, 0, sx, sy, k) && k == key) ||
+           (exact_key(grid, mp, 1, sx, sy, k) && k == key);
   }
 
   // Nearest edge of an involved triangle; both triangles of the rasterizer's micropolygon.
@@ -317,7 +328,7 @@ OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
 
   struct Local {
     std::array<uint64_t, kOracleCategoryCount> count{}, band{}, viol{};
-    uint64_t illegal = 0;
+    uint64_t illegal = 0, ties_overlap = 0, ties_unexplained = 0;
     double max_agree = 0;
     std::vector<OracleExample> examples;
   };
@@ -380,22 +391,24 @@ OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
                                                    : OracleCategory::kWrongWinner;
                 if (cat == OracleCategory::kAgree) L.max_agree = std::max(L.max_agree, rel);
               }
-              // Every rasterizer winner must own its sample under the exact fill rule.
-              bool illegal = false;
+              // Every rasterizer winner must own its sample under the exact fill rule, with
+              // the key the sample holds.
+              bool illegal = false, owns = false;
               if (r_hit) {
-                if (smp.grid >= d.grids.size() ||
-                    smp.mp >= uint32_t(d.grids[smp.grid].nu) * d.grids[smp.grid].nv) {
-                  illegal = true;
+                if (smp.grid < d.grids.size() &&
+                    smp.mp < uint32_t(d.grids[smp.grid].nu) * d.grids[smp.grid].nv) {
+                  owns = cl.mp_owns(smp.grid, smp.mp, sx, sy);
+                  illegal = !owns || !cl.mp_has_key(smp.grid, smp.mp, sx, sy, smp.key);
                 } else {
-                  illegal = !cl.mp_owns(smp.grid, smp.mp, sx, sy);
+                  illegal = true;
                 }
               }
               if (illegal) {
                 ++L.illegal;
                 if (cat == OracleCategory::kAgree || cat == OracleCategory::kDepthTie)
-                  cat = OracleCategory::kOverCoverage;
+                  cat = owns ? OracleCategory::kWrongWinner : OracleCategory::kOverCoverage;
               }
-              bool in_band = false, violation = illegal;
+              bool in_band = false, violation = illegal, unexplained_tie = false;
               double dist = 1e300;
               if (cat != OracleCategory::kAgree) {
                 const bool r_ok = r_hit && smp.grid < d.grids.size() &&
@@ -410,15 +423,31 @@ OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
                   if (cl.exact_key(et.grid, et.mp, et.tri, sx, sy, k2) && k2 < smp.key)
                     violation = true;
                 }
+                if (cat == OracleCategory::kDepthTie && !in_band && !violation) {
+                  // Away from every edge a tie needs a reason: Embree's triangle owns the sample
+                  // too (coincident, intersecting or folded surfaces) and the rasterizer kept
+                  // the smaller key of the two. Else it hides an error.
+                  uint64_t k2;
+                  const bool both_own = cl.exact_key(et.grid, et.mp, et.tri, sx, sy, k2);
+                  if (both_own && k2 < smp.key) {
+                    violation = true;
+                  } else if (both_own) {
+                    ++L.ties_overlap;
+                  } else {
+                    ++L.ties_unexplained;
+                    unexplained_tie = true;
+                  }
+                }
               }
               L.count[size_t(cat)]++;
               if (in_band) L.band[size_t(cat)]++;
-              if (in_band && violation) L.viol[size_t(cat)]++;
+              if (violation && (in_band || cat == OracleCategory::kDepthTie)) L.viol[size_t(cat)]++;
               // An illegal winner outside the band is already gated as a mismatch.
               if (opt.keep_sample_categories)
                 res.sample_flags[si] =
                     uint8_t(uint8_t(cat) | (in_band ? kOracleEdgeBand : 0) |
-                            (violation ? kOracleRuleViolation : 0) | (r_hit ? kCoveredFlag : 0));
+                            (violation || unexplained_tie ? kOracleRuleViolation : 0) |
+                            (r_hit ? kCoveredFlag : 0));
               if (cat != OracleCategory::kAgree) {
                 size_t have = 0;
                 for (const OracleExample& ex : L.examples) have += ex.category == cat;
@@ -454,6 +483,8 @@ OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
       res.rule_violations[size_t(c)] += L.viol[size_t(c)];
     }
     res.illegal_winners += L.illegal;
+    res.ties_overlap += L.ties_overlap;
+    res.ties_unexplained += L.ties_unexplained;
     res.max_depth_error_agree = std::max(res.max_depth_error_agree, L.max_agree);
     res.examples.insert(res.examples.end(), L.examples.begin(), L.examples.end());
   }
@@ -519,7 +550,7 @@ std::vector<int> pixel_codes(const OracleResult& r, std::vector<int>* mismatches
       if (cat == 0)
         code = (f & kCoveredFlag) ? 7 : 0;
       else if (cat == 5)
-        code = 5;
+        code = (f & kOracleRuleViolation) ? 3 : 5;  // a gated tie shows as a wrong winner
       else if ((f & kOracleEdgeBand) && !(f & kOracleRuleViolation))
         code = 6;
       else
@@ -572,7 +603,8 @@ std::vector<unsigned char> oracle_category_rgb(const OracleResult& r) {
 
 std::string oracle_legend() {
   return "black = empty (agree), dark grey = covered (agree), red = hole, blue = "
-         "over-coverage, magenta = wrong winner, yellow = depth mismatch, green = depth tie "
+         "over-coverage, magenta = wrong winner (or an unexplained depth tie), yellow = depth "
+         "mismatch, green = depth tie explained by the edge band or by overlapping surfaces "
          "(not gated), cyan = edge band consistent with the fill rule (not gated)";
 }
 

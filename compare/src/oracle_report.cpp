@@ -33,6 +33,9 @@ nlohmann::json oracle_to_json(const OracleResult& r) {
   }
   j["categories"] = cats;
   j["illegal_winners"] = r.illegal_winners;
+  j["depth_ties"] = {{"explained_by_overlap", r.ties_overlap},
+                     {"unexplained", r.ties_unexplained},
+                     {"in_edge_band", r.edge_band[size_t(OracleCategory::kDepthTie)]}};
   j["gated_mismatches"] = r.gated_mismatches();
   j["max_relative_depth_error_agree"] = r.max_depth_error_agree;
   j["time_ms"] = {{"build", r.build_ms}, {"trace", r.trace_ms}, {"total", r.total_ms}};
@@ -84,8 +87,15 @@ std::string oracle_summary(const OracleResult& r) {
     out += line;
   }
   std::snprintf(line, sizeof line,
-                "  illegal winners (fill rule): %llu; max relative depth error (agree): %.3g\n",
+                "  illegal winners (fill rule, key): %llu; max relative depth error (agree): "
+                "%.3g\n",
                 (unsigned long long)r.illegal_winners, r.max_depth_error_agree);
+  out += line;
+  std::snprintf(line, sizeof line,
+                "  depth ties: %llu in the edge band, %llu where both surfaces own the sample, "
+                "%llu unexplained (gated)\n",
+                (unsigned long long)r.edge_band[size_t(OracleCategory::kDepthTie)],
+                (unsigned long long)r.ties_overlap, (unsigned long long)r.ties_unexplained);
   out += line;
   std::snprintf(line, sizeof line, "  time: build %.0f ms, trace %.0f ms, total %.0f ms\n",
                 r.build_ms, r.trace_ms, r.total_ms);

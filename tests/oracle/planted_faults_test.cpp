@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <string>
 
-#include "render_cli.h"
+#include "fixture_render.h"
 #include "reyes/compare/dump_diff.h"
 #include "reyes/compare/oracle.h"
 #include "reyes/core/dice.h"
@@ -15,22 +15,21 @@
 #include "reyes/cpu/cpu_renderer.h"
 #include "reyes/io/dump.h"
 #include "scratch_dir.h"
+#include "test_scenes.h"
 
 namespace reyes {
 namespace {
 
-FrameOutput render_fixture(const std::string& name, const std::string& res, int spp) {
-  RenderCliOptions o;
-  o.resolution = res;
-  o.spp = spp;
-  o.quiet = true;
-  const Scene scene = load_scene(std::string(REYES_FIXTURES_DIR) + "/" + name + ".rib", o);
-  RenderSettings s = render_settings_for(o, Backend::kCpu);
-  s.keep_stage_data = true;
-  return render_cpu(scene, s);
-}
+using test::render_fixture;
 
-enum class Fault { kNone, kBothSidesOwnEdges, kReversedDepth };
+enum class Fault {
+  kNone,
+  kBothSidesOwnEdges,
+  kReversedDepth,
+  // Visibility right, the colour pass's compare reversed: the key stays the nearest, the
+  // winner (and its colour) is the farthest micropolygon covering the sample.
+  kReversedColourPass,
+};
 
 // A test-local copy of the Sample stage's visibility pass over a dump's grids (float, bbox
 // rasterizer), with an optional planted fault.
@@ -45,6 +44,7 @@ void resample(StageData& d, Fault fault) {
     s.grid = s.mp = ~0u;
   }
   std::vector<char> has(d.samples.size(), 0);
+  std::vector<uint64_t> farthest(d.samples.size(), 0);
   for (uint32_t g = 0; g < d.grids.size(); ++g) {
     const GridHeader& h = d.grids[g];
     const LeafRecord& leaf = d.leaves[h.leaf_index];
@@ -88,6 +88,16 @@ void resample(StageData& d, Fault fault) {
                 const uint64_t key = visibility_key(z, id);
                 const size_t si = size_t((py * info.width + px) * spp + s);
                 SampleDumpRecord& r = d.samples[si];
+                if (fault == Fault::kReversedColourPass) {
+                  if (!has[si] || key > farthest[si]) {
+                    farthest[si] = key;
+                    r.grid = g;
+                    r.mp = mp;
+                  }
+                  r.key = has[si] ? std::min(r.key, key) : key;
+                  has[si] = 1;
+                  continue;
+                }
                 const bool better =
                     !has[si] || (fault == Fault::kReversedDepth ? key > r.key : key < r.key);
                 if (!better) continue;
@@ -102,17 +112,22 @@ void resample(StageData& d, Fault fault) {
   // Reversed depth keeps the largest key; store it as the winner's key as a renderer would.
 }
 
+// Samples whose key or winner differ between two sample buffers of the same frame.
+size_t differing_samples(const StageData& a, const StageData& b) {
+  size_t n = 0;
+  for (size_t i = 0; i < a.samples.size(); ++i)
+    n += a.samples[i].key != b.samples[i].key || a.samples[i].grid != b.samples[i].grid ||
+         a.samples[i].mp != b.samples[i].mp;
+  return n;
+}
+
 // The test-local sampler reproduces the product's visibility exactly, so a fault planted in
 // it is a fault of the sampler, not of the copy.
 TEST(PlantedFaults, TestSamplerMatchesTheRenderer) {
   FrameOutput f = render_fixture("shared_edge", "128x128", 4);
   StageData copy = f.stages;
   resample(copy, Fault::kNone);
-  size_t differ = 0;
-  for (size_t i = 0; i < copy.samples.size(); ++i)
-    differ += copy.samples[i].key != f.stages.samples[i].key ||
-              copy.samples[i].grid != f.stages.samples[i].grid;
-  EXPECT_EQ(differ, 0u);
+  EXPECT_EQ(differing_samples(copy, f.stages), 0u);
   EXPECT_EQ(run_oracle(copy).gated_mismatches(), 0u);
 }
 
@@ -173,6 +188,71 @@ TEST(PlantedFaults, ReversedDepthIsWrongWinner) {
   EXPECT_EQ(r.gated(OracleCategory::kHole), 0u);
   EXPECT_EQ(r.gated(OracleCategory::kOverCoverage), 0u);
   EXPECT_EQ(r.illegal_winners, 0u);
+}
+
+// (g) The colour pass's depth compare reversed: every sample keeps the nearest key but names
+// the farthest micropolygon as its winner. Before the oracle checked winners' keys this passed
+// as tens of thousands of ungated depth ties; now each is a winner whose key is not its own.
+TEST(PlantedFaults, ReversedColourPassIsWrongWinner) {
+  FrameOutput f = render_fixture("teapot", "128x128", 4);
+  StageData bad = f.stages;
+  resample(bad, Fault::kReversedColourPass);
+  const size_t moved = differing_samples(bad, f.stages);
+  ASSERT_GT(moved, 1000u);
+  const OracleResult r = run_oracle(bad);
+  SCOPED_TRACE(oracle_summary(r));
+  EXPECT_EQ(r.illegal_winners, moved);
+  EXPECT_GE(r.gated(OracleCategory::kWrongWinner), moved - moved / 100);
+  // None of them hides as a tie.
+  EXPECT_LE(r.count[size_t(OracleCategory::kDepthTie)],
+            run_oracle(f.stages).count[size_t(OracleCategory::kDepthTie)]);
+  EXPECT_FALSE(r.pass());
+}
+
+// (h) Two coincident squares (same depth) overlap; a tie-break reversed keeps the larger key.
+// Each winner owns its sample with its own key, so only the tie rule can see it: where Embree
+// hits the other square, which owns the sample too with the smaller key, the tie is gated.
+TEST(PlantedFaults, ReversedTieBreakOnCoincidentSurfacesIsGated) {
+  const int W = 48, H = 32;
+  Scene scene = test::orthographic_raster_scene(W, H, 2);
+  Primitive a, b;
+  a.material = b.material = 1;
+  a.patch = test::flat_patch(4.3, 3.1, 30.2, 27.7, 5.0);
+  b.patch = test::flat_patch(15.6, 6.2, 44.9, 30.4, 5.0);
+  scene.primitives = {a, b};
+  RenderSettings s;
+  s.keep_stage_data = true;
+  const FrameOutput f = render_cpu(scene, s);
+  const OracleResult clean = run_oracle(f.stages);
+  ASSERT_EQ(clean.gated_mismatches(), 0u) << oracle_summary(clean);
+  EXPECT_EQ(clean.ties_unexplained, 0u);
+  StageData bad = f.stages;
+  resample(bad, Fault::kReversedDepth);
+  const OracleResult r = run_oracle(bad);
+  SCOPED_TRACE(oracle_summary(r));
+  EXPECT_EQ(r.illegal_winners, 0u);
+  EXPECT_GT(r.gated(OracleCategory::kDepthTie), 50u);
+  EXPECT_FALSE(r.pass());
+}
+
+// (i) A sample's depth moved by 1% under the same winner: a depth mismatch, gated, and a key
+// that is not the winner's own.
+TEST(PlantedFaults, MovedDepthIsDepthMismatch) {
+  FrameOutput f = render_fixture("sphere", "64x64", 4);
+  StageData bad = f.stages;
+  size_t moved = 0;
+  for (size_t i = 0; i < bad.samples.size(); i += 97) {
+    SampleDumpRecord& smp = bad.samples[i];
+    if (smp.key == kEmptyKey) continue;
+    smp.key = visibility_key(key_depth(smp.key) * 1.01f, uint32_t(smp.key));
+    ++moved;
+  }
+  ASSERT_GT(moved, 10u);
+  const OracleResult r = run_oracle(bad);
+  SCOPED_TRACE(oracle_summary(r));
+  EXPECT_EQ(r.gated(OracleCategory::kDepthMismatch), moved);
+  EXPECT_EQ(r.illegal_winners, moved);
+  EXPECT_FALSE(r.pass());
 }
 
 // Removes leaf `li` (and its grid) from a copy, as if a split child were lost.
@@ -256,7 +336,7 @@ TEST(PlantedFaults, VertexMovedByUlpsIsReportedInTheGridStage) {
   EXPECT_EQ(r.exit_status(), 2);
 }
 
-// (f) A wrong dice rate: the grids stage reports a nu/nv mismatch for that leaf.
+// (f) A wrong dice rate: the leaves and grids stages report a nu/nv mismatch for that leaf.
 TEST(PlantedFaults, WrongDiceRateIsAGridStageMismatch) {
   FrameOutput f = render_fixture("teapot", "128x128", 4);
   StageData bad = f.stages;
@@ -283,7 +363,10 @@ TEST(PlantedFaults, WrongDiceRateIsAGridStageMismatch) {
   bad.leaves[h.leaf_index].nu = h.nu;
   const DumpDiffResult r = diff_dumps(f.stages, bad);
   SCOPED_TRACE(dump_diff_summary(r));
-  EXPECT_EQ(r.leaves.status, DumpDiffStatus::kEqual);
+  // Both stages see it: the leaf records its dice rate, the grid has it.
+  EXPECT_EQ(r.leaves.field_mismatch, 1u);
+  EXPECT_EQ(r.leaves.outcome_mismatch, 0u);
+  EXPECT_TRUE(r.leaves.regions.empty());
   EXPECT_EQ(r.grids.dice_rate_mismatch, 1u);
   EXPECT_EQ(r.grids.status, DumpDiffStatus::kFail);
   EXPECT_EQ(r.exit_status(), 2);

@@ -33,7 +33,8 @@ enum class OracleCategory : uint8_t {
   kOverCoverage = 2,   // rasterizer hit, Embree miss
   kWrongWinner = 3,    // both hit, different micropolygons, depths differ beyond tolerance
   kDepthMismatch = 4,  // same micropolygon, depth differs beyond tolerance
-  kDepthTie = 5,       // different micropolygons at depths equal within tolerance (not gated)
+  kDepthTie = 5,       // different micropolygons at depths equal within tolerance (gated
+                       // unless explained: edge band, or both own the sample)
 };
 constexpr int kOracleCategoryCount = 6;
 const char* oracle_category_name(OracleCategory c);
@@ -74,16 +75,20 @@ struct OracleResult {
   int motion_keys = 1;
   // Per category: all samples, those in the edge band, and edge-band fill-rule violations.
   std::array<uint64_t, kOracleCategoryCount> count{}, edge_band{}, rule_violations{};
-  // Samples whose rasterizer winner does not cover them under the exact fill rule (checked
-  // for every covered sample, whatever Embree says).
+  // Samples whose rasterizer winner does not cover them under the exact fill rule, or whose key
+  // is not the winner's own key there (checked for every covered sample, whatever Embree says).
   uint64_t illegal_winners = 0;
+  // Depth ties outside the edge band: explained where both micropolygons own the sample and
+  // the smaller key won (coincident, intersecting or folded surfaces); unexplained (gated)
+  // where Embree's triangle does not own it.
+  uint64_t ties_overlap = 0, ties_unexplained = 0;
   double max_depth_error_agree = 0;  // largest relative depth difference among agreements
   double build_ms = 0, trace_ms = 0, total_ms = 0;
   std::vector<uint8_t> sample_flags;  // per sample: category | OracleSampleFlags
   std::vector<OracleExample> examples;
 
   // Mismatches that fail the check: everything outside the edge band plus fill-rule
-  // violations inside it (depth ties are not gated).
+  // violations inside it; depth ties only when unexplained (see ties_unexplained).
   uint64_t gated_mismatches() const;
   uint64_t gated(OracleCategory c) const;
   bool pass() const { return applicable && gated_mismatches() == 0; }
