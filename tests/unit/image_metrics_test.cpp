@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -356,18 +357,26 @@ TEST(DiffCommand, WritesDifferenceHeatmapAndJson) {
   EXPECT_EQ(j["test_image"], f);
 }
 
+// 16x16 pixels of 32 normal samples (mean, sd 0.05) as moment channels; `biased_channel`
+// (0..2, or -1 for none) gets 0.1 added to every sample.
+Image moment_image(double mean, unsigned seed, int biased_channel = -1) {
+  Image im(16, 16, {"R", "G", "B", "A"});
+  reyes::add_moment_channels(im);
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> n(float(mean), 0.05f);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x)
+      for (int s = 0; s < 32; ++s) {
+        float v[3] = {n(rng), n(rng), n(rng)};
+        if (biased_channel >= 0) v[biased_channel] += 0.1f;
+        reyes::add_sample_moments(im, x, y, v[0], v[1], v[2]);
+      }
+  return im;
+}
+
 TEST(DiffCommand, WelchMode) {
   const reyes::test::ScratchDir dir;
-  auto moments = [](double mean, unsigned seed) {
-    Image im(16, 16, {"R", "G", "B", "A"});
-    reyes::add_moment_channels(im);
-    std::mt19937 rng(seed);
-    std::normal_distribution<float> n(float(mean), 0.05f);
-    for (int y = 0; y < 16; ++y)
-      for (int x = 0; x < 16; ++x)
-        for (int s = 0; s < 32; ++s) reyes::add_sample_moments(im, x, y, n(rng), n(rng), n(rng));
-    return im;
-  };
+  auto moments = [](double mean, unsigned seed) { return moment_image(mean, seed); };
   std::string a = write_image(dir, "m_a.exr", moments(0.5, 1));
   std::string b = write_image(dir, "m_b.exr", moments(0.5, 2));
   Image planted = moments(0.5, 3);
@@ -381,4 +390,60 @@ TEST(DiffCommand, WelchMode) {
   EXPECT_EQ(run_diff({a, b, "--welch", "--quiet"}), 0);
   EXPECT_EQ(run_diff({c, b, "--welch", "--quiet"}), 2);
   EXPECT_EQ(run_diff({plain, b, "--welch", "--quiet"}), 3);
+}
+
+// Every channel `reyes diff` says it compares can fail on its own: an image differing from the
+// reference in exactly one value of one channel (R, G, B, A; Z with --z) fails; a non-finite
+// value in the test image fails; a missing channel or another size is not comparable; a
+// truncated file is bad input.
+TEST(DiffCommand, EachComparedChannelAndConditionCanFail) {
+  const reyes::test::ScratchDir dir;
+  const Image ref = flat(6, 5, 0.5f, {"R", "G", "B", "A", "Z"});
+  const std::string r = write_image(dir, "ref.exr", ref);
+  EXPECT_EQ(run_diff({r, r, "--quiet", "--z"}), 0);
+  for (int c = 0; c < 5; ++c) {
+    Image t = ref;
+    t.at(4, 2, c) += 0.01f;
+    const std::string p = write_image(dir, "t_" + ref.channels[size_t(c)] + ".exr", t);
+    if (ref.channels[size_t(c)] == "Z") {
+      EXPECT_EQ(run_diff({p, r, "--quiet"}), 0) << "Z is compared only with --z";
+      EXPECT_EQ(run_diff({p, r, "--quiet", "--z"}), 2) << "Z";
+    } else {
+      EXPECT_EQ(run_diff({p, r, "--quiet"}), 2) << ref.channels[size_t(c)];
+    }
+  }
+  for (float bad : {NAN, INFINITY}) {
+    Image t = ref;
+    t.at(1, 1, 2) = bad;
+    EXPECT_EQ(run_diff({write_image(dir, "t_nonfinite.exr", t), r, "--quiet"}), 2) << bad;
+    // A non-finite reference where the test is finite fails too.
+    EXPECT_EQ(run_diff({r, write_image(dir, "r_nonfinite.exr", t), "--quiet"}), 2) << bad;
+  }
+  EXPECT_EQ(run_diff({write_image(dir, "no_a.exr", flat(6, 5, 0.5f, {"R", "G", "B", "Z"})), r,
+                      "--quiet"}),
+            3);
+  EXPECT_EQ(run_diff({write_image(dir, "no_z.exr", flat(6, 5, 0.5f)), r, "--quiet", "--z"}), 3);
+  EXPECT_EQ(
+      run_diff({write_image(dir, "taller.exr", flat(6, 6, 0.5f, ref.channels)), r, "--quiet"}), 3);
+  std::ifstream in(r, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream(dir.file("cut.exr"), std::ios::binary)
+      .write(bytes.data(), std::streamsize(bytes.size() / 2));
+  EXPECT_EQ(run_diff({dir.file("cut.exr"), r, "--quiet"}), kExitBadInput);
+}
+
+// The Welch mode reads every moment channel: a bias in one channel's moments alone fails.
+TEST(DiffCommand, WelchSeesEachMomentChannel) {
+  const reyes::test::ScratchDir dir;
+  auto moments = [](unsigned seed, int biased_channel) {
+    return moment_image(0.5, seed, biased_channel);
+  };
+  const std::string base = write_image(dir, "base.exr", moments(1, -1));
+  EXPECT_EQ(run_diff({write_image(dir, "same.exr", moments(2, -1)), base, "--welch", "--quiet"}),
+            0);
+  for (int c = 0; c < 3; ++c)
+    EXPECT_EQ(run_diff({write_image(dir, "biased" + std::to_string(c) + ".exr", moments(3, c)),
+                        base, "--welch", "--quiet"}),
+              2)
+        << "channel " << c;
 }
