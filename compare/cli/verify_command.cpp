@@ -1,11 +1,15 @@
 // `reyes verify SCENE.rib`: every check on one scene, with report.json and report.html.
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "render_cli.h"
 #include "reyes/backend/render.h"
 #include "reyes/compare/commands.h"
+#include "reyes/compare/exit_codes.h"
 #include "reyes/compare/verify.h"
 #include "reyes/scene/rib_parser.h"
 
@@ -14,8 +18,8 @@ namespace reyes {
 namespace {
 
 struct VerifyArgs {
-  std::string scene, report = "out/verify", ref_dir;
-  bool no_drift = false, no_physical = false;
+  std::string scene, report = "out/verify", ref_dir, expect;
+  bool no_drift = false, no_physical = false, write_reference = false;
   int tessellation = 32;
   RenderCliOptions render;
 };
@@ -32,6 +36,26 @@ std::string overrides_text(const RenderCliOptions& o) {
   return s.empty() ? s : s.substr(1);
 }
 
+// The name a reference made at these overrides carries: "" without any, else e.g.
+// "256x256_spp4" (resolution, spp, shading rate, precision, rasterizer, sampler, seed).
+std::string reference_tag(const RenderCliOptions& o) {
+  std::vector<std::string> parts;
+  if (!o.resolution.empty()) parts.push_back(o.resolution);
+  if (o.spp) parts.push_back("spp" + std::to_string(o.spp));
+  if (o.shading_rate > 0) {
+    char b[32];
+    std::snprintf(b, sizeof b, "sr%g", double(o.shading_rate));
+    parts.push_back(b);
+  }
+  if (o.precision != "float") parts.push_back(o.precision);
+  if (o.raster != "bbox") parts.push_back(o.raster);
+  if (o.sampler != "random") parts.push_back(o.sampler);
+  if (o.seed) parts.push_back("seed" + std::to_string(o.seed));
+  std::string tag;
+  for (const std::string& p : parts) tag += (tag.empty() ? "" : "_") + p;
+  return tag;
+}
+
 int run_verify_command(const VerifyArgs& a) {
   Scene scene;
   if (int rc = load_scene_or_report(a.scene, a.render, "verify", scene)) return rc;
@@ -43,8 +67,19 @@ int run_verify_command(const VerifyArgs& a) {
   opt.physical = !a.no_physical;
   opt.tessellation = a.tessellation;
   opt.overrides = overrides_text(a.render);
+  opt.expect_path = a.expect;
+  opt.reference_tag = reference_tag(a.render);
+  opt.write_reference = a.write_reference;
+  opt.regenerate_command = "reyes verify " + a.scene + (opt.overrides.empty() ? "" : " ") +
+                           opt.overrides + " --backend cpu --write-reference" +
+                           (a.ref_dir.empty() ? "" : " --ref-dir " + a.ref_dir);
   opt.quiet = a.render.quiet;
   Report rep;
+  if (a.write_reference && a.render.backend == "gpu") {
+    std::cerr << "reyes verify: --write-reference: references are CPU renders (the ground "
+                 "truth); use --backend cpu or both\n";
+    return kExitUsage;
+  }
   try {
     opt.renders.clear();
     for (Backend b : backends_of(a.render.backend)) {
@@ -74,13 +109,23 @@ Command add_verify_command(CLI::App& parent) {
   auto a = std::make_shared<VerifyArgs>();
   CLI::App* app = parent.add_subcommand(
       "verify",
-      "Render a scene with dumps and run every check: the Embree oracle per backend, dump-diff\n"
-      "between backends, image metrics against <scene dir>/ref/<stem>.exr, float-vs-double\n"
-      "drift. Writes DIR/report.json and DIR/report.html. Exit status: the worst verdict\n"
-      "(0 pass, 1 warn, 2 fail), or an error code of the table in 'reyes --help'.");
+      "Render a scene with dumps and run every check: the Embree oracle per backend, the\n"
+      "scene's expectations (<stem>.expect.json), dump-diff between backends, image metrics\n"
+      "against the reference made at the same settings (<scene dir>/ref/<stem>[@tag].exr),\n"
+      "float-vs-double drift. Writes DIR/report.json and DIR/report.html. Exit status: the\n"
+      "worst verdict (0 pass, 1 warn, 2 fail), or an error code of the table in 'reyes --help'.");
   app->add_option("scene", a->scene, "RIB file")->required();
   app->add_option("--report", a->report, "Report directory")->capture_default_str();
-  app->add_option("--ref-dir", a->ref_dir, "Reference images (default: <scene dir>/ref)");
+  app->add_option("--ref-dir", a->ref_dir,
+                  "Reference images (default: <scene dir>/ref). The reference of a render is "
+                  "<stem>.exr without overrides, <stem>@<tag>.exr with them (tag: e.g. "
+                  "256x256_spp4), each with a .json of thresholds and settings");
+  app->add_flag("--write-reference", a->write_reference,
+                "Write the CPU render as the reference for these settings (only that file and "
+                "its .json; references at other settings are kept), then compare as usual");
+  app->add_option("--expect", a->expect,
+                  "The scene's expectations (default: <scene dir>/<stem>.expect.json; see "
+                  "docs/verification.md)");
   app->add_flag("--no-drift", a->no_drift, "Skip the float-vs-double drift render");
   app->add_flag("--no-physical", a->no_physical, "Skip the tessellated-surface check");
   app->add_option("--tessellation", a->tessellation, "Quads per patch side for the physical check")

@@ -9,6 +9,7 @@
 #include <map>
 
 #include "reyes/compare/dump_diff.h"
+#include "reyes/compare/expectations.h"
 #include "reyes/compare/heatmap.h"
 #include "reyes/compare/image_metrics.h"
 #include "reyes/compare/oracle.h"
@@ -255,31 +256,72 @@ ReportCheck dump_diff_check(const VerifyRun& run) {
   return c;
 }
 
+// The settings a render was made with, as a reference's JSON records them: whatever changes
+// the image (the scene's options after the overrides, and the render switches).
+nlohmann::json effective_settings(const Scene& scene, const RenderSettings& s) {
+  const RenderOptions& o = scene.options;
+  return {{"resolution", {o.xres, o.yres}},
+          {"pixel_samples", {o.pixel_samples_x, o.pixel_samples_y}},
+          {"shading_rate", o.shading_rate},
+          {"precision", precision_name(s.precision)},
+          {"raster", rasterizer_name(s.rasterizer)},
+          {"sampler", time_lens_name(s.time_lens)},
+          {"seed", s.seed}};
+}
+
+// Writes the reference of these settings (the CPU render) and its JSON, keeping the thresholds
+// of an existing JSON.
+void write_reference(const VerifyRun& run, const FrameOutput& f, const fs::path& ref_exr,
+                     const fs::path& ref_json) {
+  nlohmann::json j = nlohmann::json::object();
+  if (fs::exists(ref_json)) {
+    std::ifstream in(ref_json);
+    in >> j;
+  }
+  if (!j.contains("thresholds")) {
+    const DiffThresholds t = reference_thresholds(fs::path(), nullptr);
+    j["thresholds"] = {{"fail", t.fail},
+                       {"fail_percent", t.fail_percent},
+                       {"warn", t.warn},
+                       {"warn_percent", t.warn_percent}};
+  }
+  j["image"] = ref_exr.filename().string();
+  j["scene"] = fs::path(run.opt.scene_path).filename().string();
+  j["render"] = effective_settings(run.scene, run.settings.at("cpu"));
+  j["regenerate"] = run.opt.regenerate_command;
+  fs::create_directories(ref_exr.parent_path());
+  write_exr(ref_exr.string(), f.image);
+  std::ofstream out(ref_json);
+  out << j.dump(2) << "\n";
+  if (!out) throw std::runtime_error(ref_json.string() + ": cannot write");
+}
+
 ReportCheck image_check(const VerifyRun& run, const std::string& b, const FrameOutput& f,
                         const fs::path& ref_exr, const fs::path& ref_json) {
   ReportCheck c;
   c.name = "image vs reference (" + b + ")";
   c.kind = "image";
   c.commands.push_back("reyes diff " + (run.dir / (b + ".exr")).string() + " " + ref_exr.string());
-  c.commands.push_back("regenerate the reference: reyes render " + run.opt.scene_path +
-                       run.overrides + " -o " + ref_exr.string());
+  // Remaking it writes this file only: references at other settings have other names.
+  c.commands.push_back("regenerate the reference: " + run.opt.regenerate_command);
   if (!fs::exists(ref_exr)) {
     c.verdict = Verdict::kSkip;
-    c.summary = "no reference image " + ref_exr.string();
+    c.summary = "no reference image " + ref_exr.string() +
+                " for these settings (make one: " + run.opt.regenerate_command + ")";
     return c;
   }
   try {
     nlohmann::json raw;
     const DiffThresholds t = reference_thresholds(ref_json, &raw);
-    const Image ref = read_exr(ref_exr.string());
-    if (ref.width != f.image.width || ref.height != f.image.height) {
-      c.verdict = Verdict::kSkip;
-      c.summary = "reference is " + std::to_string(ref.width) + "x" + std::to_string(ref.height) +
-                  ", this render " + std::to_string(f.image.width) + "x" +
-                  std::to_string(f.image.height) + ": render with the reference's settings" +
-                  (raw.contains("render") ? " (" + raw["render"].dump() + ")" : "");
+    const nlohmann::json now = effective_settings(run.scene, run.settings.at(b));
+    if (!raw.contains("render") || raw["render"] != now) {
+      c.verdict = Verdict::kFail;
+      c.summary = "reference " + ref_exr.string() + " was made with other settings (" +
+                  (raw.contains("render") ? raw["render"].dump() : std::string("none recorded")) +
+                  ") than this render (" + now.dump() + ")";
       return c;
     }
+    const Image ref = read_exr(ref_exr.string());
     const DiffResult d = compare(f.image, ref, t);
     c.verdict = from_diff(d.verdict);
     c.summary = std::string("reyes diff verdict ") + verdict_name(d.verdict) +
@@ -293,6 +335,44 @@ ReportCheck image_check(const VerifyRun& run, const std::string& b, const FrameO
   } catch (const std::exception& e) {
     c.verdict = Verdict::kFail;
     c.summary = std::string("cannot compare: ") + e.what();
+  }
+  return c;
+}
+
+// The scene's own expectations (<stem>.expect.json), on the image of backend `b`.
+ReportCheck expectations_check(const std::string& b, const FrameOutput& f, const fs::path& path) {
+  ReportCheck c;
+  c.name = "expectations (" + b + ")";
+  c.kind = "expectations";
+  if (!fs::exists(path)) {
+    c.verdict = Verdict::kSkip;
+    c.summary = "no expectations file " + path.string();
+    return c;
+  }
+  try {
+    std::ifstream in(path);
+    nlohmann::json spec;
+    in >> spec;
+    const std::vector<ExpectationResult> results = check_expectations(spec, f.image, path.string());
+    size_t failed = 0, not_applicable = 0;
+    for (const ExpectationResult& r : results) {
+      failed += !r.passed;
+      not_applicable += !r.applicable;
+      c.metrics.push_back({r.name, std::string(r.passed ? "pass: " : "FAIL: ") + r.detail});
+      if (!r.passed)
+        c.details += r.name + ": " + r.detail + (r.why.empty() ? "" : " (" + r.why + ")") + "\n";
+    }
+    c.verdict = failed ? Verdict::kFail : Verdict::kPass;
+    c.summary = std::to_string(results.size() - failed - not_applicable) + " of " +
+                std::to_string(results.size()) + " expectations of " + path.filename().string() +
+                " hold" +
+                (not_applicable
+                     ? " (" + std::to_string(not_applicable) + " not applicable at this resolution)"
+                     : "");
+    c.json = {{"file", path.string()}, {"expectations", expectations_to_json(results)}};
+  } catch (const std::exception& e) {
+    c.verdict = Verdict::kFail;
+    c.summary = std::string("cannot check expectations: ") + e.what();
   }
   return c;
 }
@@ -333,6 +413,12 @@ ReportCheck drift_check(const VerifyRun& run) {
 
 }  // namespace
 
+std::string reference_image_path(const std::string& ref_dir, const std::string& scene_path,
+                                 const std::string& tag) {
+  const std::string stem = fs::path(scene_path).stem().string();
+  return (fs::path(ref_dir) / (stem + (tag.empty() ? "" : "@" + tag) + ".exr")).string();
+}
+
 Report run_verify(const Scene& scene, const VerifyOptions& opt, const VerifyRenderer& render) {
   VerifyRun run{scene,
                 opt,
@@ -358,13 +444,24 @@ Report run_verify(const Scene& scene, const VerifyOptions& opt, const VerifyRend
     run.rep.checks.push_back(oracle_check(run, b, f));
     if (opt.physical) run.rep.checks.push_back(physical_check(run, b, f));
   }
+  const fs::path expect_path = opt.expect_path.empty()
+                                   ? scene_path.parent_path() / (stem + ".expect.json")
+                                   : fs::path(opt.expect_path);
+  for (const auto& [b, f] : run.frames)
+    run.rep.checks.push_back(expectations_check(b, f, expect_path));
   if (run.frames.count("cpu") && run.frames.count("gpu"))
     run.rep.checks.push_back(dump_diff_check(run));
   const fs::path ref_dir =
       opt.ref_dir.empty() ? scene_path.parent_path() / "ref" : fs::path(opt.ref_dir);
+  const fs::path ref_exr =
+      reference_image_path(ref_dir.string(), opt.scene_path, opt.reference_tag);
+  const fs::path ref_json = fs::path(ref_exr).replace_extension(".json");
+  if (opt.write_reference && run.frames.count("cpu")) {
+    run.log("writing the reference " + ref_exr.string());
+    write_reference(run, run.frames.at("cpu"), ref_exr, ref_json);
+  }
   for (const auto& [b, f] : run.frames)
-    run.rep.checks.push_back(
-        image_check(run, b, f, ref_dir / (stem + ".exr"), ref_dir / (stem + ".json")));
+    run.rep.checks.push_back(image_check(run, b, f, ref_exr, ref_json));
   if (opt.drift && run.frames.count("cpu") && run.settings.at("cpu").precision == Precision::kFloat)
     run.rep.checks.push_back(drift_check(run));
   write_report(run.dir.string(), run.rep);

@@ -1,11 +1,14 @@
 // `reyes verify --backend cpu` over every fixture passes (small overrides keep it fast:
-// 256x256 at 4 spp, the teapot included; see docs/verification.md), and it can fail.
+// 256x256 at 4 spp, the teapot included; see docs/verification.md) with every check run:
+// each fixture has its expectations (fixtures/<stem>.expect.json) and a reference at these
+// settings (fixtures/ref/<stem>@256x256_spp4.exr). And it can fail.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 
 #include "reyes/backend/render.h"
@@ -36,13 +39,14 @@ TEST_P(VerifyFixture, CpuPasses) {
   in >> j;
   EXPECT_EQ(rc, 0) << j.dump(1).substr(0, 4000);
   EXPECT_EQ(j["verdict"], "pass");
-  bool has_oracle = false;
-  for (const auto& c : j["checks"])
-    if (c["kind"] == "oracle") {
-      has_oracle = true;
-      EXPECT_EQ(c["details"]["gated_mismatches"], 0);
-    }
-  EXPECT_TRUE(has_oracle);
+  std::set<std::string> ran;
+  for (const auto& c : j["checks"]) {
+    EXPECT_NE(c["verdict"], "skip") << c["name"] << ": " << c["summary"];
+    ran.insert(c["kind"].get<std::string>());
+    if (c["kind"] == "oracle") EXPECT_EQ(c["details"]["gated_mismatches"], 0);
+  }
+  for (const char* kind : {"render", "oracle", "physical", "expectations", "image", "drift"})
+    EXPECT_TRUE(ran.count(kind)) << kind << " did not run";
   EXPECT_TRUE(std::filesystem::exists(dir + "/report.html"));
 }
 
@@ -50,22 +54,22 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, VerifyFixture,
                          ::testing::Values("flat_patch", "shared_edge", "sphere", "eye_split",
                                            "bspline_mesh", "teapot"));
 
-// A reference image that is 1% brighter than the render: the image check fails.
+// A reference that is another scene's image (recorded with these settings): the image check
+// fails; remade with --write-reference, verify passes again.
 TEST(Verify, FailsAgainstAWrongReference) {
   const test::ScratchDir scratch;
   const std::string ref = scratch.file("refs");
-  std::filesystem::create_directories(ref);
   const std::string bin = REYES_BIN, scene = std::string(REYES_FIXTURES_DIR) + "/flat_patch.rib";
-  // A reference rendered at other settings (different spp, so different samples) is fine
-  // for flat_patch (exact coverage); then plant a brighter copy via a different colour: use
-  // a different scene's image of the same size as the "reference".
+  const std::string args = " --resolution 64x64 --spp 4 -q --no-drift --ref-dir " + ref;
+  ASSERT_EQ(run(bin + " verify " + scene + args + " --write-reference --report " +
+                scratch.file("made") + " > /dev/null 2>&1"),
+            0);
   ASSERT_EQ(run(bin + " render " + std::string(REYES_FIXTURES_DIR) +
-                "/shared_edge.rib --resolution 64x64 --spp 4 -q -o " + ref + "/flat_patch.exr"),
+                "/shared_edge.rib --resolution 64x64 --spp 4 -q -o " + ref +
+                "/flat_patch@64x64_spp4.exr"),
             0);
   const std::string dir = scratch.file("report");
-  const int rc =
-      run(bin + " verify " + scene + " --resolution 64x64 --spp 4 -q --no-drift --ref-dir " + ref +
-          " --report " + dir + " > /dev/null 2>&1");
+  const int rc = run(bin + " verify " + scene + args + " --report " + dir + " > /dev/null 2>&1");
   EXPECT_EQ(rc, 2);
   std::ifstream in(dir + "/report.json");
   nlohmann::json j;
@@ -73,13 +77,10 @@ TEST(Verify, FailsAgainstAWrongReference) {
   bool image_failed = false;
   for (const auto& c : j["checks"]) image_failed |= c["kind"] == "image" && c["verdict"] == "fail";
   EXPECT_TRUE(image_failed);
-  // And with a matching reference it passes.
-  ASSERT_EQ(run(bin + " render " + scene + " --resolution 64x64 --spp 4 -q -o " + ref +
-                "/flat_patch.exr"),
+  ASSERT_EQ(run(bin + " verify " + scene + args + " --write-reference --report " + dir +
+                " > /dev/null 2>&1"),
             0);
-  EXPECT_EQ(run(bin + " verify " + scene + " --resolution 64x64 --spp 4 -q --no-drift --ref-dir " +
-                ref + " --report " + dir + " > /dev/null 2>&1"),
-            0);
+  EXPECT_EQ(run(bin + " verify " + scene + args + " --report " + dir + " > /dev/null 2>&1"), 0);
 }
 
 // Where the GPU backend cannot run (not built, or no device, as on CI), verify says so with
