@@ -1,9 +1,12 @@
 // `reyes verify SCENE.rib...`: every check on one scene, with report.json and report.html; over
 // several scenes, one report each and an index, here or as a Slurm job array.
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "output_paths.h"
 #include "render_cli.h"
@@ -21,8 +24,8 @@ namespace reyes {
 namespace {
 
 struct VerifyArgs {
-  std::string scene, report = "out/verify", ref_dir;
-  bool no_drift = false, no_physical = false;
+  std::string scene, report = "out/verify", ref_dir, expect;
+  bool no_drift = false, no_physical = false, write_reference = false;
   int tessellation = 32;
   RenderCliOptions render;
   // Several scenes, or Slurm (verify_scenes below).
@@ -46,6 +49,27 @@ std::string overrides_text(const RenderCliOptions& o) {
   return s.empty() ? s : s.substr(1);
 }
 
+// The name a reference made at these overrides carries: "" without any, else e.g.
+// "256x256_spp4" (resolution, spp, shading rate, precision, rasterizer, sampler, repeat tile, seed).
+std::string reference_tag(const RenderCliOptions& o) {
+  std::vector<std::string> parts;
+  if (!o.resolution.empty()) parts.push_back(o.resolution);
+  if (o.spp) parts.push_back("spp" + std::to_string(o.spp));
+  if (o.shading_rate > 0) {
+    char b[32];
+    std::snprintf(b, sizeof b, "sr%g", double(o.shading_rate));
+    parts.push_back(b);
+  }
+  if (o.precision != "float") parts.push_back(o.precision);
+  if (o.raster != "bbox") parts.push_back(o.raster);
+  if (o.sampler != "random") parts.push_back(o.sampler);
+  if (o.repeat_tile != 4) parts.push_back("tile" + std::to_string(o.repeat_tile));
+  if (o.seed) parts.push_back("seed" + std::to_string(o.seed));
+  std::string tag;
+  for (const std::string& p : parts) tag += (tag.empty() ? "" : "_") + p;
+  return tag;
+}
+
 int run_verify_command(const VerifyArgs& a) {
   Scene scene;
   if (int rc = load_scene_or_report(a.scene, a.render, "verify", scene)) return rc;
@@ -57,13 +81,24 @@ int run_verify_command(const VerifyArgs& a) {
   opt.physical = !a.no_physical;
   opt.tessellation = a.tessellation;
   opt.overrides = overrides_text(a.render);
+  opt.expect_path = a.expect;
+  opt.reference_tag = reference_tag(a.render);
+  opt.write_reference = a.write_reference;
+  opt.regenerate_command = "reyes verify " + a.scene + (opt.overrides.empty() ? "" : " ") +
+                           opt.overrides + " --backend cpu --write-reference" +
+                           (a.ref_dir.empty() ? "" : " --ref-dir " + a.ref_dir);
   opt.quiet = a.render.quiet;
   Report rep;
+  if (a.write_reference && a.render.backend == "gpu") {
+    std::cerr << "reyes verify: --write-reference: references are CPU renders (the ground "
+                 "truth); use --backend cpu or both\n";
+    return kExitUsage;
+  }
   try {
     opt.renders.clear();
     for (Backend b : backends_of(a.render.backend)) {
       opt.renders.push_back(render_settings_for(a.render, b));
-      check_settings(opt.renders.back());
+      check_settings(scene, opt.renders.back());
       std::string reason;
       if (!backend_available(b, &reason, opt.renders.back().gpu.device))
         throw BackendUnavailable(std::string("--backend ") + backend_name(b) + ": " + reason);
@@ -90,6 +125,7 @@ std::string job_options(const VerifyArgs& a) {
   std::string s = overrides_text(a.render);
   const auto add = [&s](const std::string& word) { s += (s.empty() ? "" : " ") + word; };
   if (a.render.backend != "cpu") add("--backend " + a.render.backend);
+  if (a.write_reference) add("--write-reference");
   if (a.render.threads) add("--threads " + std::to_string(a.render.threads));
   if (a.render.backend != "cpu") {
     add("--gpu-schedule " + a.render.gpu_schedule + " --gpu-device " +
@@ -197,6 +233,11 @@ int run_verify_scenes(VerifyArgs a) {
     std::cerr << "reyes verify: a SCENE.rib is needed\n";
     return kExitUsage;
   }
+  if (a.scenes.size() > 1 && !a.expect.empty()) {
+    std::cerr << "reyes verify: --expect names one scene's expectations; with several scenes "
+                 "each uses its own <stem>.expect.json\n";
+    return kExitUsage;
+  }
   if (a.scenes.size() == 1 && a.scheduler == "local") {
     a.scene = a.scenes[0];
     return run_verify_command(a);
@@ -224,10 +265,11 @@ Command add_verify_command(CLI::App& parent) {
   auto a = std::make_shared<VerifyArgs>();
   CLI::App* app = parent.add_subcommand(
       "verify",
-      "Render a scene with dumps and run every check: the Embree oracle per backend, dump-diff\n"
-      "between backends, image metrics against <scene dir>/ref/<stem>.exr, float-vs-double\n"
-      "drift. Writes DIR/report.json and DIR/report.html. Exit status: the worst verdict\n"
-      "(0 pass, 1 warn, 2 fail), or an error code of the table in 'reyes --help'.\n"
+      "Render a scene with dumps and run every check: the Embree oracle per backend, the\n"
+      "scene's expectations (<stem>.expect.json), dump-diff between backends, image metrics\n"
+      "against the reference made at the same settings (<scene dir>/ref/<stem>[@tag].exr),\n"
+      "float-vs-double drift. Writes DIR/report.json and DIR/report.html. Exit status: the\n"
+      "worst verdict (0 pass, 1 warn, 2 fail), or an error code of the table in 'reyes --help'.\n"
       "Several scenes: one report each in DIR/<scene stem>/ and DIR/index.html; with\n"
       "--scheduler slurm they run as a Slurm job array and a last job writes the index.");
   app->add_option("scenes", a->scenes, "RIB file(s)");
@@ -243,7 +285,16 @@ Command add_verify_command(CLI::App& parent) {
   app->add_option("--run-scene", a->run_scene, "(Slurm jobs) verify scene K of DIR/scenes.json")
       ->group("");
   app->add_option("--report", a->report, "Report directory")->capture_default_str();
-  app->add_option("--ref-dir", a->ref_dir, "Reference images (default: <scene dir>/ref)");
+  app->add_option("--ref-dir", a->ref_dir,
+                  "Reference images (default: <scene dir>/ref). The reference of a render is "
+                  "<stem>.exr without overrides, <stem>@<tag>.exr with them (tag: e.g. "
+                  "256x256_spp4), each with a .json of thresholds and settings");
+  app->add_flag("--write-reference", a->write_reference,
+                "Write the CPU render as the reference for these settings (only that file and "
+                "its .json; references at other settings are kept), then compare as usual");
+  app->add_option("--expect", a->expect,
+                  "The scene's expectations (default: <scene dir>/<stem>.expect.json; see "
+                  "docs/verification.md)");
   app->add_flag("--no-drift", a->no_drift, "Skip the float-vs-double drift render");
   app->add_flag("--no-physical", a->no_physical, "Skip the tessellated-surface check");
   app->add_option("--tessellation", a->tessellation, "Quads per patch side for the physical check")

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -18,6 +19,7 @@
 #include "reyes/compare/heatmap.h"
 #include "reyes/compare/welch_test.h"
 #include "reyes/io/image_io.h"
+#include "scratch_dir.h"
 
 namespace fs = std::filesystem;
 using reyes::DiffResult;
@@ -270,18 +272,9 @@ TEST(Heatmap, RampAndNonFinite) {
 
 namespace {
 
-fs::path diff_dir() {
-  static fs::path d = [] {
-    fs::path p = fs::path(REYES_BINARY_DIR) / "test-tmp" / "diff_command";
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
-
-std::string write_image(const std::string& name, const Image& im) {
-  std::string path = (diff_dir() / name).string();
+std::string write_image(const reyes::test::ScratchDir& dir, const std::string& name,
+                        const Image& im) {
+  std::string path = dir.file(name);
   reyes::write_exr(path, im);
   return path;
 }
@@ -301,16 +294,17 @@ int run_diff(std::vector<std::string> args) {
 }  // namespace
 
 TEST(DiffCommand, ExitStatuses) {
+  const reyes::test::ScratchDir dir;
   Image ref = flat(8, 8, 0.5f);
   Image warn = ref, fail = ref;
   warn.at(3, 3, 0) = 0.503f;
   fail.at(5, 6, 1) = 0.6f;
-  std::string r = write_image("ref.exr", ref);
-  std::string w = write_image("warn.exr", warn);
-  std::string f = write_image("fail.exr", fail);
-  std::string small = write_image("small.exr", flat(4, 8, 0.5f));
-  std::string rgb = write_image("rgb.exr", flat(8, 8, 0.5f, {"R", "G", "B"}));
-  std::string text = (diff_dir() / "text.exr").string();
+  std::string r = write_image(dir, "ref.exr", ref);
+  std::string w = write_image(dir, "warn.exr", warn);
+  std::string f = write_image(dir, "fail.exr", fail);
+  std::string small = write_image(dir, "small.exr", flat(4, 8, 0.5f));
+  std::string rgb = write_image(dir, "rgb.exr", flat(8, 8, 0.5f, {"R", "G", "B"}));
+  std::string text = dir.file("text.exr");
   std::ofstream(text) << "not an exr";
 
   EXPECT_EQ(run_diff({r, r, "--quiet"}), 0);
@@ -327,27 +321,27 @@ TEST(DiffCommand, ExitStatuses) {
   EXPECT_EQ(run_diff({rgb, r, "--quiet"}), 3);
   EXPECT_EQ(run_diff({rgb, r, "--quiet", "--channels", "R,G,B"}), 0);
   EXPECT_EQ(run_diff({r, r, "--quiet", "--channels", "R,Q"}), 3);
-  EXPECT_EQ(run_diff({(diff_dir() / "absent.exr").string(), r, "--quiet"}), kExitNoInput);
+  EXPECT_EQ(run_diff({dir.file("absent.exr"), r, "--quiet"}), kExitNoInput);
   EXPECT_EQ(run_diff({r, text, "--quiet"}), kExitBadInput);
   // Outputs follow the one rule of every command: parent directories are created; a place that
   // cannot hold a directory (below a regular file) is exit 73, a foreign extension exit 64.
-  EXPECT_EQ(run_diff({r, r, "--quiet", "--out", (diff_dir() / "new" / "d.exr").string()}), 0);
-  EXPECT_TRUE(fs::exists(diff_dir() / "new" / "d.exr"));
+  EXPECT_EQ(run_diff({r, r, "--quiet", "--out", dir.file("new/d.exr")}), 0);
+  EXPECT_TRUE(fs::exists(dir.path() / "new" / "d.exr"));
   EXPECT_EQ(run_diff({r, r, "--quiet", "--out", (fs::path(text) / "d.exr").string()}),
             kExitCannotWrite);
-  EXPECT_EQ(run_diff({r, r, "--quiet", "--out", (diff_dir() / "d.tif").string()}),
-            reyes::kExitUsage);
+  EXPECT_EQ(run_diff({r, r, "--quiet", "--out", dir.file("d.tif")}), reyes::kExitUsage);
   EXPECT_EQ(run_diff({r, r, "--quiet", "--hardfail", "inf"}), 0);
   EXPECT_THROW(run_diff({r, r, "--fail", "-1"}), CLI::ParseError);
 }
 
 TEST(DiffCommand, WritesDifferenceHeatmapAndJson) {
+  const reyes::test::ScratchDir dir;
   Image ref = flat(8, 8, 0.5f);
   Image fail = ref;
   fail.at(5, 6, 1) = 0.6f;
-  std::string r = write_image("ref2.exr", ref);
-  std::string f = write_image("fail2.exr", fail);
-  fs::path out = diff_dir() / "d.exr", heat = diff_dir() / "d.png", js = diff_dir() / "d.json";
+  std::string r = write_image(dir, "ref2.exr", ref);
+  std::string f = write_image(dir, "fail2.exr", fail);
+  fs::path out = dir.file("d.exr"), heat = dir.file("d.png"), js = dir.file("d.json");
   testing::internal::CaptureStdout();
   int status =
       run_diff({f, r, "--out", out.string(), "--heatmap", heat.string(), "--json", js.string()});
@@ -369,28 +363,93 @@ TEST(DiffCommand, WritesDifferenceHeatmapAndJson) {
   EXPECT_EQ(j["test_image"], f);
 }
 
+// 16x16 pixels of 32 normal samples (mean, sd 0.05) as moment channels; `biased_channel`
+// (0..2, or -1 for none) gets 0.1 added to every sample.
+Image moment_image(double mean, unsigned seed, int biased_channel = -1) {
+  Image im(16, 16, {"R", "G", "B", "A"});
+  reyes::add_moment_channels(im);
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> n(float(mean), 0.05f);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x)
+      for (int s = 0; s < 32; ++s) {
+        float v[3] = {n(rng), n(rng), n(rng)};
+        if (biased_channel >= 0) v[biased_channel] += 0.1f;
+        reyes::add_sample_moments(im, x, y, v[0], v[1], v[2]);
+      }
+  return im;
+}
+
 TEST(DiffCommand, WelchMode) {
-  auto moments = [](double mean, unsigned seed) {
-    Image im(16, 16, {"R", "G", "B", "A"});
-    reyes::add_moment_channels(im);
-    std::mt19937 rng(seed);
-    std::normal_distribution<float> n(float(mean), 0.05f);
-    for (int y = 0; y < 16; ++y)
-      for (int x = 0; x < 16; ++x)
-        for (int s = 0; s < 32; ++s) reyes::add_sample_moments(im, x, y, n(rng), n(rng), n(rng));
-    return im;
-  };
-  std::string a = write_image("m_a.exr", moments(0.5, 1));
-  std::string b = write_image("m_b.exr", moments(0.5, 2));
+  const reyes::test::ScratchDir dir;
+  auto moments = [](double mean, unsigned seed) { return moment_image(mean, seed); };
+  std::string a = write_image(dir, "m_a.exr", moments(0.5, 1));
+  std::string b = write_image(dir, "m_b.exr", moments(0.5, 2));
   Image planted = moments(0.5, 3);
   {  // one pixel much brighter
     reyes::MomentLayout l = reyes::MomentLayout::find(planted);
     planted.at(7, 7, l.sum[0]) += 32 * 0.3f;
     planted.at(7, 7, l.sumsq[0]) += 32 * (0.8f * 0.8f - 0.5f * 0.5f);
   }
-  std::string c = write_image("m_c.exr", planted);
-  std::string plain = write_image("m_plain.exr", flat(16, 16, 0.5f));
+  std::string c = write_image(dir, "m_c.exr", planted);
+  std::string plain = write_image(dir, "m_plain.exr", flat(16, 16, 0.5f));
   EXPECT_EQ(run_diff({a, b, "--welch", "--quiet"}), 0);
   EXPECT_EQ(run_diff({c, b, "--welch", "--quiet"}), 2);
   EXPECT_EQ(run_diff({plain, b, "--welch", "--quiet"}), 3);
+}
+
+// Every channel `reyes diff` says it compares can fail on its own: an image differing from the
+// reference in exactly one value of one channel (R, G, B, A; Z with --z) fails; a non-finite
+// value in the test image fails; a missing channel or another size is not comparable; a
+// truncated file is bad input.
+TEST(DiffCommand, EachComparedChannelAndConditionCanFail) {
+  const reyes::test::ScratchDir dir;
+  const Image ref = flat(6, 5, 0.5f, {"R", "G", "B", "A", "Z"});
+  const std::string r = write_image(dir, "ref.exr", ref);
+  EXPECT_EQ(run_diff({r, r, "--quiet", "--z"}), 0);
+  for (int c = 0; c < 5; ++c) {
+    Image t = ref;
+    t.at(4, 2, c) += 0.01f;
+    const std::string p = write_image(dir, "t_" + ref.channels[size_t(c)] + ".exr", t);
+    if (ref.channels[size_t(c)] == "Z") {
+      EXPECT_EQ(run_diff({p, r, "--quiet"}), 0) << "Z is compared only with --z";
+      EXPECT_EQ(run_diff({p, r, "--quiet", "--z"}), 2) << "Z";
+    } else {
+      EXPECT_EQ(run_diff({p, r, "--quiet"}), 2) << ref.channels[size_t(c)];
+    }
+  }
+  for (float bad : {NAN, INFINITY}) {
+    Image t = ref;
+    t.at(1, 1, 2) = bad;
+    EXPECT_EQ(run_diff({write_image(dir, "t_nonfinite.exr", t), r, "--quiet"}), 2) << bad;
+    // A non-finite reference where the test is finite fails too.
+    EXPECT_EQ(run_diff({r, write_image(dir, "r_nonfinite.exr", t), "--quiet"}), 2) << bad;
+  }
+  EXPECT_EQ(run_diff({write_image(dir, "no_a.exr", flat(6, 5, 0.5f, {"R", "G", "B", "Z"})), r,
+                      "--quiet"}),
+            3);
+  EXPECT_EQ(run_diff({write_image(dir, "no_z.exr", flat(6, 5, 0.5f)), r, "--quiet", "--z"}), 3);
+  EXPECT_EQ(
+      run_diff({write_image(dir, "taller.exr", flat(6, 6, 0.5f, ref.channels)), r, "--quiet"}), 3);
+  std::ifstream in(r, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream(dir.file("cut.exr"), std::ios::binary)
+      .write(bytes.data(), std::streamsize(bytes.size() / 2));
+  EXPECT_EQ(run_diff({dir.file("cut.exr"), r, "--quiet"}), kExitBadInput);
+}
+
+// The Welch mode reads every moment channel: a bias in one channel's moments alone fails.
+TEST(DiffCommand, WelchSeesEachMomentChannel) {
+  const reyes::test::ScratchDir dir;
+  auto moments = [](unsigned seed, int biased_channel) {
+    return moment_image(0.5, seed, biased_channel);
+  };
+  const std::string base = write_image(dir, "base.exr", moments(1, -1));
+  EXPECT_EQ(run_diff({write_image(dir, "same.exr", moments(2, -1)), base, "--welch", "--quiet"}),
+            0);
+  for (int c = 0; c < 3; ++c)
+    EXPECT_EQ(run_diff({write_image(dir, "biased" + std::to_string(c) + ".exr", moments(3, c)),
+                        base, "--welch", "--quiet"}),
+              2)
+        << "channel " << c;
 }

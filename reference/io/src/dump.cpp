@@ -10,6 +10,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "dump_validate.h"
+
 namespace reyes {
 
 static_assert(sizeof(LeafRecord) == 40, "dump layout: LeafRecord is 40 bytes");
@@ -250,6 +252,12 @@ StageFile read_stage(const std::filesystem::path& dir, DumpStage stage, void* in
                     std::to_string(in.gcount()) + ")");
   if (fnv1a64(dest, f.header.payload_bytes) != f.header.checksum)
     throw DumpError(path.string() + ": checksum mismatch (corrupted)");
+  // The checksum covers the payload only: what lies around it must be as the format says.
+  if (in.peek() != std::char_traits<char>::eof())
+    throw DumpError(path.string() + ": trailing bytes after the " +
+                    std::to_string(f.header.payload_bytes) + "-byte payload the header promises");
+  if (f.header.reserved != 0 || f.header.padding[0] != 0 || f.header.padding[1] != 0)
+    throw DumpError(path.string() + ": reserved header fields are not zero");
   return f;
 }
 
@@ -502,6 +510,7 @@ StageData read_dump(const std::string& dir_name) {
   check_against_info(dir, DumpStage::kSamples, samples.header, files, scalar_bytes);
   if (samples.header.record_count != expected)
     throw DumpError(samples_path.string() + ": record count differs from info.json's samples");
+  dump_detail::validate_records(d, dir_name);
   return d;
 }
 
