@@ -1,5 +1,6 @@
 // `reyes verify --backend cpu` over every fixture passes (small overrides keep it fast:
-// 256x256 at 4 spp, the teapot included; see docs/verification.md) with every check run:
+// 256x256 at 4 spp, the teapot and the motion/lens fixtures included; see
+// docs/verification.md) with every check run (the physical one on static scenes):
 // each fixture has its expectations (fixtures/<stem>.expect.json) and a reference at these
 // settings (fixtures/ref/<stem>@256x256_spp4.exr). And it can fail.
 #include <gtest/gtest.h>
@@ -45,14 +46,18 @@ TEST_P(VerifyFixture, CpuPasses) {
     ran.insert(c["kind"].get<std::string>());
     if (c["kind"] == "oracle") EXPECT_EQ(c["details"]["gated_mismatches"], 0);
   }
+  // The physical check traces the patches at rest with pinhole rays: static scenes only.
+  const bool moving = GetParam().rfind("mb", 0) == 0 || GetParam() == "dof_row";
   for (const char* kind : {"render", "oracle", "physical", "expectations", "image", "drift"})
-    EXPECT_TRUE(ran.count(kind)) << kind << " did not run";
+    if (!(moving && std::string(kind) == "physical"))
+      EXPECT_TRUE(ran.count(kind)) << kind << " did not run";
   EXPECT_TRUE(std::filesystem::exists(dir + "/report.html"));
 }
 
 INSTANTIATE_TEST_SUITE_P(Fixtures, VerifyFixture,
                          ::testing::Values("flat_patch", "shared_edge", "sphere", "eye_split",
-                                           "bspline_mesh", "teapot"));
+                                           "bspline_mesh", "teapot", "mb_translate", "mb_spin",
+                                           "mb_camera", "dof_row", "mbdof_teapot"));
 
 // A reference that is another scene's image (recorded with these settings): the image check
 // fails; remade with --write-reference, verify passes again.
