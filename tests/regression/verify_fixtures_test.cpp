@@ -44,13 +44,16 @@ TEST_P(VerifyFixture, CpuPasses) {
   for (const auto& c : j["checks"]) {
     EXPECT_NE(c["verdict"], "skip") << c["name"] << ": " << c["summary"];
     ran.insert(c["kind"].get<std::string>());
-    if (c["kind"] == "oracle") EXPECT_EQ(c["details"]["gated_mismatches"], 0);
+    if (c["kind"] == "oracle") {
+      EXPECT_EQ(c["details"]["gated_mismatches"], 0);
+    }
   }
   // The physical check traces the patches at rest with pinhole rays: static scenes only.
   const bool moving = GetParam().rfind("mb", 0) == 0 || GetParam() == "dof_row";
   for (const char* kind : {"render", "oracle", "physical", "expectations", "image", "drift"})
-    if (!(moving && std::string(kind) == "physical"))
+    if (!(moving && std::string(kind) == "physical")) {
       EXPECT_TRUE(ran.count(kind)) << kind << " did not run";
+    }
   EXPECT_TRUE(std::filesystem::exists(dir + "/report.html"));
 }
 
