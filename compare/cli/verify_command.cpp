@@ -50,7 +50,8 @@ std::string overrides_text(const RenderCliOptions& o) {
 }
 
 // The name a reference made at these overrides carries: "" without any, else e.g.
-// "256x256_spp4" (resolution, spp, shading rate, precision, rasterizer, sampler, repeat tile, seed).
+// "256x256_spp4" (resolution, spp, shading rate, precision, rasterizer, sampler, repeat tile,
+// seed).
 std::string reference_tag(const RenderCliOptions& o) {
   std::vector<std::string> parts;
   if (!o.resolution.empty()) parts.push_back(o.resolution);
