@@ -429,21 +429,8 @@ class StaticTracer {
     for (int k = 0; k < 16; ++k) {
       valid[k] = k < n ? -1 : 0;
       const SampleView& s = v[k < n ? k : 0];
-      rh.ray.org_x[k] = float(s.sx) / float(kSubpixel);
-      rh.ray.org_y[k] = float(s.sy) / float(kSubpixel);
-      rh.ray.org_z[k] = 0.0f;
-      rh.ray.dir_x[k] = 0.0f;
-      rh.ray.dir_y[k] = 0.0f;
-      rh.ray.dir_z[k] = 1.0f;
-      rh.ray.tnear[k] = near_;
-      rh.ray.tfar[k] = far_;
-      rh.ray.time[k] = 0.0f;
-      rh.ray.mask[k] = ~0u;
-      rh.ray.flags[k] = 0;
-      rh.ray.id[k] = unsigned(k);
-      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+      oracle_detail::set_ray_lane(rh, k, float(s.sx) / float(kSubpixel),
+                                  float(s.sy) / float(kSubpixel), 0.0f, 0.0f, near_, far_, 0.0f);
     }
     rtcIntersect16(valid, scene_, &ctx, &rh);
     for (int k = 0; k < n; ++k) {

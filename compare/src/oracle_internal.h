@@ -82,22 +82,33 @@ class CornerSource {
   RasterTarget target_;
 };
 
-// Lane k of a ray packet: the ray through sample `sr` in raster space, along +z from the camera
-// plane, [near, far] in depth, at the sample's time (no lens offset: no depth of field yet).
-inline void set_sample_ray(RTCRayHit16& rh, int k, const SampleRecord& sr, float near_clip,
-                           float far_clip) {
-  rh.ray.org_x[k] = float(sr.x) / float(kSubpixel);
-  rh.ray.org_y[k] = float(sr.y) / float(kSubpixel);
+// Lane k of a ray packet: origin (ox, oy, 0), direction (dx, dy, 1), [tnear, tfar], at `time`,
+// with no hit yet (what Embree needs before an intersect).
+inline void set_ray_lane(RTCRayHit16& rh, int k, float ox, float oy, float dx, float dy,
+                         float tnear, float tfar, float time) {
+  rh.ray.org_x[k] = ox;
+  rh.ray.org_y[k] = oy;
   rh.ray.org_z[k] = 0.0f;
-  rh.ray.dir_x[k] = 0.0f;
-  rh.ray.dir_y[k] = 0.0f;
+  rh.ray.dir_x[k] = dx;
+  rh.ray.dir_y[k] = dy;
   rh.ray.dir_z[k] = 1.0f;
-  rh.ray.tnear[k] = near_clip;
-  rh.ray.tfar[k] = far_clip;
-  rh.ray.time[k] = sr.time;
+  rh.ray.tnear[k] = tnear;
+  rh.ray.tfar[k] = tfar;
+  rh.ray.time[k] = time;
   rh.ray.mask[k] = ~0u;
   rh.ray.flags[k] = 0;
   rh.ray.id[k] = unsigned(k);
+  rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+}
+
+// Lane k of a ray packet: the ray through sample `sr` in raster space, along +z from the camera
+// plane, [near, far] in depth, at the sample's time (no lens offset).
+inline void set_sample_ray(RTCRayHit16& rh, int k, const SampleRecord& sr, float near_clip,
+                           float far_clip) {
+  set_ray_lane(rh, k, float(sr.x) / float(kSubpixel), float(sr.y) / float(kSubpixel), 0.0f, 0.0f,
+               near_clip, far_clip, sr.time);
 }
 
 // Moving or defocused frames (oracle_moving.cpp): the micropolygons in camera space, one Embree

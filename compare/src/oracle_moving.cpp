@@ -126,9 +126,9 @@ MovingTracer::MovingTracer(RTCDevice device, const StageData& d, const CornerSou
     if (steps == 2) rtcSetGeometryTimeRange(geom, c.motion.time[s], c.motion.time[s + 1]);
     for (int step = 0; step < steps; ++step) {
       const std::vector<double>& key = c.key_vertices[size_t(s + step)];
-      float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
-          geom, RTC_BUFFER_TYPE_VERTEX, unsigned(step), RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-          vertices));
+      float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX,
+                                                              unsigned(step), RTC_FORMAT_FLOAT3,
+                                                              3 * sizeof(float), vertices));
       for (size_t i = 0; i < vertices * 3; ++i) vb[i] = float(key[i]);
     }
     uint32_t* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
@@ -143,7 +143,9 @@ MovingTracer::MovingTracer(RTCDevice device, const StageData& d, const CornerSou
   rtcCommitScene(scene_);
 }
 
-MovingTracer::~MovingTracer() { rtcReleaseScene(scene_); }
+MovingTracer::~MovingTracer() {
+  rtcReleaseScene(scene_);
+}
 
 void MovingTracer::trace(const SampleView* views, int n, EmbreeHit* out) const {
   const Context& c = *ctx_;
@@ -174,21 +176,8 @@ void MovingTracer::trace(const SampleView* views, int n, EmbreeHit* out) const {
       ox = screen_x;
       oy = screen_y;
     }
-    rh.ray.org_x[k] = float(ox);
-    rh.ray.org_y[k] = float(oy);
-    rh.ray.org_z[k] = 0.0f;
-    rh.ray.dir_x[k] = float(dx);
-    rh.ray.dir_y[k] = float(dy);
-    rh.ray.dir_z[k] = 1.0f;
-    rh.ray.tnear[k] = c.near_clip;
-    rh.ray.tfar[k] = c.far_clip;
-    rh.ray.time[k] = v.tl.time;
-    rh.ray.mask[k] = ~0u;
-    rh.ray.flags[k] = 0;
-    rh.ray.id[k] = unsigned(k);
-    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    set_ray_lane(rh, k, float(ox), float(oy), float(dx), float(dy), c.near_clip, c.far_clip,
+                 v.tl.time);
   }
   rtcIntersect16(valid, scene_, &ictx, &rh);
   for (int k = 0; k < n; ++k) {
