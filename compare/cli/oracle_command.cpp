@@ -57,11 +57,15 @@ int run_oracle_command(const OracleArgs& a) {
     std::printf(
         "physical (tessellation %d, %llu triangles): coverage disagreement %llu of %llu "
         "samples (reyes only %llu, surface only %llu); depth relative error mean %.3g, "
-        "max %.3g\n",
+        "max %.3g; holes %llu (uncovered %llu, covered from behind %llu)\n",
         phys.tessellation, (unsigned long long)phys.triangles,
         (unsigned long long)phys.coverage_disagreement(), (unsigned long long)phys.samples,
         (unsigned long long)phys.raster_only, (unsigned long long)phys.physical_only,
-        phys.depth_rel_mean, phys.depth_rel_max);
+        phys.depth_rel_mean, phys.depth_rel_max, (unsigned long long)phys.holes,
+        (unsigned long long)phys.holes_uncovered, (unsigned long long)phys.holes_covered_behind);
+    for (size_t k = 0; k < phys.hole_samples.size() && k < 8; ++k)
+      std::printf("  hole at pixel %d,%d sample %d, on primitive %u\n", phys.hole_samples[k].px,
+                  phys.hole_samples[k].py, phys.hole_samples[k].sample, phys.hole_samples[k].prim);
   }
   try {
     if (!a.json.empty()) {

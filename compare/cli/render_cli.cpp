@@ -51,6 +51,11 @@ void add_render_cli_options(CLI::App* app, RenderCliOptions& o) {
                   "bbox: precise bounding-box sampling; nearest: fast nearest-neighbour fill")
       ->check(CLI::IsMember({"bbox", "nearest"}))
       ->capture_default_str();
+  app->add_option("--dicing", o.dicing,
+                  "watertight: neighbouring grids agree on every shared edge, so no crack opens "
+                  "between them (the default; Option \"dice\" \"watertight\" [1]); per-leaf: "
+                  "each leaf diced at its own rate, fewer micropolygons, cracks possible")
+      ->check(CLI::IsMember({"watertight", "per-leaf"}));
   app->add_option("--sampler", o.sampler,
                   "How motion-blur times and lens positions are shared across pixels: coherent "
                   "(every pixel's sample s has the same ones: fastest, correlated error), random "
@@ -148,6 +153,7 @@ void apply_overrides(Scene& scene, const RenderCliOptions& o) {
   }
   if (o.spp > 0) strata_for_spp(o.spp, opt.pixel_samples_x, opt.pixel_samples_y);
   if (o.shading_rate > 0) opt.shading_rate = o.shading_rate;
+  if (!o.dicing.empty()) opt.crack_free_dicing = o.dicing == "watertight";
   update_camera(opt);
 }
 

@@ -26,6 +26,7 @@ struct RenderCliOptions {
   int threads = 0;
   std::string precision = "float";
   std::string raster = "bbox";
+  std::string dicing;  // "watertight" | "per-leaf"; empty: the scene's Option "dice"
   std::string sampler = "random";
   int repeat_tile = 4;
   uint32_t seed = 0;

@@ -46,12 +46,13 @@ std::string overrides_text(const RenderCliOptions& o) {
   if (o.sampler != "random") s += " --sampler " + o.sampler;
   if (o.repeat_tile != 4) s += " --repeat-tile " + std::to_string(o.repeat_tile);
   if (o.seed) s += " --seed " + std::to_string(o.seed);
+  if (!o.dicing.empty()) s += " --dicing " + o.dicing;
   return s.empty() ? s : s.substr(1);
 }
 
 // The name a reference made at these overrides carries: "" without any, else e.g.
 // "256x256_spp4" (resolution, spp, shading rate, precision, rasterizer, sampler, repeat tile,
-// seed).
+// seed, dicing).
 std::string reference_tag(const RenderCliOptions& o) {
   std::vector<std::string> parts;
   if (!o.resolution.empty()) parts.push_back(o.resolution);
@@ -66,6 +67,7 @@ std::string reference_tag(const RenderCliOptions& o) {
   if (o.sampler != "random") parts.push_back(o.sampler);
   if (o.repeat_tile != 4) parts.push_back("tile" + std::to_string(o.repeat_tile));
   if (o.seed) parts.push_back("seed" + std::to_string(o.seed));
+  if (o.dicing == "per-leaf") parts.push_back("perleaf");
   std::string tag;
   for (const std::string& p : parts) tag += (tag.empty() ? "" : "_") + p;
   return tag;

@@ -301,8 +301,8 @@ void diff_info(const FrameInfo& ia, const FrameInfo& ib, DumpDiffResult& r) {
        "sampler differs");
   note(ia.rasterizer != ib.rasterizer, "rasterizer differs");
   note(ia.shading_rate != ib.shading_rate || ia.grid_size != ib.grid_size ||
-           ia.eye_split_limit != ib.eye_split_limit,
-       "shading rate, grid size or eye-split limit differs");
+           ia.eye_split_limit != ib.eye_split_limit || ia.crack_free_dicing != ib.crack_free_dicing,
+       "shading rate, grid size, eye-split limit or dicing differs");
   bool motion_differs = ia.motion.count != ib.motion.count;
   for (int k = 0; k < ia.motion.count && !motion_differs; ++k)
     motion_differs = ia.motion.time[k] != ib.motion.time[k];
@@ -394,10 +394,9 @@ GridMatch diff_grids(const StageData& a, const StageData& b, const DumpDiffOptio
           if (x == y) continue;
           const double abs_err = std::fabs(x - y);
           // Relative to the vector's size (a component near 0 would exaggerate it).
-          const double mag =
-              std::max({std::fabs(vertex_value(a, which, va, 0)),
-                        std::fabs(vertex_value(a, which, va, 1)),
-                        std::fabs(vertex_value(a, which, va, 2)), 1e-30});
+          const double mag = std::max({std::fabs(vertex_value(a, which, va, 0)),
+                                       std::fabs(vertex_value(a, which, va, 1)),
+                                       std::fabs(vertex_value(a, which, va, 2)), 1e-30});
           const double rel = abs_err / mag;
           bool over;
           if (g.mixed_precision) {

@@ -106,6 +106,8 @@ std::string oracle_summary(const OracleResult& r) {
 }
 
 nlohmann::json physical_to_json(const PhysicalResult& r) {
+  nlohmann::json holes = nlohmann::json::array();
+  for (const PhysicalHole& h : r.hole_samples) holes.push_back({h.px, h.py, h.sample, h.prim});
   return {{"check", "physical"},
           {"tessellation", r.tessellation},
           {"samples", r.samples},
@@ -121,6 +123,12 @@ nlohmann::json physical_to_json(const PhysicalResult& r) {
           {"both_covered", r.both},
           {"depth_relative_error",
            {{"mean", r.depth_rel_mean}, {"rms", r.depth_rel_rms}, {"max", r.depth_rel_max}}},
+          {"holes",
+           {{"count", r.holes},
+            {"uncovered", r.holes_uncovered},
+            {"covered_behind", r.holes_covered_behind},
+            {"candidates", r.hole_candidates},
+            {"first", holes}}},
           {"time_ms", {{"build", r.build_ms}, {"trace", r.trace_ms}}}};
 }
 

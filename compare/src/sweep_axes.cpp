@@ -106,6 +106,10 @@ FilterValue parse_filter(const std::string& v) {
   return f;
 }
 
+std::string canonical_dicing(const std::string& v) {
+  return canonical_choice(v, {"watertight", "per-leaf"});
+}
+
 std::string canonical_filter(const std::string& v) {
   const FilterValue f = parse_filter(v);
   return v.substr(0, v.find(':')) + ":" + format_number(f.width);
@@ -152,6 +156,11 @@ const std::vector<SweepAxis> kAxes = {
      "an integer from 1 to 1048576", canonical_grid_size,
      [](const std::string& v, Scene& scene, RenderSettings&) {
        scene.options.grid_size = std::stoi(v);
+     }},
+    {"dicing", "watertight (neighbouring grids agree on shared edges) or per-leaf (--dicing)",
+     "watertight, per-leaf", canonical_dicing,
+     [](const std::string& v, Scene& scene, RenderSettings&) {
+       scene.options.crack_free_dicing = v == "watertight";
      }},
     {"filter", "pixel filter (PixelFilter), TYPE or TYPE:WIDTH",
      "box, triangle, gaussian, catmull-rom, optionally :WIDTH in pixels", canonical_filter,

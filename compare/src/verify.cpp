@@ -15,6 +15,7 @@
 #include "reyes/compare/image_metrics.h"
 #include "reyes/compare/oracle.h"
 #include "reyes/compare/stats_json.h"
+#include "reyes/frame/frame_setup.h"
 #include "reyes/io/dump.h"
 #include "reyes/io/image_io.h"
 
@@ -216,12 +217,25 @@ ReportCheck physical_check(const VerifyRun& run, const std::string& b, const Fra
   ReportCheck p;
   p.name = "physical surface error (" + b + ")";
   p.kind = "physical";
-  const PhysicalResult pr = run_physical_check(run.scene, f.stages, {run.opt.tessellation});
-  p.verdict = Verdict::kPass;  // informational: the Reyes approximation's own error
-  p.summary = "informational: coverage disagreement " + num(pr.coverage_disagreement()) +
+  PhysicalOptions po;
+  po.tessellation = run.opt.tessellation;
+  const PhysicalResult pr = run_physical_check(run.scene, f.stages, po);
+  // Holes are a verdict; the rest (the Reyes approximation's own error) is informational.
+  // Motion blur and depth of field: the surface is the shutter-open one, so only measured.
+  const bool gated = !frame_motion(run.scene).sampled_3d();
+  p.verdict = pr.holes == 0 || !gated ? Verdict::kPass : Verdict::kFail;
+  std::string where;
+  for (size_t k = 0; k < pr.hole_samples.size() && k < 4; ++k)
+    where += (k ? ", " : " at pixel ") + std::to_string(pr.hole_samples[k].px) + "," +
+             std::to_string(pr.hole_samples[k].py);
+  p.summary = num(pr.holes) + " holes (samples the surface covers well inside its coverage, " +
+              "the render does not" + (gated ? "" : "; not gated with motion or a lens") + ")" +
+              where + "; coverage disagreement " + num(pr.coverage_disagreement()) +
               " samples, mean relative depth error " + num(pr.depth_rel_mean);
   p.metrics = {
       {"tessellation per patch", std::to_string(pr.tessellation)},
+      {"holes: uncovered / covered from behind",
+       num(pr.holes_uncovered) + " / " + num(pr.holes_covered_behind)},
       {"coverage: reyes only / surface only", num(pr.raster_only) + " / " + num(pr.physical_only)},
       {"depth relative error mean / rms / max",
        num(pr.depth_rel_mean) + " / " + num(pr.depth_rel_rms) + " / " + num(pr.depth_rel_max)}};
@@ -260,7 +274,8 @@ nlohmann::json effective_settings(const Scene& scene, const RenderSettings& s) {
           {"precision", precision_name(s.precision)},
           {"raster", rasterizer_name(s.rasterizer)},
           {"sampler", time_lens_name(s.time_lens)},
-          {"seed", s.seed}};
+          {"seed", s.seed},
+          {"dicing", o.crack_free_dicing ? "watertight" : "per-leaf"}};
 }
 
 // Writes the reference of these settings (the CPU render) and its JSON, keeping the thresholds

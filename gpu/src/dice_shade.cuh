@@ -45,10 +45,13 @@ __device__ inline unsigned dice_shade_grid(const DeviceFrame& f, const DiceItem<
   const bool flip = (prim.flags & kGridFlipNormal) != 0;
   const bool sides_one = (prim.flags & kGridSidesOne) != 0;
   const unsigned row = unsigned(nu) + 1;
+  const bool crack_free = f.params.split.crack_free;
+  const BezierPatch<float>* root = f.patches + size_t(it.prim_id) * K;
   for (unsigned k = unsigned(lane); k < count; k += 32) {
     const int i = int(k % row), j = int(k / row);
     const DicedVertex<float> dv =
-        dice_vertex(it.keys[0], it.u0, it.u1, it.v0, it.v1, nu, nv, i, j, flip);
+        crack_free ? dice_vertex_crack_free(root[0], it, nu, nv, i, j, flip)
+                   : dice_vertex(it.keys[0], it.u0, it.u1, it.v0, it.v1, nu, nv, i, j, flip);
     const unsigned o = vbase + k;
     store_vec3(f.P, o, dv.P);
     store_vec3(f.N, o, dv.N);
@@ -56,7 +59,8 @@ __device__ inline unsigned dice_shade_grid(const DeviceFrame& f, const DiceItem<
     f.v[o] = dv.v;
     for (int key = 1; key < K; ++key)
       store_vec3(f.P_later, size_t(key - 1) * f.cap.vertices + o,
-                 dice_key_position(it.keys[key], nu, nv, i, j));
+                 crack_free ? dice_key_position_crack_free(root[key], it, key, nu, nv, i, j)
+                            : dice_key_position(it.keys[key], nu, nv, i, j));
   }
   __syncwarp();  // the warp's P writes are visible to its lanes
   bool culled = false;

@@ -111,7 +111,8 @@ __device__ void split_step(const DeviceFrame& f, unsigned first, unsigned n) {
     const unsigned s0 = child_base + child_off, s1 = s0 + 1;
     const bool ok0 = s0 < f.cap.split_items, ok1 = s1 < f.cap.split_items;
     if (!ok0 || !ok1) set_overflow(f, kOverflowSplit);
-    emit_children<K>(item, o, ok0 ? items + s0 : nullptr, ok1 ? items + s1 : nullptr);
+    emit_children<K>(item, o, f.params.split, ok0 ? items + s0 : nullptr,
+                     ok1 ? items + s1 : nullptr);
     if (ok0) store_release(f.split_ready + s0, f.epoch);
     if (ok1) store_release(f.split_ready + s1, f.epoch);
   }

@@ -55,7 +55,7 @@ __global__ void __launch_bounds__(kThreads)
       const unsigned s0 = child_base + child_off, s1 = s0 + 1;
       const bool ok0 = s0 < f.cap.split_items, ok1 = s1 < f.cap.split_items;
       if (!ok0 || !ok1) set_overflow(f, kOverflowSplit);
-      emit_children<K>(item, o, ok0 ? out + s0 : nullptr, ok1 ? out + s1 : nullptr);
+      emit_children<K>(item, o, f.params.split, ok0 ? out + s0 : nullptr, ok1 ? out + s1 : nullptr);
     }
     if (o.dice) {
       unsigned slot = dice_base + dice_off;

@@ -75,15 +75,21 @@ __device__ inline void bound_split_item(const DeviceFrame& f, const PatchItem<fl
 // after an overflow).
 template <int K>
 __device__ inline void emit_children(const PatchItem<float, K>& item, const SplitOutcome& o,
-                                     PatchItem<float, K>* lo, PatchItem<float, K>* hi) {
+                                     const SplitParams<float>& params, PatchItem<float, K>* lo,
+                                     PatchItem<float, K>* hi) {
+  // The seam's control points (crack-free dicing decides its level from them).
+  Vec3<float> seam[4 * K];
+  const bool in_u = splits_in_u(o.action);
   for (int k = 0; k < K; ++k) {
     BezierPatch<float> a, b;
-    split_patch(item.keys[k], splits_in_u(o.action), a, b);
+    split_patch(item.keys[k], in_u, a, b);
     if (lo) lo->keys[k] = a;
     if (hi) hi->keys[k] = b;
+    if (params.crack_free) boundary_curve(a, in_u ? kEdgeRight : kEdgeTop, seam + 4 * k);
   }
   if (lo) set_child_bookkeeping(item, o.action, 0, *lo);
   if (hi) set_child_bookkeeping(item, o.action, 1, *hi);
+  set_children_edge_levels(item, o.action, seam, params, lo, hi);
 }
 
 template <int K>
@@ -110,7 +116,7 @@ __device__ inline void count_split_batch(const DeviceFrame& f, bool active, cons
 // The root of primitive prim: its control points at the K keys (prim-major in f.patches).
 template <int K>
 __device__ inline PatchItem<float, K> root_item(const DeviceFrame& f, uint32_t prim) {
-  return root_work_item<K>(f.patches + size_t(prim) * K, prim);
+  return root_work_item<K>(f.patches + size_t(prim) * K, prim, f.params.split);
 }
 
 // Bytes of one queue item of a frame with `slots` motion key slots (1, 2 or 4): what the

@@ -65,7 +65,8 @@ TEST(ResourceLimits, GeometryEstimateFollowsTheRenderersMicropolygonCount) {
   for (float rate : {1.0f, 0.25f}) {
     const Scene s = rectangle_scene(128, 96, 1, 40, 30, rate);
     const FrameMemoryEstimate e = estimate_frame_memory(s, RenderSettings{});
-    EXPECT_DOUBLE_EQ(e.micropolygons, 40 * 30 / double(rate));
+    // Crack-free dicing (the default) doubles the estimate: its power-of-two edge rates.
+    EXPECT_DOUBLE_EQ(e.micropolygons, 2 * 40 * 30 / double(rate));
     const FrameOutput out = render_cpu(s, RenderSettings{});
     EXPECT_GT(double(out.stats.micropolygons), 0.8 * e.micropolygons) << rate;
     EXPECT_LT(double(out.stats.micropolygons), 1.25 * e.micropolygons) << rate;

@@ -52,9 +52,21 @@ GridCheck check_grids(const ShadingScene& sc, Precision precision) {
     for (size_t k = 0; k < n; ++k) {
       const size_t v = g.vertex_offset + k;
       // Vertex (i, j) of an nu x nv grid over the leaf's (dyadic, exact) parameter range.
+      // Crack-free dicing moves boundary vertices along their edge (to the edge's own
+      // vertices): those keep their row or column and stay inside the leaf, and are checked
+      // at their own parameters.
       const int i = int(k % size_t(g.nu + 1)), j = int(k / size_t(g.nu + 1));
-      const double pu = leaf.u0 + (leaf.u1 - leaf.u0) * double(i) / g.nu;
-      const double pv = leaf.v0 + (leaf.v1 - leaf.v0) * double(j) / g.nv;
+      double pu = leaf.u0 + (leaf.u1 - leaf.u0) * double(i) / g.nu;
+      double pv = leaf.v0 + (leaf.v1 - leaf.v0) * double(j) / g.nv;
+      const bool boundary = i == 0 || j == 0 || i == g.nu || j == g.nv;
+      if (boundary) {
+        EXPECT_TRUE(d.u[v] >= leaf.u0 && d.u[v] <= leaf.u1 && d.v[v] >= leaf.v0 &&
+                    d.v[v] <= leaf.v1);
+        if (i == 0 || i == g.nu) EXPECT_EQ(d.u[v], i == 0 ? leaf.u0 : leaf.u1);
+        if (j == 0 || j == g.nv) EXPECT_EQ(d.v[v], j == 0 ? leaf.v0 : leaf.v1);
+        pu = d.u[v];
+        pv = d.v[v];
+      }
       EXPECT_NEAR(d.u[v], pu, 1e-6) << "u of grid vertex " << i << "," << j;
       EXPECT_NEAR(d.v[v], pv, 1e-6) << "v of grid vertex " << i << "," << j;
       const dvec3 P_dump(d.P[v * 3], d.P[v * 3 + 1], d.P[v * 3 + 2]);

@@ -38,10 +38,13 @@ GridSet<T> dice_grids(const Scene& scene, const SplitResult<T, K>& split, StageP
     const DicedLeaf<T, K>& d = split.diced[k];
     const GridHeader& h = g.headers[k];
     const bool flip = (h.flags & kGridFlipNormal) != 0;
+    const BezierPatch<T>* root = split.roots.data() + size_t(d.item.prim_id) * K;
     for (int j = 0; j <= d.nv; ++j) {
       for (int i = 0; i <= d.nu; ++i) {
-        DicedVertex<T> dv = dice_vertex(d.item.keys[0], d.item.u0, d.item.u1, d.item.v0, d.item.v1,
-                                        d.nu, d.nv, i, j, flip);
+        const DicedVertex<T> dv =
+            split.crack_free ? dice_vertex_crack_free(root[0], d.item, d.nu, d.nv, i, j, flip)
+                             : dice_vertex(d.item.keys[0], d.item.u0, d.item.u1, d.item.v0,
+                                           d.item.v1, d.nu, d.nv, i, j, flip);
         size_t idx = h.vertex_offset + size_t(j * (d.nu + 1) + i);
         g.P[idx] = dv.P;
         g.N[idx] = dv.N;
@@ -49,7 +52,9 @@ GridSet<T> dice_grids(const Scene& scene, const SplitResult<T, K>& split, StageP
         g.v[idx] = dv.v;
         for (int key = 1; key < K; ++key)
           g.P_later[size_t(key - 1) * offset + idx] =
-              dice_key_position(d.item.keys[key], d.nu, d.nv, i, j);
+              split.crack_free
+                  ? dice_key_position_crack_free(root[key], d.item, key, d.nu, d.nv, i, j)
+                  : dice_key_position(d.item.keys[key], d.nu, d.nv, i, j);
       }
     }
     progress.advance();

@@ -62,7 +62,7 @@ void split_primitive(const PatchItem<T, K>& root, const SplitParams<T>& params,
       continue;
     }
     PatchItem<T, K> lo, hi;
-    split_work_item(item, d.action, lo, hi);
+    split_work_item(item, d.action, params, lo, hi);
     if (is_eye_split(d.action))
       ++out.eye_splits;
     else
@@ -82,11 +82,12 @@ SplitResult<T, K> bound_and_split(const Scene& scene, const FrameMotion& motion,
   std::vector<PrimSplit<T, K>> per_prim(n);
   WorkItemBudget budget;
   budget.limit = max_work_items;
+  std::vector<BezierPatch<T>> roots(n * K);
   tbb::parallel_for(size_t(0), n, [&](size_t i) {
     const std::vector<BezierPatch<double>> keys = primitive_keys(scene, motion, i);
-    BezierPatch<T> converted[K];
+    BezierPatch<T>* converted = roots.data() + i * K;
     for (int k = 0; k < K; ++k) converted[k] = convert_patch<T>(keys[size_t(k)]);
-    split_primitive(root_work_item<K>(converted, uint32_t(i)), params, budget, per_prim[i]);
+    split_primitive(root_work_item<K>(converted, uint32_t(i), params), params, budget, per_prim[i]);
     progress.advance();
   });
   if (budget.exceeded) {
@@ -100,6 +101,8 @@ SplitResult<T, K> bound_and_split(const Scene& scene, const FrameMotion& motion,
         "--max-work-items");
   }
   SplitResult<T, K> result;
+  result.crack_free = params.crack_free;
+  result.roots = std::move(roots);
   for (size_t i = 0; i < n; ++i) {
     PrimSplit<T, K>& p = per_prim[i];
     // Canonical order within the primitive (the DFS order already depends only on the data,

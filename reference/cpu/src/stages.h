@@ -26,6 +26,10 @@ struct SplitResult {
   std::vector<LeafRecord> leaves;      // canonical order
   std::vector<DicedLeaf<T, K>> diced;  // parallel to the leaves whose outcome is kDiced
   std::vector<uint32_t> diced_leaf_index;
+  // Every primitive's control points at the K keys (prim-major): crack-free dicing evaluates
+  // edge vertices from them.
+  std::vector<BezierPatch<T>> roots;
+  bool crack_free = false;
 };
 
 // Bound/Split over every primitive (at the frame's motion keys), in parallel; deterministic.

@@ -113,6 +113,7 @@ SplitParams<T> split_params_for(const RenderOptions& options) {
   p.micropolygon_side = T(std::sqrt(double(options.shading_rate)));
   p.grid_size = options.grid_size;
   p.eye_split_limit = options.eye_splits;
+  p.crack_free = options.crack_free_dicing;
   float radius = std::max(options.filter.xwidth, options.filter.ywidth) * 0.5f;
   p.cull_padding = T(radius + 1.0f);
   return p;
@@ -164,6 +165,7 @@ FrameInfo frame_info_for(const Scene& scene, const RenderSettings& settings) {
   info.shading_rate = scene.options.shading_rate;
   info.grid_size = scene.options.grid_size;
   info.eye_split_limit = scene.options.eye_splits;
+  info.crack_free_dicing = scene.options.crack_free_dicing;
   return info;
 }
 

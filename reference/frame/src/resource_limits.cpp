@@ -59,7 +59,11 @@ double estimated_micropolygons(const Primitive& prim, const RenderOptions& optio
     // At least one micropolygon: a patch smaller than a pixel still makes a grid.
     area = std::min(screen_area, (x1 - x0) * (y1 - y0));
   }
-  return std::max(1.0, area / double(options.shading_rate));
+  // Crack-free dicing rounds each edge's rate up to a power of two and the grid's rate up to
+  // its edges': about twice the micropolygons (measured 2.1x to 2.4x on the fixtures,
+  // docs/crack-free-dicing.md).
+  const double crack_free = options.crack_free_dicing ? 2.0 : 1.0;
+  return std::max(1.0, crack_free * area / double(options.shading_rate));
 }
 
 std::string format_count(double n) {

@@ -129,6 +129,7 @@ nlohmann::json info_json(const FrameInfo& i) {
   j["shading_rate"] = i.shading_rate;
   j["grid_size"] = i.grid_size;
   j["eye_split_limit"] = i.eye_split_limit;
+  j["dicing"] = i.crack_free_dicing ? "watertight" : "per-leaf";
   return j;
 }
 
@@ -196,6 +197,15 @@ FrameInfo info_from_json(const nlohmann::json& j) {
   i.shading_rate = float(rate);
   i.grid_size = json_integer<int>(j, "grid_size");
   i.eye_split_limit = json_integer<int>(j, "eye_split_limit");
+  // Dumps written before crack-free dicing have no "dicing": they diced each leaf alone.
+  const auto dicing = j.find("dicing");
+  if (dicing != j.end()) {
+    if (!dicing->is_string() || (*dicing != "watertight" && *dicing != "per-leaf"))
+      throw DumpError("\"dicing\" is not \"watertight\" or \"per-leaf\": " + dicing->dump());
+    i.crack_free_dicing = *dicing == "watertight";
+  } else {
+    i.crack_free_dicing = false;
+  }
   return i;
 }
 

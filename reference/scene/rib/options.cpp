@@ -201,6 +201,15 @@ void option(Parser& p, const Request& r) {
   std::string name = a.string("option name");
   std::vector<Param> params = a.params();
   if (!p.options_allowed(r)) return;
+  if (name == "dice") {
+    p.check_params(r, params, {"watertight"});
+    for (const Param& prm : params) {
+      const double x = param_number(r, prm);
+      if (x != 0 && x != 1) fail_at(r, prm.value, "\"watertight\" must be 0 or 1");
+      p.scene.options.crack_free_dicing = x != 0;
+    }
+    return;
+  }
   if (name != "limits") {
     p.warn_once(r, "option " + name, "unsupported Option \"" + name + "\" ignored");
     return;

@@ -116,6 +116,18 @@ std::string oracle_summary(const OracleResult& result);
 // approximation.
 struct PhysicalOptions {
   int tessellation = 64;
+  // Holes: a sample the true surface covers, that the render leaves empty or covers more than
+  // this relative depth farther away, with every probe this many pixels around it (and half
+  // as far) hitting the true surface within `hole_continuity` relative depth of where the
+  // tangent plane at the sample predicts (so no silhouette, fold or boundary is that near).
+  double hole_depth_tolerance = 0.01;
+  double hole_band_pixels = 1.0;
+  double hole_continuity = 0.002;
+};
+
+struct PhysicalHole {
+  int px, py, sample;
+  uint32_t prim;  // the primitive the true surface has there
 };
 
 struct PhysicalResult {
@@ -126,6 +138,9 @@ struct PhysicalResult {
   uint64_t both = 0;
   double depth_rel_mean = 0, depth_rel_max = 0, depth_rel_rms = 0;
   double build_ms = 0, trace_ms = 0;
+  uint64_t hole_candidates = 0;  // surface covered, render empty or behind, before the band
+  uint64_t holes = 0, holes_uncovered = 0, holes_covered_behind = 0;
+  std::vector<PhysicalHole> hole_samples;  // the first 64, in pixel order
   uint64_t coverage_disagreement() const { return raster_only + physical_only; }
 };
 

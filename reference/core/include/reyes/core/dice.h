@@ -4,6 +4,7 @@
 
 #include "reyes/core/bezier.h"
 #include "reyes/core/camera.h"
+#include "reyes/core/crack_free.h"
 #include "reyes/core/fixed_point.h"
 #include "reyes/core/rasterize.h"
 
@@ -15,11 +16,11 @@ struct DicedVertex {
   float u, v;  // parameters in the primitive's [0,1]^2
 };
 
-// Vertex (i, j) of an nu x nv grid over the leaf [u0,u1]x[v0,v1] whose control points are `leaf`.
+// The vertex at the leaf's own parameters (s, t) in [0,1]^2 of the leaf [u0,u1]x[v0,v1] whose
+// control points are `leaf`.
 template <typename T>
-REYES_HD DicedVertex<T> dice_vertex(const BezierPatch<T>& leaf, float u0, float u1, float v0,
-                                    float v1, int nu, int nv, int i, int j, bool flip) {
-  T s = T(i) / T(nu), t = T(j) / T(nv);
+REYES_HD DicedVertex<T> dice_vertex_at(const BezierPatch<T>& leaf, float u0, float u1, float v0,
+                                       float v1, T s, T t, bool flip) {
   PatchSample<T> ps = evaluate_patch(leaf, s, t);
   Vec3<T> N = patch_normal(leaf, ps, s, t);
   DicedVertex<T> out;
@@ -28,6 +29,60 @@ REYES_HD DicedVertex<T> dice_vertex(const BezierPatch<T>& leaf, float u0, float 
   out.u = u0 + float(s) * (u1 - u0);
   out.v = v0 + float(t) * (v1 - v0);
   return out;
+}
+
+// Vertex (i, j) of an nu x nv grid over the leaf, each leaf on its own.
+template <typename T>
+REYES_HD DicedVertex<T> dice_vertex(const BezierPatch<T>& leaf, float u0, float u1, float v0,
+                                    float v1, int nu, int nv, int i, int j, bool flip) {
+  return dice_vertex_at(leaf, u0, u1, v0, v1, T(i) / T(nu), T(j) / T(nv), flip);
+}
+
+// Whether crack-free vertex (i, j) is on the leaf's boundary, and if so the edge that places
+// it and its index of n along that edge.
+template <typename T, int K>
+REYES_HDI bool crack_free_boundary_vertex(const PatchItem<T, K>& item, int nu, int nv, int i, int j,
+                                          LeafEdgeSpan& span, int& index, int& n) {
+  int edge;
+  if (!boundary_vertex_edge(item.u0, item.u1, item.v0, item.v1, item.edge_level, nu, nv, i, j, edge,
+                            index, n))
+    return false;
+  span = leaf_edge_span(item.u0, item.u1, item.v0, item.v1, item.edge_level, edge);
+  return true;
+}
+
+// Vertex (i, j) of a crack-free grid (reyes/core/crack_free.h): inside, as dice_vertex; on the
+// boundary, the edge's vertex evaluated from the primitive's patch `root`, with the leaf's
+// normal and parameters at that vertex.
+template <typename T, int K>
+REYES_HD DicedVertex<T> dice_vertex_crack_free(const BezierPatch<T>& root,
+                                               const PatchItem<T, K>& item, int nu, int nv, int i,
+                                               int j, bool flip) {
+  LeafEdgeSpan span;
+  int index, n;
+  if (!crack_free_boundary_vertex(item, nu, nv, i, j, span, index, n))
+    return dice_vertex(item.keys[0], item.u0, item.u1, item.v0, item.v1, nu, nv, i, j, flip);
+  T along;
+  const Vec3<T> P = leaf_edge_vertex(root, span, n, index, along);
+  const T across_u = T(i == 0 ? 0 : 1), across_v = T(j == 0 ? 0 : 1);
+  DicedVertex<T> out =
+      dice_vertex_at(item.keys[0], item.u0, item.u1, item.v0, item.v1,
+                     span.along_u ? along : across_u, span.along_u ? across_v : along, flip);
+  out.P = P;
+  return out;
+}
+
+// Position of crack-free vertex (i, j) on motion key `key` (`root`: the primitive at that key).
+template <typename T, int K>
+REYES_HD Vec3<T> dice_key_position_crack_free(const BezierPatch<T>& root,
+                                              const PatchItem<T, K>& item, int key, int nu, int nv,
+                                              int i, int j) {
+  LeafEdgeSpan span;
+  int index, n;
+  if (!crack_free_boundary_vertex(item, nu, nv, i, j, span, index, n))
+    return patch_position(item.keys[key], T(i) / T(nu), T(j) / T(nv));
+  T along;
+  return leaf_edge_vertex(root, span, n, index, along);
 }
 
 // Position of vertex (i, j) of the grid on a later motion key's control points (the same

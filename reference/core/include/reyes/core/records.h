@@ -26,6 +26,9 @@ struct PatchItem {
   float u0, u1, v0, v1;
   uint16_t depth;       // splits so far (eye splits included)
   uint16_t eye_splits;  // eye splits so far
+  // Crack-free dicing (reyes/core/crack_free.h): each edge's level, bottom right top left;
+  // zero when the frame dices each leaf on its own.
+  int8_t edge_level[4];
 };
 
 // One leaf of the split tree. The uv range is dyadic, so it is exact in float.

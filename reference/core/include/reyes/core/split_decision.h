@@ -18,6 +18,9 @@ struct SplitParams {
   int eye_split_limit = 10;
   int max_depth = 48;     // total splits; past it the patch is diced at a clamped rate
   T cull_padding = T(2);  // pixels added around the screen: filter radius and a margin
+  // Neighbouring grids agree on every shared edge (reyes/core/crack_free.h); false: each leaf
+  // is diced at its own rate, as before, and cracks can open between them.
+  bool crack_free = true;
 };
 
 enum class BoundAction : int32_t {
@@ -56,6 +59,15 @@ REYES_HD void camera_extent(const BezierPatch<T>& p, T& along_u, T& along_v) {
   }
 }
 
+// Segments of a crack-free edge of this level (reyes/core/crack_free.h): 2^level, or 1 for a
+// piece of one segment (level < 0).
+REYES_HDI int edge_segments(int level) {
+  return level > 0 ? (1 << level) : 1;
+}
+REYES_HDI int edge_level_segments_max(int a, int b) {
+  return edge_segments(a > b ? a : b);
+}
+
 template <typename T>
 REYES_HDI T planar_distance(const Vec3<T>& a, const Vec3<T>& b) {
   T dx = b.x - a.x, dy = b.y - a.y;
@@ -66,9 +78,12 @@ REYES_HDI T planar_distance(const Vec3<T>& a, const Vec3<T>& b) {
 // hulls (positions move linearly between keys, so the surface stays inside it over the whole
 // shutter), grown by the largest circle of confusion over its depth range; the dice rate is the
 // largest over the keys, so every key is diced alike.
+// `edge_levels` (crack-free dicing; null: none): the grid's rate along each edge is at least
+// the edge's segment count (reyes/core/crack_free.h).
 template <int K, typename T>
 REYES_HD BoundDecision<T> decide_bound_keys(const BezierPatch<T>* keys, int depth, int eye_splits,
-                                            const SplitParams<T>& params) {
+                                            const SplitParams<T>& params,
+                                            const int8_t* edge_levels = nullptr) {
   BoundDecision<T> d;
   d.action = BoundAction::kCullFrustum;
   d.nu = d.nv = 0;
@@ -134,8 +149,7 @@ REYES_HD BoundDecision<T> decide_bound_keys(const BezierPatch<T>* keys, int dept
     pad_x += cx;
     pad_y += cy;
   }
-  if (x1 < -pad_x || y1 < -pad_y || x0 > T(cam.xres) + pad_x || y0 > T(cam.yres) + pad_y)
-    return d;
+  if (x1 < -pad_x || y1 < -pad_y || x0 > T(cam.xres) + pad_x || y0 > T(cam.yres) + pad_y) return d;
 
   const T kMaxMetric = T(1 << 20);
   T mu = len_u / params.micropolygon_side, mv = len_v / params.micropolygon_side;
@@ -146,6 +160,14 @@ REYES_HD BoundDecision<T> decide_bound_keys(const BezierPatch<T>* keys, int dept
   int nu = int(std::ceil(mu)), nv = int(std::ceil(mv));
   nu = nu < 1 ? 1 : nu;
   nv = nv < 1 ? 1 : nv;
+  if (edge_levels) {
+    const int eu = edge_level_segments_max(edge_levels[0], edge_levels[2]);
+    const int ev = edge_level_segments_max(edge_levels[1], edge_levels[3]);
+    nu = nu > eu ? nu : eu;
+    nv = nv > ev ? nv : ev;
+    mu = mu > T(eu) ? mu : T(eu);  // so the split halves what forces the rate
+    mv = mv > T(ev) ? mv : T(ev);
+  }
   if (int64_t(nu) * int64_t(nv) <= int64_t(params.grid_size)) {
     d.action = BoundAction::kDice;
     d.nu = nu;

@@ -1,33 +1,39 @@
 // One step of Bound/Split for one work item, written once for both backends: the root item of
 // a primitive, the decision, the leaf record of an item that stops here, and the two children
-// of an item that is split. Each backend keeps only its loop (a stack per primitive on the CPU, queues on
-// the GPU) and where it writes the results.
+// of an item that is split. Each backend keeps only its loop (a stack per primitive on the CPU,
+// queues on the GPU) and where it writes the results.
 #pragma once
 
 #include <cstdint>
 
 #include "reyes/core/bezier.h"
+#include "reyes/core/crack_free.h"
 #include "reyes/core/records.h"
 #include "reyes/core/split_decision.h"
 
 namespace reyes {
 
-// The root of primitive prim_id, from its control points at each motion key.
+// The root of primitive prim_id, from its control points at each motion key (with its edges'
+// levels when dicing crack-free).
 template <int K, typename T>
-REYES_HDI PatchItem<T, K> root_work_item(const BezierPatch<T>* keys, uint32_t prim_id) {
+REYES_HD PatchItem<T, K> root_work_item(const BezierPatch<T>* keys, uint32_t prim_id,
+                                        const SplitParams<T>& params) {
   PatchItem<T, K> root;
   for (int k = 0; k < K; ++k) root.keys[k] = keys[k];
   root.prim_id = prim_id;
   root.u0 = 0, root.u1 = 1, root.v0 = 0, root.v1 = 1;
   root.depth = 0;
   root.eye_splits = 0;
+  for (int e = 0; e < 4; ++e) root.edge_level[e] = 0;
+  if (params.crack_free) set_root_edge_levels(root, params);
   return root;
 }
 
 // The bound decision of an item (every motion key, the lens).
 template <typename T, int K>
 REYES_HDI BoundDecision<T> decide_item(const PatchItem<T, K>& item, const SplitParams<T>& params) {
-  return decide_bound_keys<K>(item.keys, item.depth, item.eye_splits, params);
+  return decide_bound_keys<K>(item.keys, item.depth, item.eye_splits, params,
+                              params.crack_free ? item.edge_level : nullptr);
 }
 
 // The item ends the branch: diced, culled, or dropped after too many eye splits.
@@ -96,15 +102,37 @@ REYES_HDI void set_child_bookkeeping(const PatchItem<T, K>& parent, BoundAction 
   child.eye_splits = is_eye_split(action) ? uint16_t(parent.eye_splits + 1) : parent.eye_splits;
 }
 
+// The edge levels of both children (crack-free dicing; zero otherwise). `seam`: the curve the
+// split makes, at each key (4 points per key: the lower child's right or top boundary).
+template <typename T, int K>
+REYES_HD void set_children_edge_levels(const PatchItem<T, K>& item, BoundAction action,
+                                       const Vec3<T>* seam, const SplitParams<T>& params,
+                                       PatchItem<T, K>* lo, PatchItem<T, K>* hi) {
+  const bool in_u = splits_in_u(action);
+  const int seam_level = params.crack_free ? edge_level_of_curve<K>(seam, params) : 0;
+  for (int which = 0; which < 2; ++which) {
+    PatchItem<T, K>* child = which == 0 ? lo : hi;
+    if (!child) continue;
+    set_child_edge_levels(item, in_u, which, seam_level, *child);
+    if (!params.crack_free)
+      for (int e = 0; e < 4; ++e) child->edge_level[e] = 0;
+  }
+}
+
 // Both children of an item whose decision is a split (control points by de Casteljau, every
 // motion key the same way).
 template <typename T, int K>
-REYES_HD void split_work_item(const PatchItem<T, K>& item, BoundAction action, PatchItem<T, K>& lo,
+REYES_HD void split_work_item(const PatchItem<T, K>& item, BoundAction action,
+                              const SplitParams<T>& params, PatchItem<T, K>& lo,
                               PatchItem<T, K>& hi) {
   for (int k = 0; k < K; ++k)
     split_patch(item.keys[k], splits_in_u(action), lo.keys[k], hi.keys[k]);
   set_child_bookkeeping(item, action, 0, lo);
   set_child_bookkeeping(item, action, 1, hi);
+  Vec3<T> seam[4 * K];
+  for (int k = 0; k < K; ++k)
+    boundary_curve(lo.keys[k], splits_in_u(action) ? kEdgeRight : kEdgeTop, seam + 4 * k);
+  set_children_edge_levels(item, action, seam, params, &lo, &hi);
 }
 
 }  // namespace reyes

@@ -46,6 +46,7 @@ struct FrameInfo {
   int motion_slots() const { return motion_key_slots(motion.count); }
   float shading_rate = 1;
   int grid_size = 256, eye_split_limit = 10;
+  bool crack_free_dicing = true;  // Option "dice" "watertight" / --dicing
 };
 
 struct StageData {

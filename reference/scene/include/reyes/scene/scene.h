@@ -36,6 +36,9 @@ struct RenderOptions {
   double fstop = 0, focal_length = 0, focal_distance = 1;
   int grid_size = 256;            // Option "limits" "gridsize": micropolygons per grid
   int eye_splits = 10;            // Option "limits" "eyesplits"
+  // Option "dice" "watertight" [1|0] or --dicing: neighbouring grids agree on shared edges
+  // (reyes/core/crack_free.h); 0 dices each leaf at its own rate (cracks can open).
+  bool crack_free_dicing = true;
   int bucket_size[2] = {16, 16};  // Option "limits" "bucketsize" (accepted; whole-frame sampler)
   std::string display_name;       // Display: the default output file
   std::string display_type, display_mode;
