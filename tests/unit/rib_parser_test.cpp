@@ -556,6 +556,13 @@ TEST(RibParser, Options) {
   EXPECT_EQ(e.materials[0].surface, reyes::SurfaceType::kDefault);
 }
 
+TEST(RibParser, DiceWatertightOption) {
+  EXPECT_TRUE(parse("").options.crack_free_dicing);  // crack-free by default
+  EXPECT_FALSE(parse("Option \"dice\" \"watertight\" [0]\n").options.crack_free_dicing);
+  EXPECT_TRUE(parse("Option \"dice\" \"watertight\" [1]\n").options.crack_free_dicing);
+  expect_error("Format 8 8 1\nOption \"dice\" \"watertight\" [2]\n", 2, 27, "0 or 1");
+}
+
 TEST(RibParser, ScreenWindowForNonSquareFormats) {
   Scene wide = parse("Format 640 480 1\n");
   EXPECT_NEAR(wide.options.camera.screen_left, -4.0 / 3, 1e-12);
