@@ -560,7 +560,7 @@ TEST(RibParser, DiceWatertightOption) {
   EXPECT_TRUE(parse("").options.crack_free_dicing);  // crack-free by default
   EXPECT_FALSE(parse("Option \"dice\" \"watertight\" [0]\n").options.crack_free_dicing);
   EXPECT_TRUE(parse("Option \"dice\" \"watertight\" [1]\n").options.crack_free_dicing);
-  expect_error("Format 8 8 1\nOption \"dice\" \"watertight\" [2]\n", 2, 27, "0 or 1");
+  expect_error("Format 8 8 1\nOption \"dice\" \"watertight\" [2]\n", 2, 28, "0 or 1");
 }
 
 TEST(RibParser, ScreenWindowForNonSquareFormats) {
