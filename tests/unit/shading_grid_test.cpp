@@ -62,8 +62,12 @@ GridCheck check_grids(const ShadingScene& sc, Precision precision) {
       if (boundary) {
         EXPECT_TRUE(d.u[v] >= leaf.u0 && d.u[v] <= leaf.u1 && d.v[v] >= leaf.v0 &&
                     d.v[v] <= leaf.v1);
-        if (i == 0 || i == g.nu) EXPECT_EQ(d.u[v], i == 0 ? leaf.u0 : leaf.u1);
-        if (j == 0 || j == g.nv) EXPECT_EQ(d.v[v], j == 0 ? leaf.v0 : leaf.v1);
+        if (i == 0 || i == g.nu) {
+          EXPECT_EQ(d.u[v], i == 0 ? leaf.u0 : leaf.u1);
+        }
+        if (j == 0 || j == g.nv) {
+          EXPECT_EQ(d.v[v], j == 0 ? leaf.v0 : leaf.v1);
+        }
         pu = d.u[v];
         pv = d.v[v];
       }
