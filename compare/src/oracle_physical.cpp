@@ -52,6 +52,7 @@ PhysicalResult run_physical_check(const Scene& scene, const StageData& d,
   const Camera& cam = d.info.camera;  // the dump's camera: same projection as the render
   const float near_clip = float(cam.near_clip);
   const float far_clip = float(std::fmin(cam.far_clip, 3.0e38));
+  const bool perspective = cam.projection == Projection::kPerspective;
 
   const auto t_build = Clock::now();
   std::vector<float> verts;
@@ -70,7 +71,6 @@ PhysicalResult run_physical_check(const Scene& scene, const StageData& d,
         verts.push_back(float(p.z));
       }
     const bool sides_one = prim.sides == 1, flip = prim.flip_normal;
-    const bool perspective = cam.projection == Projection::kPerspective;
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
         const int c[4] = {j * row + i, j * row + i + 1, (j + 1) * row + i + 1, (j + 1) * row + i};
@@ -209,7 +209,6 @@ PhysicalResult run_physical_check(const Scene& scene, const StageData& d,
   });
   res.hole_candidates = candidates.size();
   const double band = opt.hole_band_pixels;
-  const bool perspective = cam.projection == Projection::kPerspective;
   for (const Candidate& c : candidates) {
     const SampleRecord sr = make_sample(d.info.sampler, c.px, c.py, c.s);
     alignas(64) RTCRayHit16 rh;

@@ -85,7 +85,7 @@ __device__ inline void emit_children(const PatchItem<float, K>& item, const Spli
     split_patch(item.keys[k], in_u, a, b);
     if (lo) lo->keys[k] = a;
     if (hi) hi->keys[k] = b;
-    if (params.crack_free) boundary_curve(a, in_u ? kEdgeRight : kEdgeTop, seam + 4 * k);
+    if (params.crack_free) seam_curve(a, in_u, k, seam);
   }
   if (lo) set_child_bookkeeping(item, o.action, 0, *lo);
   if (hi) set_child_bookkeeping(item, o.action, 1, *hi);

@@ -121,6 +121,20 @@ REYES_HDI void set_child_edge_levels(const PatchItem<T, K>& parent, bool split_i
   child.edge_level[seam] = int8_t(seam_level);
 }
 
+// The primitive boundary that a line of constant parameter `fixed` (0 or 1) running along u or
+// v is.
+REYES_HDI int primitive_boundary_edge(bool along_u, float fixed) {
+  return along_u ? (fixed == 0.0f ? kEdgeBottom : kEdgeTop)
+                 : (fixed == 0.0f ? kEdgeLeft : kEdgeRight);
+}
+
+// The curve a split makes (4 points per key: the lower child's right or top boundary, bit for
+// bit the upper child's left or bottom one), into `seam` at key `k`.
+template <typename T>
+REYES_HDI void seam_curve(const BezierPatch<T>& lo_key, bool split_in_u, int k, Vec3<T>* seam) {
+  boundary_curve(lo_key, split_in_u ? kEdgeRight : kEdgeTop, seam + 4 * k);
+}
+
 // A point of the primitive's patch on a boundary or seam, at global parameters (u, v) that
 // both neighbours compute exactly: on a primitive boundary, the boundary curve in its
 // canonical direction; inside, the patch.
@@ -129,8 +143,8 @@ REYES_HD Vec3<T> surface_line_point(const BezierPatch<T>& root, float u, float v
   const bool on_v = v == 0.0f || v == 1.0f, on_u = u == 0.0f || u == 1.0f;
   if (!on_v && !on_u) return patch_position(root, T(u), T(v));
   Vec3<T> c[4];
-  boundary_curve(
-      root, on_v ? (v == 0.0f ? kEdgeBottom : kEdgeTop) : (u == 0.0f ? kEdgeLeft : kEdgeRight), c);
+  boundary_curve(root, on_v ? primitive_boundary_edge(true, v) : primitive_boundary_edge(false, u),
+                 c);
   T t = T(on_v ? u : v);
   if (curve_reversed(c)) {
     Vec3<T> tmp = c[0];
@@ -212,10 +226,7 @@ REYES_HD Vec3<T> leaf_edge_vertex(const BezierPatch<T>& root, const LeafEdgeSpan
   bool reversed = false;
   if (e.fixed == 0.0f || e.fixed == 1.0f) {
     Vec3<T> c[4];
-    boundary_curve(root,
-                   e.along_u ? (e.fixed == 0.0f ? kEdgeBottom : kEdgeTop)
-                             : (e.fixed == 0.0f ? kEdgeLeft : kEdgeRight),
-                   c);
+    boundary_curve(root, primitive_boundary_edge(e.along_u, e.fixed), c);
     reversed = curve_reversed(c);
   }
   if (reversed) return B + (A - B) * T((s1 - a) / seg);

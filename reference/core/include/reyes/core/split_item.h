@@ -108,13 +108,13 @@ template <typename T, int K>
 REYES_HD void set_children_edge_levels(const PatchItem<T, K>& item, BoundAction action,
                                        const Vec3<T>* seam, const SplitParams<T>& params,
                                        PatchItem<T, K>* lo, PatchItem<T, K>* hi) {
-  const bool in_u = splits_in_u(action);
   const int seam_level = params.crack_free ? edge_level_of_curve<K>(seam, params) : 0;
   for (int which = 0; which < 2; ++which) {
     PatchItem<T, K>* child = which == 0 ? lo : hi;
     if (!child) continue;
-    set_child_edge_levels(item, in_u, which, seam_level, *child);
-    if (!params.crack_free)
+    if (params.crack_free)
+      set_child_edge_levels(item, splits_in_u(action), which, seam_level, *child);
+    else
       for (int e = 0; e < 4; ++e) child->edge_level[e] = 0;
   }
 }
@@ -130,8 +130,7 @@ REYES_HD void split_work_item(const PatchItem<T, K>& item, BoundAction action,
   set_child_bookkeeping(item, action, 0, lo);
   set_child_bookkeeping(item, action, 1, hi);
   Vec3<T> seam[4 * K];
-  for (int k = 0; k < K; ++k)
-    boundary_curve(lo.keys[k], splits_in_u(action) ? kEdgeRight : kEdgeTop, seam + 4 * k);
+  for (int k = 0; k < K; ++k) seam_curve(lo.keys[k], splits_in_u(action), k, seam);
   set_children_edge_levels(item, action, seam, params, &lo, &hi);
 }
 
