@@ -3,7 +3,7 @@
 #
 #   reyes_core   host-device math and per-item stage functions (header-only, includes only core)
 #   reyes_scene  the scene model (plain data)            -> core
-#   reyes_rib    the RIB reader                          -> scene
+#   reyes_rib    the RIB reader                          -> scene (and io, for height maps)
 #   reyes_frame  settings, frame output, stage data, stats, frame setup -> scene
 #   reyes_io     EXR, PNG and dump files                 -> frame
 #   reyes_cpu    the CPU reference pipeline on oneTBB    -> frame
@@ -40,6 +40,8 @@ target_link_libraries(reyes_io PUBLIC reyes_frame PRIVATE OpenEXR::OpenEXR OpenE
                       nlohmann_json::nlohmann_json)
 target_include_directories(reyes_io PRIVATE ${STB_INCLUDE_DIR})
 reyes_host_flags(reyes_io)
+# Displacement "heightmap" reads its OpenEXR map while parsing.
+target_link_libraries(reyes_rib PRIVATE reyes_io)
 
 # The multithreaded CPU Reyes pipeline: the ground truth.
 file(GLOB REYES_CPU_SOURCES CONFIGURE_DEPENDS cpu/src/*.cpp)

@@ -49,3 +49,9 @@ add_executable(reyes_threaded_tests EXCLUDE_FROM_ALL unit/stage_progress_test.cp
 target_link_libraries(reyes_threaded_tests PRIVATE reyes_frame GTest::gtest_main)
 target_include_directories(reyes_threaded_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 reyes_host_flags(reyes_threaded_tests)
+
+# Writes fixtures/plateau_height.exr from its formula (tests/support/height_map_fixture.h).
+add_executable(make_height_map EXCLUDE_FROM_ALL tools/make_height_map.cpp)
+target_link_libraries(make_height_map PRIVATE reyes_io)
+target_include_directories(make_height_map PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+reyes_host_flags(make_height_map)

@@ -56,6 +56,12 @@ void add_render_cli_options(CLI::App* app, RenderCliOptions& o) {
                   "between them (the default; Option \"dice\" \"watertight\" [1]); per-leaf: "
                   "each leaf diced at its own rate, fewer micropolygons, cracks possible")
       ->check(CLI::IsMember({"watertight", "per-leaf"}));
+  app->add_option("--displacement", o.displacement,
+                  "on: primitives with a Displacement shader are displaced in Dice (the "
+                  "default); off: rendered as if they had none (no displacement, no "
+                  "displacementbound), to see what displacement costs")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   app->add_option("--sampler", o.sampler,
                   "How motion-blur times and lens positions are shared across pixels: coherent "
                   "(every pixel's sample s has the same ones: fastest, correlated error), random "
@@ -154,6 +160,7 @@ void apply_overrides(Scene& scene, const RenderCliOptions& o) {
   if (o.spp > 0) strata_for_spp(o.spp, opt.pixel_samples_x, opt.pixel_samples_y);
   if (o.shading_rate > 0) opt.shading_rate = o.shading_rate;
   if (!o.dicing.empty()) opt.crack_free_dicing = o.dicing == "watertight";
+  opt.displacement = o.displacement != "off";
   update_camera(opt);
 }
 

@@ -26,7 +26,8 @@ struct RenderCliOptions {
   int threads = 0;
   std::string precision = "float";
   std::string raster = "bbox";
-  std::string dicing;  // "watertight" | "per-leaf"; empty: the scene's Option "dice"
+  std::string dicing;               // "watertight" | "per-leaf"; empty: the scene's Option "dice"
+  std::string displacement = "on";  // "on" | "off": the scene's Displacement shaders or none
   std::string sampler = "random";
   int repeat_tile = 4;
   uint32_t seed = 0;

@@ -47,12 +47,13 @@ std::string overrides_text(const RenderCliOptions& o) {
   if (o.repeat_tile != 4) s += " --repeat-tile " + std::to_string(o.repeat_tile);
   if (o.seed) s += " --seed " + std::to_string(o.seed);
   if (!o.dicing.empty()) s += " --dicing " + o.dicing;
+  if (o.displacement == "off") s += " --displacement off";
   return s.empty() ? s : s.substr(1);
 }
 
 // The name a reference made at these overrides carries: "" without any, else e.g.
 // "256x256_spp4" (resolution, spp, shading rate, precision, rasterizer, sampler, repeat tile,
-// seed, dicing).
+// seed, dicing, displacement).
 std::string reference_tag(const RenderCliOptions& o) {
   std::vector<std::string> parts;
   if (!o.resolution.empty()) parts.push_back(o.resolution);
@@ -68,6 +69,7 @@ std::string reference_tag(const RenderCliOptions& o) {
   if (o.repeat_tile != 4) parts.push_back("tile" + std::to_string(o.repeat_tile));
   if (o.seed) parts.push_back("seed" + std::to_string(o.seed));
   if (o.dicing == "per-leaf") parts.push_back("perleaf");
+  if (o.displacement == "off") parts.push_back("nodisp");
   std::string tag;
   for (const std::string& p : parts) tag += (tag.empty() ? "" : "_") + p;
   return tag;

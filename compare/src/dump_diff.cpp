@@ -301,8 +301,9 @@ void diff_info(const FrameInfo& ia, const FrameInfo& ib, DumpDiffResult& r) {
        "sampler differs");
   note(ia.rasterizer != ib.rasterizer, "rasterizer differs");
   note(ia.shading_rate != ib.shading_rate || ia.grid_size != ib.grid_size ||
-           ia.eye_split_limit != ib.eye_split_limit || ia.crack_free_dicing != ib.crack_free_dicing,
-       "shading rate, grid size, eye-split limit or dicing differs");
+           ia.eye_split_limit != ib.eye_split_limit ||
+           ia.crack_free_dicing != ib.crack_free_dicing || ia.displacement != ib.displacement,
+       "shading rate, grid size, eye-split limit, dicing or displacement differs");
   bool motion_differs = ia.motion.count != ib.motion.count;
   for (int k = 0; k < ia.motion.count && !motion_differs; ++k)
     motion_differs = ia.motion.time[k] != ib.motion.time[k];

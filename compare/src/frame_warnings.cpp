@@ -11,6 +11,8 @@ FrameWarnings frame_warnings(const Scene& scene, const RenderStats* stats) {
     if (stats->micropolygons_outside_guard_band)
       w.render["outside_guard_band"] = stats->micropolygons_outside_guard_band;
     if (stats->forced_dice) w.render["forced_dice"] = stats->forced_dice;
+    if (stats->displaced_outside_bound)
+      w.render["displaced_outside_bound"] = stats->displaced_outside_bound;
   }
   return w;
 }
@@ -28,6 +30,11 @@ std::vector<std::string> render_warning_messages(const Scene& scene, const Rende
   if (stats.forced_dice)
     lines.push_back(std::to_string(stats.forced_dice) +
                     " leaves were diced coarser than the shading rate at the split depth limit");
+  if (stats.displaced_outside_bound)
+    lines.push_back(std::to_string(stats.displaced_outside_bound) +
+                    " displaced vertices moved farther than their Attribute \"displacementbound\" "
+                    "(raise its \"sphere\" radius: geometry culled or split by the smaller bound "
+                    "may be missing)");
   return lines;
 }
 

@@ -18,6 +18,7 @@
 #include "reyes/compare/oracle.h"
 #include "reyes/core/bezier.h"
 #include "reyes/core/camera.h"
+#include "reyes/core/displacement.h"
 #include "reyes/core/records.h"
 #include "reyes/core/sampler.h"
 
@@ -62,9 +63,21 @@ PhysicalResult run_physical_check(const Scene& scene, const StageData& d,
   for (const Primitive& prim : scene.primitives) {
     const uint32_t base = uint32_t(verts.size() / 3);
     std::vector<Vec3<double>> P(size_t(row) * size_t(row));
+    // The true surface is the displaced one (the shaders' shared definition, along the
+    // patch's analytic normal) when the render displaced it.
+    DisplacementRef disp;
+    if (d.info.displacement && prim.displacement >= 0)
+      disp.shader = &scene.displacements[size_t(prim.displacement)];
+    disp.texels = scene.texels.data();
     for (int j = 0; j <= n; ++j)
       for (int i = 0; i <= n; ++i) {
-        const Vec3<double> p = patch_position(prim.patch, double(i) / n, double(j) / n);
+        const double s = double(i) / n, t = double(j) / n;
+        Vec3<double> p = patch_position(prim.patch, s, t);
+        if (disp.active()) {
+          double moved;
+          p = displaced_patch_point(disp, prim.patch, p, s, t, float(s), float(t), prim.flip_normal,
+                                    moved);
+        }
         P[size_t(j) * size_t(row) + size_t(i)] = p;
         verts.push_back(float(p.x));
         verts.push_back(float(p.y));

@@ -13,7 +13,10 @@ nlohmann::json stats_to_json(const RenderStats& s) {
   j["culled"] = {{"frustum", s.culled_frustum},
                  {"backface", s.culled_backface},
                  {"eye_split_dropped", s.eye_split_dropped}};
-  j["dice"] = {{"grids", s.grids}, {"vertices", s.vertices}, {"micropolygons", s.micropolygons}};
+  j["dice"] = {{"grids", s.grids},
+               {"vertices", s.vertices},
+               {"micropolygons", s.micropolygons},
+               {"displaced_outside_bound", s.displaced_outside_bound}};
   j["sample"] = {{"samples_total", s.samples_total},
                  {"samples_tested", s.samples_tested},
                  {"samples_hit", s.samples_hit},

@@ -1,4 +1,4 @@
-// The sweep's axis table. To add an axis (crack-free dicing, displacement on/off as they land)
+// The sweep's axis table. To add an axis
 // add one entry to kAxes below: a name, a description, the accepted values, a canonical() that
 // checks and normalises a value (reuse canonical_positive_number, canonical_int_in or
 // canonical_choice), and an apply() that sets it on the scene or the settings. Nothing else
@@ -161,6 +161,14 @@ const std::vector<SweepAxis> kAxes = {
      "watertight, per-leaf", canonical_dicing,
      [](const std::string& v, Scene& scene, RenderSettings&) {
        scene.options.crack_free_dicing = v == "watertight";
+     }},
+    {"displacement", "on (Displacement shaders displace in Dice) or off (--displacement)",
+     "on, off",
+     [](const std::string& v) {
+       return canonical_choice(v, {"on", "off"});
+     },
+     [](const std::string& v, Scene& scene, RenderSettings&) {
+       scene.options.displacement = v == "on";
      }},
     {"filter", "pixel filter (PixelFilter), TYPE or TYPE:WIDTH",
      "box, triangle, gaussian, catmull-rom, optionally :WIDTH in pixels", canonical_filter,

@@ -54,6 +54,8 @@ void add_stats(ReportCheck& c, const RenderStats& s) {
        num(s.culled_frustum) + " / " + num(s.culled_backface) + " / " + num(s.eye_split_dropped)});
   c.metrics.push_back({"grids", num(s.grids)});
   c.metrics.push_back({"micropolygons", num(s.micropolygons)});
+  if (s.displaced_outside_bound)
+    c.metrics.push_back({"displaced vertices outside their bound", num(s.displaced_outside_bound)});
   c.metrics.push_back(
       {"micropolygons outside guard band", num(s.micropolygons_outside_guard_band)});
   c.metrics.push_back(
@@ -275,7 +277,8 @@ nlohmann::json effective_settings(const Scene& scene, const RenderSettings& s) {
           {"raster", rasterizer_name(s.rasterizer)},
           {"sampler", time_lens_name(s.time_lens)},
           {"seed", s.seed},
-          {"dicing", o.crack_free_dicing ? "watertight" : "per-leaf"}};
+          {"dicing", o.crack_free_dicing ? "watertight" : "per-leaf"},
+          {"displacement", o.displacement ? "on" : "off"}};
 }
 
 // Writes the reference of these settings (the CPU render) and its JSON, keeping the thresholds

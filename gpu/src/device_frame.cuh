@@ -49,6 +49,8 @@ struct DeviceFrame {
   const PrimInfo* prims;
   const Material* materials;
   const Light* lights;
+  const Displacement* displacements;
+  const float* texels;  // height maps
   const float* filter_table;
   uint32_t prim_count;
   uint32_t epoch;  // ready flags hold the epoch of the frame that wrote the slot

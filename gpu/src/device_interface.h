@@ -22,7 +22,9 @@ namespace reyes::gpu::detail {
 struct PrimInfo {
   float u_range[2], v_range[2];
   int32_t material;
-  uint32_t flags;  // GridFlags: kGridSidesOne, kGridFlipNormal
+  uint32_t flags;            // GridFlags: kGridSidesOne, kGridFlipNormal
+  int32_t displacement;      // index into the frame's displacements; -1: not displaced
+  float displacement_bound;  // camera space (0 when not displaced)
 };
 
 // The frame's parameters, identical for every procedure.
@@ -41,6 +43,7 @@ struct FrameParams {
   MotionKeys motion;
   int motion_slots;
   int moving;
+  int displaced;  // some primitive is displaced (others pay nothing for it)
 };
 
 struct HostScene {
@@ -49,6 +52,8 @@ struct HostScene {
   std::vector<PrimInfo> prims;
   std::vector<Material> materials;
   std::vector<Light> lights;
+  std::vector<Displacement> displacements;  // Scene::displacements
+  std::vector<float> texels;                // Scene::texels (height maps)
   // The frame layer's filter table (filter_table_for): the CPU filter's weights exactly.
   std::vector<float> filter_table;
 };
@@ -99,6 +104,7 @@ enum Counter : int {
   kResolveCollisionEntries,  // resolve: (id, payload) pairs listed for ids seen more than once
   kResolveAmbiguous,         // resolve: covered samples whose winner id was ambiguous
   kResolveMissed,            // resolve: covered samples no candidate matched (0 unless a bug)
+  kDisplacedOutsideBound,    // grid vertices displaced farther than their displacementbound
   kCounterCount
 };
 

@@ -91,6 +91,8 @@ DeviceFrame device_frame(Context& c, const FrameParams& p, uint32_t prim_count,
   f.prims = c.prims.ptr;
   f.materials = c.materials.ptr;
   f.lights = c.lights.ptr;
+  f.displacements = c.displacements.ptr;
+  f.texels = c.texels.ptr;
   f.filter_table = c.filter_table.ptr;
   f.prim_count = prim_count;
   f.epoch = c.epoch;

@@ -50,6 +50,8 @@ struct Context {
   DeviceArray<PrimInfo> prims;
   DeviceArray<Material> materials;
   DeviceArray<Light> lights;
+  DeviceArray<Displacement> displacements;
+  DeviceArray<float> texels;
   DeviceArray<float> filter_table;
   // Queue items are K motion keys wide (split_item_bytes, dice_item_bytes): raw bytes.
   DeviceArray<unsigned char> split_items, split_items_next, dice_items;

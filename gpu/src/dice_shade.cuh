@@ -47,22 +47,43 @@ __device__ inline unsigned dice_shade_grid(const DeviceFrame& f, const DiceItem<
   const unsigned row = unsigned(nu) + 1;
   const bool crack_free = f.params.split.crack_free;
   const BezierPatch<float>* root = f.patches + size_t(it.prim_id) * K;
+  DisplacementRef disp;
+  if (prim.displacement >= 0) disp.shader = f.displacements + prim.displacement;
+  disp.texels = f.texels;
+  unsigned outside = 0;
   for (unsigned k = unsigned(lane); k < count; k += 32) {
     const int i = int(k % row), j = int(k / row);
     const DicedVertex<float> dv =
-        crack_free ? dice_vertex_crack_free(root[0], it, nu, nv, i, j, flip)
-                   : dice_vertex(it.keys[0], it.u0, it.u1, it.v0, it.v1, nu, nv, i, j, flip);
+        crack_free ? dice_vertex_crack_free(root[0], it, nu, nv, i, j, flip, disp)
+                   : dice_vertex(it.keys[0], it.u0, it.u1, it.v0, it.v1, nu, nv, i, j, flip, disp);
     const unsigned o = vbase + k;
     store_vec3(f.P, o, dv.P);
     store_vec3(f.N, o, dv.N);
     f.u[o] = dv.u;
     f.v[o] = dv.v;
+    if (disp.active() && outside_displacement_bound(disp, dv.moved)) ++outside;
     for (int key = 1; key < K; ++key)
       store_vec3(f.P_later, size_t(key - 1) * f.cap.vertices + o,
-                 crack_free ? dice_key_position_crack_free(root[key], it, key, nu, nv, i, j)
-                            : dice_key_position(it.keys[key], nu, nv, i, j));
+                 crack_free
+                     ? dice_key_position_crack_free(root[key], it, key, nu, nv, i, j, flip, disp)
+                     : dice_key_position(it, key, nu, nv, i, j, flip, disp));
   }
   __syncwarp();  // the warp's P writes are visible to its lanes
+  if (disp.active()) {
+    // Shading normals from the displaced grid (each lane rewrites only its own vertices' N).
+    auto load = [&](int i, int j) {
+      return load_vec3(f.P, vbase + unsigned(j) * row + unsigned(i));
+    };
+    for (unsigned k = unsigned(lane); k < count; k += 32) {
+      const int i = int(k % row), j = int(k / row);
+      store_vec3(f.N, vbase + k,
+                 displaced_grid_normal(load, nu, nv, i, j, flip, load_vec3(f.N, vbase + k)));
+    }
+    const unsigned total = __reduce_add_sync(~0u, outside);
+    if (lane == 0 && total)
+      atomicAdd(&f.counters[kDisplacedOutsideBound], (unsigned long long)total);
+    __syncwarp();
+  }
   bool culled = false;
   if (!Moving && sides_one) {
     bool front = false;

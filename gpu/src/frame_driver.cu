@@ -29,6 +29,8 @@ void upload(Context& c, const HostScene& hs, const GpuSettings& gpu) {
   c.prims.upload(hs.prims, s);
   c.materials.upload(hs.materials, s);
   c.lights.upload(hs.lights, s);
+  c.displacements.upload(hs.displacements, s);
+  c.texels.upload(hs.texels, s);
   c.filter_table.upload(hs.filter_table, s);
   if (gpu.initial_capacity) {
     const uint32_t n = gpu.initial_capacity;

@@ -51,6 +51,7 @@ detail::HostScene host_scene(const Scene& scene, const RenderSettings& settings)
   p.motion = motion.keys;
   p.motion_slots = motion.slots();
   p.moving = motion.sampled_3d() ? 1 : 0;
+  p.displaced = 0;  // set below when a primitive is displaced
   hs.patches.reserve(scene.primitives.size() * size_t(p.motion_slots));
   hs.prims.reserve(scene.primitives.size());
   for (size_t k = 0; k < scene.primitives.size(); ++k) {
@@ -62,8 +63,14 @@ detail::HostScene host_scene(const Scene& scene, const RenderSettings& settings)
     info.v_range[0] = prim.v_range[0], info.v_range[1] = prim.v_range[1];
     info.material = prim.material;
     info.flags = grid_flags(prim.sides == 1, prim.flip_normal);
+    const Displacement* disp = primitive_displacement(scene, k);
+    info.displacement = disp ? prim.displacement : -1;
+    info.displacement_bound = disp ? disp->bound : 0.0f;
+    if (disp) p.displaced = 1;
     hs.prims.push_back(info);
   }
+  hs.displacements = scene.displacements;
+  hs.texels = scene.texels;
   hs.materials = scene.materials;
   if (hs.materials.empty()) hs.materials.push_back(Material{});
   hs.lights = scene.lights;
@@ -83,6 +90,7 @@ void fill_stats(const detail::FrameResult& r, size_t prims, RenderStats& s) {
   s.grids = c[detail::kGrids];
   s.vertices = c[detail::kVertices];
   s.micropolygons = c[detail::kMicropolygons];
+  s.displaced_outside_bound = c[detail::kDisplacedOutsideBound];
   s.micropolygons_outside_guard_band = c[detail::kOutsideGuardBand];
   s.samples_tested = c[detail::kSamplesTested];
   s.samples_covered = c[detail::kSamplesCovered];

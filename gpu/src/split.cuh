@@ -44,7 +44,8 @@ template <int K>
 __device__ inline void bound_split_item(const DeviceFrame& f, const PatchItem<float, K>& item,
                                         SplitOutcome& out) {
   clear_outcome(out);
-  const BoundDecision<float> d = decide_item(item, f.params.split);
+  const BoundDecision<float> d = decide_item(
+      item, f.params.split, f.params.displaced ? f.prims[item.prim_id].displacement_bound : 0.0f);
   out.action = d.action;
   if (is_leaf_action(d.action)) {
     out.culled_frustum = d.action == BoundAction::kCullFrustum ? 1 : 0;

@@ -17,6 +17,7 @@
 #include "gpu/gpu_test_support.h"
 #include "render_cli.h"
 #include "reyes/backend/render.h"
+#include "reyes/scene/rib_parser.h"
 
 namespace reyes {
 namespace {
@@ -71,6 +72,7 @@ TEST_P(GpuVsReference, StagesAndImageMatch) {
       EXPECT_EQ(g.stats.max_split_depth, ref.stats.max_split_depth);
       EXPECT_EQ(g.stats.grids, ref.stats.grids);
       EXPECT_EQ(g.stats.micropolygons, ref.stats.micropolygons);
+      EXPECT_EQ(g.stats.displaced_outside_bound, ref.stats.displaced_outside_bound);
       EXPECT_EQ(g.stats.samples_tested, ref.stats.samples_tested);
       EXPECT_EQ(g.stats.samples_covered, ref.stats.samples_covered);
       ASSERT_EQ(g.stages.grids.size(), ref.stages.grids.size());
@@ -108,26 +110,53 @@ TEST_P(GpuVsReference, StagesAndImageMatch) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Fixtures, GpuVsReference,
-                         ::testing::Values(Case{"flat_patch.rib", "", Rasterizer::kBoundingBox},
-                                           Case{"shared_edge.rib", "", Rasterizer::kBoundingBox},
-                                           Case{"sphere.rib", "", Rasterizer::kBoundingBox},
-                                           Case{"eye_split.rib", "", Rasterizer::kBoundingBox},
-                                           Case{"bspline_mesh.rib", "", Rasterizer::kBoundingBox},
-                                           Case{"teapot.rib", "", Rasterizer::kBoundingBox},
-                                           Case{"teapot.rib", "320x240", Rasterizer::kNearest},
-                                           Case{"sphere.rib", "", Rasterizer::kNearest}),
-                         [](const ::testing::TestParamInfo<Case>& info) {
-                           std::string n = info.param.fixture;
-                           n = n.substr(0, n.find('.'));
-                           if (info.param.resolution[0])
-                             n += std::string("_") + info.param.resolution;
-                           n +=
-                               info.param.rasterizer == Rasterizer::kNearest ? "_nearest" : "_bbox";
-                           for (char& ch : n)
-                             if (!isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Fixtures, GpuVsReference,
+    ::testing::Values(Case{"flat_patch.rib", "", Rasterizer::kBoundingBox},
+                      Case{"shared_edge.rib", "", Rasterizer::kBoundingBox},
+                      Case{"sphere.rib", "", Rasterizer::kBoundingBox},
+                      Case{"eye_split.rib", "", Rasterizer::kBoundingBox},
+                      Case{"bspline_mesh.rib", "", Rasterizer::kBoundingBox},
+                      Case{"teapot.rib", "", Rasterizer::kBoundingBox},
+                      Case{"teapot.rib", "320x240", Rasterizer::kNearest},
+                      Case{"sphere.rib", "", Rasterizer::kNearest},
+                      // Displacement in Dice (docs/displacement.md).
+                      Case{"displaced_sphere.rib", "", Rasterizer::kBoundingBox},
+                      Case{"heightmap_plane.rib", "", Rasterizer::kBoundingBox},
+                      Case{"displaced_teapot.rib", "", Rasterizer::kBoundingBox}),
+    [](const ::testing::TestParamInfo<Case>& info) {
+      std::string n = info.param.fixture;
+      n = n.substr(0, n.find('.'));
+      if (info.param.resolution[0]) n += std::string("_") + info.param.resolution;
+      n += info.param.rasterizer == Rasterizer::kNearest ? "_nearest" : "_bbox";
+      for (char& ch : n)
+        if (!isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      return n;
+    });
+
+TEST(GpuRenderer, CountsPointsDisplacedPastTheirBoundAsTheReference) {
+  REYES_REQUIRE_GPU();
+  // Bumps of 0.5 with a bound of 0.05: most vertices move past it.
+  const Scene scene = parse_rib_string(
+      "Format 64 64 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [90]\n"
+      "WorldBegin\nSurface \"constant\"\n"
+      "Displacement \"bumps\" \"amplitude\" [0.5] \"frequency\" [1]\n"
+      "Attribute \"displacementbound\" \"sphere\" [0.05]\n"
+      "Patch \"bilinear\" \"P\" [-0.5 -0.5 2  0.5 -0.5 2  -0.5 0.5 2  0.5 0.5 2]\nWorldEnd\n",
+      "past_bound.rib");
+  const RenderSettings s = settings_with(Rasterizer::kBoundingBox, false);
+  const FrameOutput ref = cpu_render(scene, s);
+  ASSERT_GT(ref.stats.displaced_outside_bound, 0u);
+  for (GpuSchedule schedule : {GpuSchedule::kMegakernel, GpuSchedule::kMultipass}) {
+    const FrameOutput g = gpu_render(scene, s, schedule);
+    if (gpu_verification_build())
+      EXPECT_EQ(g.stats.displaced_outside_bound, ref.stats.displaced_outside_bound);
+    else
+      EXPECT_NEAR(double(g.stats.displaced_outside_bound),
+                  double(ref.stats.displaced_outside_bound),
+                  0.01 * double(ref.stats.displaced_outside_bound) + 4);
+  }
+}
 
 TEST(GpuRenderer, TwoRunsAreIdentical) {
   REYES_REQUIRE_GPU();

@@ -69,10 +69,22 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"bspline_mesh", "256x256", 2.0f}, Case{"eye_split", "256x256", 1.0f},
                       Case{"eye_split", "200x150", 4.0f}));
 
+// Displaced surfaces (docs/displacement.md): the true surface is the displaced one, and the
+// displaced grids still meet on every shared edge (split seams: both sides displace the
+// edge's own vertices along the primitive's normal; patch seams: the bumps vanish there).
+INSTANTIATE_TEST_SUITE_P(Displaced, Watertight,
+                         ::testing::Values(Case{"displaced_sphere", "256x256", 1.0f},
+                                           Case{"displaced_sphere", "300x300", 4.0f},
+                                           Case{"displaced_sphere", "512x512", 0.5f},
+                                           Case{"displaced_teapot", "512x512", 1.0f},
+                                           Case{"displaced_teapot", "384x384", 4.0f},
+                                           Case{"heightmap_plane", "256x256", 1.0f}));
+
 TEST(WatertightFault, PerLeafDicingCracksAndTheCheckFindsIt) {
   // The planted fault: per-side dice rates on shared edges. Every one of these cracks.
-  for (const Case& c : {Case{"teapot", "512x512", 1.0f}, Case{"sphere", "300x300", 4.0f},
-                        Case{"eye_split", "256x256", 1.0f}}) {
+  for (const Case& c :
+       {Case{"teapot", "512x512", 1.0f}, Case{"sphere", "300x300", 4.0f},
+        Case{"eye_split", "256x256", 1.0f}, Case{"displaced_sphere", "256x256", 1.0f}}) {
     const auto& [fixture, resolution, rate] = c;
     const Render r = render(fixture, resolution, rate, "per-leaf");
     const PhysicalResult p = run_physical_check(r.scene, r.frame.stages);

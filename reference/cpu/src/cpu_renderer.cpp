@@ -80,7 +80,7 @@ FrameOutput render_keyed(const Scene& scene, const RenderSettings& settings,
   detail::GridSet<T> grids;
   {
     StageProgress progress(settings.progress, "dice", split.diced.size());
-    grids = detail::dice_grids(scene, split, progress);
+    grids = detail::dice_grids(scene, split, stats, progress);
   }
   if (!motion.sampled_3d()) detail::cull_backfacing_grids(camera, grids, split.leaves, stats);
   stats.stage_ms["dice"] = ms_since(t0);

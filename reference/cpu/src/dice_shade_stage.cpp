@@ -1,5 +1,8 @@
-// Dice (grid vertices with analytic normals), the grid-level backface cull, and Shade.
+// Dice (grid vertices with analytic normals; displaced grids get normals from their displaced
+// positions), the grid-level backface cull, and Shade.
 #include <tbb/parallel_for.h>
+
+#include <atomic>
 
 #include "reyes/core/dice.h"
 #include "reyes/core/grid.h"
@@ -9,7 +12,8 @@
 namespace reyes::detail {
 
 template <typename T, int K>
-GridSet<T> dice_grids(const Scene& scene, const SplitResult<T, K>& split, StageProgress& progress) {
+GridSet<T> dice_grids(const Scene& scene, const SplitResult<T, K>& split, RenderStats& stats,
+                      StageProgress& progress) {
   GridSet<T> g;
   g.keys = K;
   const size_t n = split.diced.size();
@@ -34,31 +38,51 @@ GridSet<T> dice_grids(const Scene& scene, const SplitResult<T, K>& split, StageP
   g.u.resize(offset);
   g.v.resize(offset);
   g.P_later.resize(size_t(K - 1) * offset);
+  std::atomic<uint64_t> outside_bound{0};
   tbb::parallel_for(size_t(0), n, [&](size_t k) {
     const DicedLeaf<T, K>& d = split.diced[k];
     const GridHeader& h = g.headers[k];
     const bool flip = (h.flags & kGridFlipNormal) != 0;
     const BezierPatch<T>* root = split.roots.data() + size_t(d.item.prim_id) * K;
+    DisplacementRef disp;
+    disp.shader = primitive_displacement(scene, d.item.prim_id);
+    disp.texels = scene.texels.data();
+    uint64_t outside = 0;
     for (int j = 0; j <= d.nv; ++j) {
       for (int i = 0; i <= d.nu; ++i) {
         const DicedVertex<T> dv =
-            split.crack_free ? dice_vertex_crack_free(root[0], d.item, d.nu, d.nv, i, j, flip)
+            split.crack_free ? dice_vertex_crack_free(root[0], d.item, d.nu, d.nv, i, j, flip, disp)
                              : dice_vertex(d.item.keys[0], d.item.u0, d.item.u1, d.item.v0,
-                                           d.item.v1, d.nu, d.nv, i, j, flip);
+                                           d.item.v1, d.nu, d.nv, i, j, flip, disp);
         size_t idx = h.vertex_offset + size_t(j * (d.nu + 1) + i);
         g.P[idx] = dv.P;
         g.N[idx] = dv.N;
         g.u[idx] = dv.u;
         g.v[idx] = dv.v;
+        if (disp.active() && outside_displacement_bound(disp, float(dv.moved))) ++outside;
         for (int key = 1; key < K; ++key)
           g.P_later[size_t(key - 1) * offset + idx] =
-              split.crack_free
-                  ? dice_key_position_crack_free(root[key], d.item, key, d.nu, d.nv, i, j)
-                  : dice_key_position(d.item.keys[key], d.nu, d.nv, i, j);
+              split.crack_free ? dice_key_position_crack_free(root[key], d.item, key, d.nu, d.nv, i,
+                                                              j, flip, disp)
+                               : dice_key_position(d.item, key, d.nu, d.nv, i, j, flip, disp);
       }
     }
+    if (disp.active()) {
+      // Shading normals from the displaced grid (the analytic ones stay where it is degenerate).
+      const Vec3<T>* P = g.P.data() + h.vertex_offset;
+      const int row = d.nu + 1;
+      auto load = [&](int i, int j) { return P[j * row + i]; };
+      std::vector<Vec3<T>> N(grid_vertex_count(d.nu, d.nv));
+      for (int j = 0; j <= d.nv; ++j)
+        for (int i = 0; i <= d.nu; ++i)
+          N[size_t(j * row + i)] = displaced_grid_normal(
+              load, d.nu, d.nv, i, j, flip, g.N[h.vertex_offset + size_t(j * row + i)]);
+      std::copy(N.begin(), N.end(), g.N.begin() + h.vertex_offset);
+    }
+    if (outside) outside_bound.fetch_add(outside, std::memory_order_relaxed);
     progress.advance();
   });
+  stats.displaced_outside_bound += outside_bound.load();
   return g;
 }
 
@@ -129,8 +153,9 @@ void shade_grids(const Scene& scene, GridSet<T>& g, StageProgress& progress) {
   });
 }
 
-#define REYES_INSTANTIATE_DICE(T, K) \
-  template GridSet<T> dice_grids<T, K>(const Scene&, const SplitResult<T, K>&, StageProgress&);
+#define REYES_INSTANTIATE_DICE(T, K)                                                         \
+  template GridSet<T> dice_grids<T, K>(const Scene&, const SplitResult<T, K>&, RenderStats&, \
+                                       StageProgress&);
 REYES_INSTANTIATE_DICE(float, 1)
 REYES_INSTANTIATE_DICE(float, 2)
 REYES_INSTANTIATE_DICE(float, 4)

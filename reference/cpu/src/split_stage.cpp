@@ -34,7 +34,7 @@ struct WorkItemBudget {
 
 template <typename T, int K>
 void split_primitive(const PatchItem<T, K>& root, const SplitParams<T>& params,
-                     WorkItemBudget& budget, PrimSplit<T, K>& out) {
+                     T displacement_bound, WorkItemBudget& budget, PrimSplit<T, K>& out) {
   // Depth-first with an explicit stack: bounded by max_depth, so no recursion limits.
   std::vector<PatchItem<T, K>> stack{root};
   uint64_t granted = 0;
@@ -55,7 +55,7 @@ void split_primitive(const PatchItem<T, K>& root, const SplitParams<T>& params,
     stack.pop_back();
     ++out.bound_tests;
     out.max_depth = std::max<uint32_t>(out.max_depth, item.depth);
-    const BoundDecision<T> d = decide_item(item, params);
+    const BoundDecision<T> d = decide_item(item, params, displacement_bound);
     if (is_leaf_action(d.action)) {
       out.leaves.push_back(make_leaf_record(item, d));
       if (d.action == BoundAction::kDice) out.diced.push_back(DicedLeaf<T, K>{item, d.nu, d.nv});
@@ -87,7 +87,9 @@ SplitResult<T, K> bound_and_split(const Scene& scene, const FrameMotion& motion,
     const std::vector<BezierPatch<double>> keys = primitive_keys(scene, motion, i);
     BezierPatch<T>* converted = roots.data() + i * K;
     for (int k = 0; k < K; ++k) converted[k] = convert_patch<T>(keys[size_t(k)]);
-    split_primitive(root_work_item<K>(converted, uint32_t(i), params), params, budget, per_prim[i]);
+    const Displacement* disp = primitive_displacement(scene, i);
+    split_primitive(root_work_item<K>(converted, uint32_t(i), params), params,
+                    disp ? T(disp->bound) : T(0), budget, per_prim[i]);
     progress.advance();
   });
   if (budget.exceeded) {

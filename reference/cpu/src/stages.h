@@ -55,7 +55,8 @@ struct GridSet {
 };
 
 template <typename T, int K>
-GridSet<T> dice_grids(const Scene& scene, const SplitResult<T, K>& split, StageProgress& progress);
+GridSet<T> dice_grids(const Scene& scene, const SplitResult<T, K>& split, RenderStats& stats,
+                      StageProgress& progress);
 template <typename T>
 void shade_grids(const Scene& scene, GridSet<T>& grids, StageProgress& progress);
 

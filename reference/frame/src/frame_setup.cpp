@@ -166,6 +166,7 @@ FrameInfo frame_info_for(const Scene& scene, const RenderSettings& settings) {
   info.grid_size = scene.options.grid_size;
   info.eye_split_limit = scene.options.eye_splits;
   info.crack_free_dicing = scene.options.crack_free_dicing;
+  info.displacement = scene.options.displacement;
   return info;
 }
 

@@ -130,6 +130,7 @@ nlohmann::json info_json(const FrameInfo& i) {
   j["grid_size"] = i.grid_size;
   j["eye_split_limit"] = i.eye_split_limit;
   j["dicing"] = i.crack_free_dicing ? "watertight" : "per-leaf";
+  j["displacement"] = i.displacement ? "on" : "off";
   return j;
 }
 
@@ -205,6 +206,13 @@ FrameInfo info_from_json(const nlohmann::json& j) {
     i.crack_free_dicing = *dicing == "watertight";
   } else {
     i.crack_free_dicing = false;
+  }
+  // Dumps written before displacement have no "displacement" (and no Displacement to apply).
+  const auto disp = j.find("displacement");
+  if (disp != j.end()) {
+    if (!disp->is_string() || (*disp != "on" && *disp != "off"))
+      throw DumpError("\"displacement\" is not \"on\" or \"off\": " + disp->dump());
+    i.displacement = *disp == "on";
   }
   return i;
 }

@@ -241,8 +241,8 @@ void illuminate(Parser& p, const Request& r) {
 void attribute(Parser& p, const Request& r) {
   ArgReader a(r);
   std::string name = a.string("attribute name");
-  a.params();
-  if (name == "displacementbound") return;  // accepted; there is no displacement yet
+  const std::vector<Param> params = a.params();
+  if (name == "displacementbound") return displacement_bound_attribute(p, r, params);
   p.warn_once(r, "attribute " + name, "unsupported Attribute \"" + name + "\" ignored");
 }
 

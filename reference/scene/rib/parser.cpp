@@ -51,7 +51,6 @@ const char* const kUnsupportedRequests[] = {"CropWindow",
                                             "Atmosphere",
                                             "Interior",
                                             "Exterior",
-                                            "Displacement",
                                             "Deformation",
                                             "TextureCoordinates",
                                             "Matte",
@@ -138,6 +137,7 @@ Parser::Parser(Scene& s, const RibParseOptions& o) : scene(s), options(o) {
   add_attribute_handlers(handlers_);
   add_geometry_handlers(handlers_);
   add_motion_handlers(handlers_);
+  add_displacement_handlers(handlers_);
 }
 
 void Parser::warn_at(const std::string& file, int line, int column, const std::string& kind,
@@ -467,6 +467,10 @@ void Parser::add_primitive(const Request& r, const std::vector<double>& geometry
   prim.material = material_index();
   prim.sides = attributes.sides;
   prim.source_line = static_cast<uint32_t>(r.line);
+  if (attributes.displacement.type != DisplacementType::kNone) {
+    prim.displacement = int32_t(scene.displacements.size());
+    scene.displacements.push_back(displacement_of_primitive(*this, m0, prim.u_range, prim.v_range));
+  }
   scene.primitives.push_back(prim);
 }
 

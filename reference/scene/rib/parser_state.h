@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "basis.h"
+#include "displacement_requests.h"
 #include "motion.h"
 #include "request.h"
 #include "reyes/scene/rib_parser.h"
@@ -31,6 +32,10 @@ struct Attributes {
   Orientation orientation = Orientation::kOutside;
   Basis ubasis = bezier_basis(), vbasis = bezier_basis();
   int ustep = 3, vstep = 3;
+  DisplacementShader displacement;
+  double displacement_bound = 0;  // displacementbound "sphere", in bound_space units
+  std::string bound_space = "object";
+  double bound_space_scale = 1;  // bound_space -> camera (not "object": that is per primitive)
 };
 
 enum class BlockKind { kFrame, kWorld, kAttribute, kTransform };
@@ -52,12 +57,13 @@ class Parser;
 using Handler = void (*)(Parser&, const Request&);
 using HandlerTable = std::unordered_map<std::string, Handler>;
 
-void add_structure_handlers(HandlerTable& table);  // parser.cpp
-void add_option_handlers(HandlerTable& table);     // options.cpp
-void add_transform_handlers(HandlerTable& table);  // transforms.cpp
-void add_attribute_handlers(HandlerTable& table);  // attributes.cpp
-void add_geometry_handlers(HandlerTable& table);   // geometry.cpp
-void add_motion_handlers(HandlerTable& table);     // motion_requests.cpp
+void add_structure_handlers(HandlerTable& table);     // parser.cpp
+void add_option_handlers(HandlerTable& table);        // options.cpp
+void add_transform_handlers(HandlerTable& table);     // transforms.cpp
+void add_attribute_handlers(HandlerTable& table);     // attributes.cpp
+void add_geometry_handlers(HandlerTable& table);      // geometry.cpp
+void add_motion_handlers(HandlerTable& table);        // motion_requests.cpp
+void add_displacement_handlers(HandlerTable& table);  // displacement_requests.cpp
 // Requests that may stand inside MotionBegin/MotionEnd.
 bool motion_capable(const std::string& request);
 

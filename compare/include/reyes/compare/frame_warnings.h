@@ -24,7 +24,8 @@ struct FrameWarnings {
 
 // The render kinds: "eye_split_dropped" (leaves past the eye-split limit), "outside_guard_band"
 // (micropolygons not sampled), "forced_dice" (leaves diced coarser than the shading rate at
-// the split depth limit). `stats` may be null (before rendering).
+// the split depth limit), "displaced_outside_bound" (vertices displaced past their
+// displacementbound). `stats` may be null (before rendering).
 FrameWarnings frame_warnings(const Scene& scene, const RenderStats* stats);
 
 // One line per render kind, to print as "reyes COMMAND: warning: LINE".

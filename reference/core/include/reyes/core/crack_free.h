@@ -20,6 +20,7 @@
 
 #include "reyes/core/bezier.h"
 #include "reyes/core/camera.h"
+#include "reyes/core/displacement.h"
 #include "reyes/core/records.h"
 #include "reyes/core/split_decision.h"
 
@@ -195,31 +196,51 @@ REYES_HDI bool inside_chord(const LeafEdgeSpan& e, float a) {
   return a != s0 && a != s1;
 }
 
+// surface_line_point, displaced along the primitive's own normal at (u, v) (negated when
+// `flip`): both neighbours on a split seam evaluate the same patch at the same parameters.
+// `moved` gets the camera-space displacement.
 template <typename T>
-REYES_HDI Vec3<T> edge_point(const BezierPatch<T>& root, const LeafEdgeSpan& e, float a) {
-  return e.along_u ? surface_line_point(root, a, e.fixed) : surface_line_point(root, e.fixed, a);
+REYES_HD Vec3<T> displaced_line_point(const BezierPatch<T>& root, const DisplacementRef& disp,
+                                      bool flip, float u, float v, T& moved) {
+  const Vec3<T> P = surface_line_point(root, u, v);
+  moved = T(0);
+  if (!disp.active()) return P;
+  return displaced_patch_point(disp, root, P, T(u), T(v), u, v, flip, moved);
 }
 
-// Vertex i (0..n) of a grid edge of n micropolygons (n >= the edge's segments). `s_local`
-// gets the vertex's parameter along the edge in the leaf's [0, 1] (for its normal).
 template <typename T>
-REYES_HD Vec3<T> leaf_edge_vertex(const BezierPatch<T>& root, const LeafEdgeSpan& e, int n, int i,
-                                  T& s_local) {
+REYES_HDI Vec3<T> edge_point(const BezierPatch<T>& root, const DisplacementRef& disp, bool flip,
+                             const LeafEdgeSpan& e, float a, T& moved) {
+  return e.along_u ? displaced_line_point(root, disp, flip, a, e.fixed, moved)
+                   : displaced_line_point(root, disp, flip, e.fixed, a, moved);
+}
+
+// Vertex i (0..n) of a grid edge of n micropolygons (n >= the edge's segments), displaced by
+// `disp` when active. `s_local` gets the vertex's parameter along the edge in the leaf's
+// [0, 1] (for its normal), `moved` its camera-space displacement (on a chord: the larger of
+// its ends').
+template <typename T>
+REYES_HD Vec3<T> leaf_edge_vertex(const BezierPatch<T>& root, const DisplacementRef& disp,
+                                  bool flip, const LeafEdgeSpan& e, int n, int i, T& s_local,
+                                  T& moved) {
   if (e.level >= 0) {
     const int64_t segs = int64_t(1) << e.level;
     const int64_t k = (int64_t(2) * i * segs + n) / (int64_t(2) * n);  // nearest edge vertex
     const float f = float(k) / float(segs);
     s_local = T(f);
     const float a = k == segs ? e.a1 : e.a0 + (e.a1 - e.a0) * f;  // exact: dyadic
-    return edge_point(root, e, a);
+    return edge_point(root, disp, flip, e, a, moved);
   }
   const float f = float(i) / float(n);
   s_local = T(f);
   const float a = i == n ? e.a1 : e.a0 + (e.a1 - e.a0) * f;
   float s0, s1;
   chord_of(e, s0, s1);
-  if (a == s0 || a == s1) return edge_point(root, e, a);
-  const Vec3<T> A = edge_point(root, e, s0), B = edge_point(root, e, s1);
+  if (a == s0 || a == s1) return edge_point(root, disp, flip, e, a, moved);
+  T moved_a, moved_b;
+  const Vec3<T> A = edge_point(root, disp, flip, e, s0, moved_a),
+                B = edge_point(root, disp, flip, e, s1, moved_b);
+  moved = std::fabs(moved_a) > std::fabs(moved_b) ? moved_a : moved_b;
   const float seg = s1 - s0;
   // On a primitive boundary run against its canonical direction, interpolate from the other
   // end, as the neighbour that runs along it does.

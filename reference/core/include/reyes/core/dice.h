@@ -12,30 +12,36 @@ namespace reyes {
 
 template <typename T>
 struct DicedVertex {
-  Vec3<T> P, N;
-  float u, v;  // parameters in the primitive's [0,1]^2
+  Vec3<T> P, N;  // N: the surface's analytic normal (before displacement), oriented
+  float u, v;    // parameters in the primitive's [0,1]^2
+  T moved;       // camera-space displacement along N (0 when not displaced)
 };
 
 // The vertex at the leaf's own parameters (s, t) in [0,1]^2 of the leaf [u0,u1]x[v0,v1] whose
-// control points are `leaf`.
+// control points are `leaf`, displaced by `disp` when active.
 template <typename T>
 REYES_HD DicedVertex<T> dice_vertex_at(const BezierPatch<T>& leaf, float u0, float u1, float v0,
-                                       float v1, T s, T t, bool flip) {
+                                       float v1, T s, T t, bool flip,
+                                       const DisplacementRef& disp = {}) {
   PatchSample<T> ps = evaluate_patch(leaf, s, t);
   Vec3<T> N = patch_normal(leaf, ps, s, t);
   DicedVertex<T> out;
-  out.P = ps.P;
   out.N = flip ? -N : N;
   out.u = u0 + float(s) * (u1 - u0);
   out.v = v0 + float(t) * (v1 - v0);
+  out.moved = T(0);
+  out.P = disp.active() ? displace_along(disp, ps.P, out.N, displacement_amount(disp, out.u, out.v),
+                                         out.moved)
+                        : ps.P;
   return out;
 }
 
 // Vertex (i, j) of an nu x nv grid over the leaf, each leaf on its own.
 template <typename T>
 REYES_HD DicedVertex<T> dice_vertex(const BezierPatch<T>& leaf, float u0, float u1, float v0,
-                                    float v1, int nu, int nv, int i, int j, bool flip) {
-  return dice_vertex_at(leaf, u0, u1, v0, v1, T(i) / T(nu), T(j) / T(nv), flip);
+                                    float v1, int nu, int nv, int i, int j, bool flip,
+                                    const DisplacementRef& disp = {}) {
+  return dice_vertex_at(leaf, u0, u1, v0, v1, T(i) / T(nu), T(j) / T(nv), flip, disp);
 }
 
 // Whether crack-free vertex (i, j) is on the leaf's boundary, and if so the edge that places
@@ -52,44 +58,54 @@ REYES_HDI bool crack_free_boundary_vertex(const PatchItem<T, K>& item, int nu, i
 }
 
 // Vertex (i, j) of a crack-free grid (reyes/core/crack_free.h): inside, as dice_vertex; on the
-// boundary, the edge's vertex evaluated from the primitive's patch `root`, with the leaf's
-// normal and parameters at that vertex.
+// boundary, the edge's vertex evaluated (and displaced) from the primitive's patch `root`, with
+// the leaf's normal and parameters at that vertex.
 template <typename T, int K>
 REYES_HD DicedVertex<T> dice_vertex_crack_free(const BezierPatch<T>& root,
                                                const PatchItem<T, K>& item, int nu, int nv, int i,
-                                               int j, bool flip) {
+                                               int j, bool flip, const DisplacementRef& disp = {}) {
   LeafEdgeSpan span;
   int index, n;
   if (!crack_free_boundary_vertex(item, nu, nv, i, j, span, index, n))
-    return dice_vertex(item.keys[0], item.u0, item.u1, item.v0, item.v1, nu, nv, i, j, flip);
-  T along;
-  const Vec3<T> P = leaf_edge_vertex(root, span, n, index, along);
+    return dice_vertex(item.keys[0], item.u0, item.u1, item.v0, item.v1, nu, nv, i, j, flip, disp);
+  T along, moved;
+  const Vec3<T> P = leaf_edge_vertex(root, disp, flip, span, n, index, along, moved);
   const T across_u = T(i == 0 ? 0 : 1), across_v = T(j == 0 ? 0 : 1);
   DicedVertex<T> out =
       dice_vertex_at(item.keys[0], item.u0, item.u1, item.v0, item.v1,
                      span.along_u ? along : across_u, span.along_u ? across_v : along, flip);
   out.P = P;
+  out.moved = moved;
   return out;
-}
-
-// Position of crack-free vertex (i, j) on motion key `key` (`root`: the primitive at that key).
-template <typename T, int K>
-REYES_HD Vec3<T> dice_key_position_crack_free(const BezierPatch<T>& root,
-                                              const PatchItem<T, K>& item, int key, int nu, int nv,
-                                              int i, int j) {
-  LeafEdgeSpan span;
-  int index, n;
-  if (!crack_free_boundary_vertex(item, nu, nv, i, j, span, index, n))
-    return patch_position(item.keys[key], T(i) / T(nu), T(j) / T(nv));
-  T along;
-  return leaf_edge_vertex(root, span, n, index, along);
 }
 
 // Position of vertex (i, j) of the grid on a later motion key's control points (the same
 // parameters as dice_vertex, so the vertex moves, it does not slide over the surface).
-template <typename T>
-REYES_HDI Vec3<T> dice_key_position(const BezierPatch<T>& key, int nu, int nv, int i, int j) {
-  return patch_position(key, T(i) / T(nu), T(j) / T(nv));
+template <typename T, int K>
+REYES_HD Vec3<T> dice_key_position(const PatchItem<T, K>& item, int key, int nu, int nv, int i,
+                                   int j, bool flip = false, const DisplacementRef& disp = {}) {
+  const T s = T(i) / T(nu), t = T(j) / T(nv);
+  const Vec3<T> P = patch_position(item.keys[key], s, t);
+  if (!disp.active()) return P;
+  T moved;
+  return displaced_patch_point(disp, item.keys[key], P, s, t,
+                               item.u0 + float(s) * (item.u1 - item.u0),
+                               item.v0 + float(t) * (item.v1 - item.v0), flip, moved);
+}
+
+// Position of crack-free vertex (i, j) on motion key `key` (`root`: the primitive at that key),
+// displaced by the same amount along that key's normal.
+template <typename T, int K>
+REYES_HD Vec3<T> dice_key_position_crack_free(const BezierPatch<T>& root,
+                                              const PatchItem<T, K>& item, int key, int nu, int nv,
+                                              int i, int j, bool flip = false,
+                                              const DisplacementRef& disp = {}) {
+  LeafEdgeSpan span;
+  int index, n;
+  if (!crack_free_boundary_vertex(item, nu, nv, i, j, span, index, n))
+    return dice_key_position(item, key, nu, nv, i, j, flip, disp);
+  T along, moved;
+  return leaf_edge_vertex(root, disp, flip, span, n, index, along, moved);
 }
 
 template <typename T>

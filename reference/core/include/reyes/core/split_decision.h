@@ -74,16 +74,43 @@ REYES_HDI T planar_distance(const Vec3<T>& a, const Vec3<T>& b) {
   return std::sqrt(dx * dx + dy * dy);
 }
 
+// Grows the raster bound [x0,x1]x[y0,y1] by the projection of the keys' camera-space box grown
+// by `r` in every direction. The box lies in front of the eye (the caller checked its depth),
+// so its projection is bounded by its corners' (x/z and y/z are extreme at a vertex).
+template <typename T>
+REYES_HD void grow_raster_bound_by_displacement(const BezierPatch<T>* keys, int key_count, T r,
+                                                const CameraT<T>& cam, T& x0, T& x1, T& y0, T& y1) {
+  Vec3<T> lo = keys[0].p[0], hi = keys[0].p[0];
+  for (int k = 0; k < key_count; ++k)
+    for (int i = 0; i < 16; ++i) {
+      const Vec3<T>& p = keys[k].p[i];
+      lo = Vec3<T>(p.x < lo.x ? p.x : lo.x, p.y < lo.y ? p.y : lo.y, p.z < lo.z ? p.z : lo.z);
+      hi = Vec3<T>(p.x > hi.x ? p.x : hi.x, p.y > hi.y ? p.y : hi.y, p.z > hi.z ? p.z : hi.z);
+    }
+  for (int c = 0; c < 8; ++c) {
+    const Vec3<T> corner((c & 1) ? hi.x + r : lo.x - r, (c & 2) ? hi.y + r : lo.y - r,
+                         (c & 4) ? hi.z + r : lo.z - r);
+    const Vec3<T> q = project_to_raster(cam, corner);
+    x0 = q.x < x0 ? q.x : x0;
+    x1 = q.x > x1 ? q.x : x1;
+    y0 = q.y < y0 ? q.y : y0;
+    y1 = q.y > y1 ? q.y : y1;
+  }
+}
+
 // The decision for a patch given at K motion keys: the bound is the union of the keys' control
 // hulls (positions move linearly between keys, so the surface stays inside it over the whole
 // shutter), grown by the largest circle of confusion over its depth range; the dice rate is the
 // largest over the keys, so every key is diced alike.
 // `edge_levels` (crack-free dicing; null: none): the grid's rate along each edge is at least
 // the edge's segment count (reyes/core/crack_free.h).
+// `displacement_bound` (camera space): how far displacement may move the surface; the bound is
+// the hull grown by it (the dice rate stays the undisplaced surface's).
 template <int K, typename T>
 REYES_HD BoundDecision<T> decide_bound_keys(const BezierPatch<T>* keys, int depth, int eye_splits,
                                             const SplitParams<T>& params,
-                                            const int8_t* edge_levels = nullptr) {
+                                            const int8_t* edge_levels = nullptr,
+                                            T displacement_bound = T(0)) {
   BoundDecision<T> d;
   d.action = BoundAction::kCullFrustum;
   d.nu = d.nv = 0;
@@ -99,6 +126,8 @@ REYES_HD BoundDecision<T> decide_bound_keys(const BezierPatch<T>* keys, int dept
       zmin = keys[k].p[i].z < zmin ? keys[k].p[i].z : zmin;
       zmax = keys[k].p[i].z > zmax ? keys[k].p[i].z : zmax;
     }
+  const bool displaced = displacement_bound > T(0);
+  if (displaced) zmin -= displacement_bound, zmax += displacement_bound;
   if (!(zmax >= cam.near_clip) || !(zmin <= cam.far_clip)) return d;  // also catches NaN
   if (cam.projection == Projection::kPerspective && zmin < cam.near_clip) {
     // Crosses the near (eye) plane: cannot be projected, so split it, up to the limit.
@@ -141,6 +170,8 @@ REYES_HD BoundDecision<T> decide_bound_keys(const BezierPatch<T>* keys, int dept
       len_v = lv > len_v ? lv : len_v;
     }
   }
+  if (displaced)
+    grow_raster_bound_by_displacement(keys, K, displacement_bound, cam, x0, x1, y0, y1);
   d.raster_min_x = x0, d.raster_max_x = x1, d.raster_min_y = y0, d.raster_max_y = y1;
   T pad_x = params.cull_padding, pad_y = params.cull_padding;
   if (cam.has_lens()) {

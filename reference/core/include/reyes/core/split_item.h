@@ -29,11 +29,13 @@ REYES_HD PatchItem<T, K> root_work_item(const BezierPatch<T>* keys, uint32_t pri
   return root;
 }
 
-// The bound decision of an item (every motion key, the lens).
+// The bound decision of an item (every motion key, the lens, its primitive's camera-space
+// displacement bound).
 template <typename T, int K>
-REYES_HDI BoundDecision<T> decide_item(const PatchItem<T, K>& item, const SplitParams<T>& params) {
+REYES_HDI BoundDecision<T> decide_item(const PatchItem<T, K>& item, const SplitParams<T>& params,
+                                       T displacement_bound = T(0)) {
   return decide_bound_keys<K>(item.keys, item.depth, item.eye_splits, params,
-                              params.crack_free ? item.edge_level : nullptr);
+                              params.crack_free ? item.edge_level : nullptr, displacement_bound);
 }
 
 // The item ends the branch: diced, culled, or dropped after too many eye splits.

@@ -19,6 +19,9 @@ struct RenderStats {
   uint64_t grids = 0;
   uint64_t vertices = 0;
   uint64_t micropolygons = 0;
+  // Grid vertices displaced farther than their primitive's displacementbound (the bound cull
+  // and split used: what moved out may be missing from the image).
+  uint64_t displaced_outside_bound = 0;
   uint64_t micropolygons_outside_guard_band = 0;
   uint64_t samples_tested = 0;  // (micropolygon, sample) coverage tests
   uint64_t samples_hit = 0;     // tests that covered: hit / tested is the sample-test efficiency

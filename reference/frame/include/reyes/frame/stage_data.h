@@ -47,6 +47,7 @@ struct FrameInfo {
   float shading_rate = 1;
   int grid_size = 256, eye_split_limit = 10;
   bool crack_free_dicing = true;  // Option "dice" "watertight" / --dicing
+  bool displacement = true;       // --displacement: Displacement shaders applied
 };
 
 struct StageData {
@@ -55,7 +56,7 @@ struct StageData {
   std::vector<GridHeader> grids;   // one per diced leaf, in leaf order
   // Per vertex, indexed by GridHeader::vertex_offset. Values are exactly the renderer's
   // (float values widen to double exactly).
-  std::vector<double> P, N;               // camera space, 3 per vertex (P: the first key)
+  std::vector<double> P, N;  // camera space, 3 per vertex (P: the first key)
   // P at motion keys 1 .. info.motion_slots() - 1, key-major: ((k - 1) * vertices + v) * 3 + c.
   std::vector<double> P_later;
   std::vector<float> u, v;                // primitive parameters

@@ -10,6 +10,7 @@
 
 #include "reyes/core/bezier.h"
 #include "reyes/core/camera.h"
+#include "reyes/core/displacement.h"
 #include "reyes/core/pixel_filter.h"
 #include "reyes/core/shading.h"
 
@@ -34,11 +35,14 @@ struct RenderOptions {
   double shutter_open = 0, shutter_close = 0;  // Shutter (RenderMan's default 0 0: no blur)
   // DepthOfField fstop focallength focaldistance; fstop 0 (or infinite): a pinhole.
   double fstop = 0, focal_length = 0, focal_distance = 1;
-  int grid_size = 256;            // Option "limits" "gridsize": micropolygons per grid
-  int eye_splits = 10;            // Option "limits" "eyesplits"
+  int grid_size = 256;  // Option "limits" "gridsize": micropolygons per grid
+  int eye_splits = 10;  // Option "limits" "eyesplits"
   // Option "dice" "watertight" [1|0] or --dicing: neighbouring grids agree on shared edges
   // (reyes/core/crack_free.h); 0 dices each leaf at its own rate (cracks can open).
   bool crack_free_dicing = true;
+  // --displacement on|off (a sweep axis): off renders every primitive as if it had no
+  // Displacement (no displacement, no displacementbound), to measure what displacement costs.
+  bool displacement = true;
   int bucket_size[2] = {16, 16};  // Option "limits" "bucketsize" (accepted; whole-frame sampler)
   std::string display_name;       // Display: the default output file
   std::string display_type, display_mode;
@@ -50,10 +54,11 @@ struct Primitive {
   // Parameter range this patch covers in the patch it came from (PatchMesh pieces keep the
   // range of their mesh cell so `showuv` and texture-like shading are continuous).
   float u_range[2] = {0, 1}, v_range[2] = {0, 1};
-  int32_t material = 0;      // index into Scene::materials
-  int32_t sides = 2;         // Sides 1 or 2
-  bool flip_normal = false;  // Orientation/handedness: true when N = -(dPdu x dPdv) faces out
-  uint32_t source_line = 0;  // RIB line of the Patch/PatchMesh request, for messages
+  int32_t material = 0;       // index into Scene::materials
+  int32_t sides = 2;          // Sides 1 or 2
+  bool flip_normal = false;   // Orientation/handedness: true when N = -(dPdu x dPdv) faces out
+  uint32_t source_line = 0;   // RIB line of the Patch/PatchMesh request, for messages
+  int32_t displacement = -1;  // index into Scene::displacements; -1: not displaced
   // Motion (MotionBegin around its transforms, the camera's or its P): the patch in camera
   // space at each of these times, ascending; `patch` is the first. Empty when it does not move.
   std::vector<double> motion_times;
@@ -90,10 +95,23 @@ inline void update_camera(RenderOptions& o) {
   c.focal_distance = o.focal_distance;
 }
 
+// A height map read from a one-channel (or luminance of an RGB) OpenEXR file; its texels
+// live in Scene::texels from `offset`.
+struct HeightMap {
+  std::string path;
+  int width = 0, height = 0;
+  uint32_t offset = 0;
+};
+
 struct Scene {
   RenderOptions options;
   std::vector<Material> materials;  // materials[0] always exists (the default surface)
-  std::vector<Light> lights;        // camera space
+  // One per displaced primitive (Displacement holds the primitive's scale, bound and (s, t)
+  // range); the texels of every height map, concatenated, and where each map is.
+  std::vector<Displacement> displacements;
+  std::vector<float> texels;
+  std::vector<HeightMap> height_maps;
+  std::vector<Light> lights;  // camera space
   std::vector<Primitive> primitives;
   std::string source_path;            // the RIB file it was read from
   std::vector<std::string> warnings;  // one line per warning (already printed when parsed)
@@ -104,5 +122,11 @@ struct Scene {
   // outside the world) and lights ("LightSource" of an unknown shader). Verify warns on any.
   std::map<std::string, uint64_t> skipped;
 };
+
+// Primitive i's displacement, or null when it is not displaced (or displacement is off).
+inline const Displacement* primitive_displacement(const Scene& scene, size_t i) {
+  const int32_t d = scene.primitives[i].displacement;
+  return scene.options.displacement && d >= 0 ? &scene.displacements[size_t(d)] : nullptr;
+}
 
 }  // namespace reyes
