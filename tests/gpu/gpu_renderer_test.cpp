@@ -123,7 +123,8 @@ INSTANTIATE_TEST_SUITE_P(
                       // Displacement in Dice (docs/displacement.md).
                       Case{"displaced_sphere.rib", "", Rasterizer::kBoundingBox},
                       Case{"heightmap_plane.rib", "", Rasterizer::kBoundingBox},
-                      Case{"displaced_teapot.rib", "", Rasterizer::kBoundingBox}),
+                      Case{"displaced_teapot.rib", "", Rasterizer::kBoundingBox},
+                      Case{"torus.rib", "", Rasterizer::kBoundingBox}),
     [](const ::testing::TestParamInfo<Case>& info) {
       std::string n = info.param.fixture;
       n = n.substr(0, n.find('.'));

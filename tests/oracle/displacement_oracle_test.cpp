@@ -6,11 +6,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "height_map_fixture.h"
 #include "render_cli.h"
 #include "reyes/compare/frame_warnings.h"
+#include "reyes/compare/oracle.h"
 #include "reyes/cpu/cpu_renderer.h"
 #include "reyes/scene/rib_parser.h"
 
@@ -170,6 +173,42 @@ TEST(DisplacementOracle, APointDisplacedPastItsBoundIsCountedAndWarned) {
   std::string ok = rib;
   ok.replace(ok.find("[0.05]"), 6, "[0.5]");
   EXPECT_EQ(render_text(ok).stats.displaced_outside_bound, 0u);
+}
+
+TEST(DisplacementOracle, MovingDisplacedGridsPassTheMovingOracle) {
+  // mb_translate.rib (the teapot translated over the shutter) with bumps: every motion key is
+  // displaced by the same amount along its own normal, and the moving oracle (Embree with
+  // ray time on the dump's key positions) agrees with the 3D sampler.
+  std::ifstream in(std::string(REYES_FIXTURES_DIR) + "/mb_translate.rib");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string rib = text.str();
+  const std::string motion = "    MotionBegin [0 1]";
+  ASSERT_NE(rib.find(motion), std::string::npos);
+  rib.insert(rib.find(motion),
+             "    Displacement \"bumps\" \"amplitude\" [0.06] \"frequency\" [3]\n"
+             "    Attribute \"displacementbound\" \"sphere\" [0.06]\n");
+  Scene scene = parse_rib_string(rib, "mb_displaced.rib");
+  scene.options.xres = scene.options.yres = 128;
+  update_camera(scene.options);
+  RenderSettings s;
+  s.keep_stage_data = true;
+  const FrameOutput f = render_cpu(scene, s);
+  ASSERT_GT(f.stages.P_later.size(), 0u);
+  EXPECT_EQ(f.stats.displaced_outside_bound, 0u);
+  const OracleResult r = run_oracle(f.stages);
+  EXPECT_EQ(r.gated_mismatches(), 0u);
+  // The later key moved by the translation, not by a different displacement: P_later - P is
+  // the same camera-space vector (the Translate's) for every vertex, up to rounding.
+  const StageData& d = f.stages;
+  const size_t n = d.P.size() / 3;
+  const double dx = d.P_later[0] - d.P[0], dy = d.P_later[1] - d.P[1], dz = d.P_later[2] - d.P[2];
+  double worst = 0;
+  for (size_t v = 0; v < n; ++v)
+    worst = std::max({worst, std::fabs(d.P_later[3 * v] - d.P[3 * v] - dx),
+                      std::fabs(d.P_later[3 * v + 1] - d.P[3 * v + 1] - dy),
+                      std::fabs(d.P_later[3 * v + 2] - d.P[3 * v + 2] - dz)});
+  EXPECT_LT(worst, 1e-4);
 }
 
 TEST(DisplacementOracle, DisplacementOffIsTheUndisplacedScene) {

@@ -33,7 +33,8 @@ TEST_P(OracleFixture, NoGatedMismatches) {
 
 INSTANTIATE_TEST_SUITE_P(Fixtures, OracleFixture,
                          ::testing::Values("flat_patch", "shared_edge", "sphere", "eye_split",
-                                           "bspline_mesh", "teapot"));
+                                           "bspline_mesh", "teapot", "displaced_sphere",
+                                           "heightmap_plane", "displaced_teapot", "torus"));
 
 TEST(OracleDouble, TeapotDoublePrecisionDump) {
   const FrameOutput f = test::render_fixture("teapot", "128x128", 4, 0, "double");

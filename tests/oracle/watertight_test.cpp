@@ -58,7 +58,7 @@ TEST_P(Watertight, NoHoles) {
   EXPECT_EQ(p.holes, 0u);
 }
 
-// The sphere and the teapot are closed; shared_edge and bspline_mesh are seamed sheets;
+// The sphere, the torus and the teapot are closed; shared_edge and bspline_mesh are seamed sheets;
 // eye_split crosses the eye plane (eye splits). Resolutions and shading rates move every seam.
 INSTANTIATE_TEST_SUITE_P(
     Family, Watertight,
@@ -67,7 +67,8 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"teapot", "512x512", 1.0f}, Case{"teapot", "384x384", 4.0f},
                       Case{"shared_edge", "200x200", 4.0f}, Case{"shared_edge", "333x250", 1.0f},
                       Case{"bspline_mesh", "256x256", 2.0f}, Case{"eye_split", "256x256", 1.0f},
-                      Case{"eye_split", "200x150", 4.0f}));
+                      Case{"eye_split", "200x150", 4.0f}, Case{"torus", "256x256", 1.0f},
+                      Case{"torus", "400x300", 4.0f}, Case{"torus", "512x512", 0.5f}));
 
 // Displaced surfaces (docs/displacement.md): the true surface is the displaced one, and the
 // displaced grids still meet on every shared edge (split seams: both sides displace the
@@ -84,7 +85,8 @@ TEST(WatertightFault, PerLeafDicingCracksAndTheCheckFindsIt) {
   // The planted fault: per-side dice rates on shared edges. Every one of these cracks.
   for (const Case& c :
        {Case{"teapot", "512x512", 1.0f}, Case{"sphere", "300x300", 4.0f},
-        Case{"eye_split", "256x256", 1.0f}, Case{"displaced_sphere", "256x256", 1.0f}}) {
+        Case{"eye_split", "256x256", 1.0f}, Case{"displaced_sphere", "256x256", 1.0f},
+        Case{"torus", "256x256", 1.0f}}) {
     const auto& [fixture, resolution, rate] = c;
     const Render r = render(fixture, resolution, rate, "per-leaf");
     const PhysicalResult p = run_physical_check(r.scene, r.frame.stages);

@@ -60,7 +60,9 @@ TEST_P(VerifyFixture, CpuPasses) {
 INSTANTIATE_TEST_SUITE_P(Fixtures, VerifyFixture,
                          ::testing::Values("flat_patch", "shared_edge", "sphere", "eye_split",
                                            "bspline_mesh", "teapot", "mb_translate", "mb_spin",
-                                           "mb_camera", "dof_row", "mbdof_teapot"));
+                                           "mb_camera", "dof_row", "mbdof_teapot",
+                                           "displaced_sphere", "heightmap_plane",
+                                           "displaced_teapot", "torus"));
 
 // A reference that is another scene's image (recorded with these settings): the image check
 // fails; remade with --write-reference, verify passes again.
