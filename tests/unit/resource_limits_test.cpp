@@ -59,6 +59,25 @@ TEST(ResourceLimits, SampleBufferAndImageTermsAreTheClosedForm) {
   EXPECT_EQ(estimate_frame_memory(s, gpu).bytes_per_sample, 60.0);
 }
 
+TEST(ResourceLimits, BucketRowsHoldAFewRowsOfSamples) {
+  // 1920x1080 at 16 spp, rows of 16, the default gaussian 2 (reach 1 row): the row being
+  // filtered, the one above it and the one being sampled: 48 rows of samples, not 1080.
+  Scene s = rectangle_scene(1920, 1080, 4, 20, 10, 1);
+  const FrameMemoryEstimate e = estimate_frame_memory(s, RenderSettings{});
+  EXPECT_EQ(e.bucket_rows, 48);
+  EXPECT_EQ(e.samples, 1920.0 * 48 * 16);
+  EXPECT_NE(e.describe().find("48 rows at once"), std::string::npos) << e.describe();
+  // A filter reaching 4 rows with rows of 1: 2 + 4 rows.
+  s.options.bucket_size[1] = 1;
+  s.options.filter.xwidth = s.options.filter.ywidth = 8;
+  EXPECT_EQ(estimate_frame_memory(s, RenderSettings{}).bucket_rows, 6);
+  // Stage data, motion or the GPU: the whole frame.
+  RenderSettings keep;
+  keep.keep_stage_data = true;
+  EXPECT_EQ(estimate_frame_memory(s, keep).samples, 1920.0 * 1080 * 16);
+  EXPECT_EQ(estimate_frame_memory(s, keep).bucket_rows, 0);
+}
+
 TEST(ResourceLimits, GeometryEstimateFollowsTheRenderersMicropolygonCount) {
   // A 40 x 30 px rectangle at shading rate 0.25: 4800 micropolygons by area; the renderer's
   // own count must agree (within its rounding of dice rates to whole grids).
@@ -90,14 +109,17 @@ TEST(ResourceLimits, RefusesAFrameOverTheMemoryLimitBeforeRendering) {
     EXPECT_NE(m.find("MemAvailable"), std::string::npos) << m;
     EXPECT_NE(m.find("lower --resolution"), std::string::npos) << m;
   }
-  // With the memory allowed, the 32-bit sample index still refuses it.
+  // With the memory allowed, the 32-bit sample index of the whole-frame sampler (which a
+  // render keeping stage data uses) still refuses it.
   settings.max_memory_bytes = UINT64_MAX;
+  settings.keep_stage_data = true;
   try {
     check_frame_resources(s, settings);
     FAIL() << "4e12 samples accepted";
   } catch (const ResourceLimitExceeded& e) {
     EXPECT_NE(std::string(e.what()).find("32-bit sample indices"), std::string::npos) << e.what();
   }
+  settings.keep_stage_data = false;
   // A small explicit limit names --max-memory.
   const Scene small = rectangle_scene(64, 64, 4, 10, 10, 1);
   settings.max_memory_bytes = 1 << 16;

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "bucket_rows.h"
 #include "filter.h"
 #include "reyes/frame/frame_setup.h"
 #include "reyes/frame/resource_limits.h"
@@ -97,6 +98,23 @@ FrameOutput render_keyed(const Scene& scene, const RenderSettings& settings,
 
   t0 = Clock::now();
   RasterTarget target = raster_target_for(scene, settings);
+  if (!motion.sampled_3d() && !settings.keep_stage_data) {
+    // Static frames without stage data (a dump holds every sample anyway): bucket rows, so
+    // the sample buffers stay a few rows deep (bucket_rows.h).
+    double filter_ms = 0;
+    const int row_height = options.bucket_size[1];
+    {
+      StageProgress progress(settings.progress, "sample+filter (bucket rows)",
+                             uint64_t((target.height + row_height - 1) / row_height));
+      out.image = detail::sample_and_filter_by_bucket_rows(
+          target, camera, grids, options, settings.moments, row_height, stats, filter_ms, progress);
+    }
+    stats.stage_ms["sample"] = ms_since(t0) - filter_ms;
+    stats.stage_ms["filter"] = filter_ms;
+    stats.total_ms = ms_since(t_frame);
+    stats.peak_rss_bytes = peak_rss_bytes();
+    return out;
+  }
   std::vector<int32_t> sample_xy;
   std::vector<float> time_lens;
   std::vector<uint16_t> time_strata;

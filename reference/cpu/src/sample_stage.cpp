@@ -23,14 +23,18 @@ void atomic_min_u64(uint64_t* target, uint64_t value) {
 }
 
 // Calls fn(grid_index, mp_index, corners, sides_one, flip) for every micropolygon of grid k.
+// `y_shift` (fixed point, a whole number of pixels) moves the corners up into a bucket row
+// whose first pixel row is y_shift / kSubpixel: integer edge functions are exact under it.
 template <typename T, typename Fn>
 void for_each_micropolygon(const CameraT<T>& camera, const GridSet<T>& grids, size_t k,
-                           std::vector<RasterVertex<T>>& scratch, Fn&& fn) {
+                           std::vector<RasterVertex<T>>& scratch, int64_t y_shift, Fn&& fn) {
   const GridHeader& h = grids.headers[k];
   const size_t count = grid_vertex_count(h.nu, h.nv);
   scratch.resize(count);
-  for (size_t i = 0; i < count; ++i)
+  for (size_t i = 0; i < count; ++i) {
     scratch[i] = make_raster_vertex(camera, grids.P[h.vertex_offset + i]);
+    if (scratch[i].valid) scratch[i].p.y -= y_shift;
+  }
   const bool sides_one = (h.flags & kGridSidesOne) != 0;
   const bool flip = (h.flags & kGridFlipNormal) != 0;
   for (int j = 0; j < h.nv; ++j) {
@@ -52,16 +56,28 @@ struct StaticCoverage {
   const RasterTarget& target;
   const CameraT<T>& camera;
   const GridSet<T>& grids;
+  int64_t y_shift = 0;      // a bucket row's first row, in fixed point (target is the row)
+  bool bucket_row = false;  // target is one bucket row of the frame
+  // The nearest rasterizer's pixel is the corners' centroid, whose division truncates: not
+  // invariant under the row's shift where the shifted centroid is just below zero. A
+  // micropolygon belongs to the row its whole-frame centroid falls in, and only there.
+  bool nearest_pixel_in_row(const RasterVertex<T>* c) const {
+    const int64_t cy = (c[0].p.y + c[1].p.y + c[2].p.y + c[3].p.y + 4 * y_shift) / 4;
+    const int64_t py = floor_div_subpixel(cy) - y_shift / kSubpixel;
+    return py >= 0 && py < target.height;
+  }
   template <typename Fn>
   void operator()(size_t k, std::vector<RasterVertex<T>>& scratch, uint64_t& outside,
                   Fn&& fn) const {
     for_each_micropolygon(
-        camera, grids, k, scratch,
+        camera, grids, k, scratch, y_shift,
         [&](uint32_t mp, const RasterVertex<T>* c, const uint32_t* idx, bool sides_one, bool flip) {
           if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) {
             ++outside;
             return;
           }
+          if (bucket_row && target.rasterizer == Rasterizer::kNearest && !nearest_pixel_in_row(c))
+            return;
           auto raster = [&](auto& visit) {
             return rasterize_micropolygon(target, c, sides_one, flip, visit);
           };
@@ -107,13 +123,19 @@ struct MovingCoverage {
 
 // Pass 1 (visibility: the minimum key per sample) and pass 2 (colours, and winners, from the
 // micropolygon holding each sample's key), over any coverage.
+// `grid_list`: the grids to sample (null: every grid), and whether to count micropolygons
+// outside the guard band (a bucket row leaves that to count_outside_guard_band).
 template <typename T, typename Coverage>
-void sample_passes(const Coverage& cover, const GridSet<T>& grids, bool keep_winners,
-                   SampleBuffers& buffers, RenderStats& stats, StageProgress& progress) {
+void sample_passes(const Coverage& cover, const GridSet<T>& grids,
+                   const std::vector<uint32_t>* grid_list, bool count_outside, bool keep_winners,
+                   SampleBuffers& buffers, RenderStats& stats, StageProgress* progress) {
   uint64_t* keys = buffers.keys.data();
   tbb::enumerable_thread_specific<std::vector<RasterVertex<T>>> scratch;
   tbb::enumerable_thread_specific<uint64_t> tested(0), hits(0), outside(0);
-  tbb::parallel_for(size_t(0), grids.headers.size(), [&](size_t k) {
+  const size_t n = grid_list ? grid_list->size() : grids.headers.size();
+  auto grid_at = [&](size_t i) { return grid_list ? size_t((*grid_list)[i]) : i; };
+  tbb::parallel_for(size_t(0), n, [&](size_t i) {
+    const size_t k = grid_at(i);
     const uint32_t lh = grids.leaf_hash[k];
     uint64_t my_tested = 0, my_hits = 0;
     cover(k, scratch.local(), outside.local(), [&](uint32_t mp, const uint32_t*, auto& raster) {
@@ -126,9 +148,10 @@ void sample_passes(const Coverage& cover, const GridSet<T>& grids, bool keep_win
     });
     tested.local() += my_tested;
     hits.local() += my_hits;
-    progress.advance();
+    if (progress) progress->advance();
   });
-  tbb::parallel_for(size_t(0), grids.headers.size(), [&](size_t k) {
+  tbb::parallel_for(size_t(0), n, [&](size_t i) {
+    const size_t k = grid_at(i);
     const uint32_t lh = grids.leaf_hash[k];
     const size_t voff = grids.headers[k].vertex_offset;
     uint64_t ignored = 0;
@@ -149,11 +172,12 @@ void sample_passes(const Coverage& cover, const GridSet<T>& grids, bool keep_win
             };
             raster(visit);
           });
-    progress.advance();
+    if (progress) progress->advance();
   });
   for (uint64_t t : tested) stats.samples_tested += t;
   for (uint64_t h : hits) stats.samples_hit += h;
-  for (uint64_t o : outside) stats.micropolygons_outside_guard_band += o;
+  if (count_outside)
+    for (uint64_t o : outside) stats.micropolygons_outside_guard_band += o;
 }
 
 }  // namespace
@@ -171,17 +195,17 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Mo
     buffers.winner_mp.assign(sample_count, ~0u);
   }
   if (!moving) {
-    sample_passes(StaticCoverage<T>{target, camera, grids}, grids, keep_winners, buffers, stats,
-                  progress);
+    sample_passes(StaticCoverage<T>{target, camera, grids}, grids, nullptr, true, keep_winners,
+                  buffers, stats, &progress);
   } else if (grids.keys == 1) {
-    sample_passes(MovingCoverage<T, 1>{target, camera, motion, grids}, grids, keep_winners, buffers,
-                  stats, progress);
+    sample_passes(MovingCoverage<T, 1>{target, camera, motion, grids}, grids, nullptr, true,
+                  keep_winners, buffers, stats, &progress);
   } else if (grids.keys == 2) {
-    sample_passes(MovingCoverage<T, 2>{target, camera, motion, grids}, grids, keep_winners, buffers,
-                  stats, progress);
+    sample_passes(MovingCoverage<T, 2>{target, camera, motion, grids}, grids, nullptr, true,
+                  keep_winners, buffers, stats, &progress);
   } else {
-    sample_passes(MovingCoverage<T, 4>{target, camera, motion, grids}, grids, keep_winners, buffers,
-                  stats, progress);
+    sample_passes(MovingCoverage<T, 4>{target, camera, motion, grids}, grids, nullptr, true,
+                  keep_winners, buffers, stats, &progress);
   }
   stats.samples_total = sample_count;
   uint64_t covered = 0;
@@ -189,6 +213,41 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Mo
   stats.samples_covered = covered;
 }
 
+template <typename T>
+void sample_static_bucket_row(const RasterTarget& row_target, int row_y0, const CameraT<T>& camera,
+                              const GridSet<T>& grids, const std::vector<uint32_t>& grid_list,
+                              SampleBuffers& buffers, RenderStats& stats) {
+  const size_t sample_count =
+      size_t(row_target.width) * size_t(row_target.height) * size_t(row_target.sampler.spp());
+  buffers.keys.assign(sample_count, kEmptyKey);
+  buffers.color.assign(sample_count * 3, 0.0f);
+  StaticCoverage<T> cover{row_target, camera, grids, int64_t(row_y0) * kSubpixel, true};
+  sample_passes(cover, grids, &grid_list, false, false, buffers, stats, nullptr);
+}
+
+template <typename T>
+uint64_t count_outside_guard_band(const CameraT<T>& camera, const GridSet<T>& grids) {
+  tbb::enumerable_thread_specific<std::vector<RasterVertex<T>>> scratch;
+  std::atomic<uint64_t> outside{0};
+  tbb::parallel_for(size_t(0), grids.headers.size(), [&](size_t k) {
+    uint64_t mine = 0;
+    for_each_micropolygon(camera, grids, k, scratch.local(), 0,
+                          [&](uint32_t, const RasterVertex<T>* c, const uint32_t*, bool, bool) {
+                            mine += !(c[0].valid && c[1].valid && c[2].valid && c[3].valid);
+                          });
+    outside.fetch_add(mine, std::memory_order_relaxed);
+  });
+  return outside.load();
+}
+
+template void sample_static_bucket_row<float>(const RasterTarget&, int, const CameraT<float>&,
+                                              const GridSet<float>&, const std::vector<uint32_t>&,
+                                              SampleBuffers&, RenderStats&);
+template void sample_static_bucket_row<double>(const RasterTarget&, int, const CameraT<double>&,
+                                               const GridSet<double>&, const std::vector<uint32_t>&,
+                                               SampleBuffers&, RenderStats&);
+template uint64_t count_outside_guard_band<float>(const CameraT<float>&, const GridSet<float>&);
+template uint64_t count_outside_guard_band<double>(const CameraT<double>&, const GridSet<double>&);
 template void sample_grids<float>(const RasterTarget&, const CameraT<float>&, const MotionKeys&,
                                   bool, const GridSet<float>&, bool, SampleBuffers&, RenderStats&,
                                   StageProgress&);

@@ -108,9 +108,11 @@ bool parse_byte_size(const std::string& text, uint64_t& bytes) {
 }
 
 std::string FrameMemoryEstimate::describe() const {
-  return "sample buffers " + format_count(samples) + " samples x " +
-         format_count(bytes_per_sample) + " B = " + format_bytes(sample_buffers) + ", image " +
-         format_bytes(image) + ", geometry ~" + format_count(micropolygons) +
+  return "sample buffers " +
+         (bucket_rows ? "(" + std::to_string(bucket_rows) + " rows at once) " : std::string()) +
+         format_count(samples) + " samples x " + format_count(bytes_per_sample) +
+         " B = " + format_bytes(sample_buffers) + ", image " + format_bytes(image) +
+         ", geometry ~" + format_count(micropolygons) +
          " micropolygons = " + format_bytes(geometry);
 }
 
@@ -120,6 +122,15 @@ FrameMemoryEstimate estimate_frame_memory(const Scene& scene, const RenderSettin
   const double pixels = double(o.camera.xres) * double(o.camera.yres);
   e.samples = pixels * double(o.pixel_samples_x) * double(o.pixel_samples_y);
   const FrameMotion motion = frame_motion(scene);
+  if (settings.backend == Backend::kCpu && !motion.sampled_3d() && !settings.keep_stage_data) {
+    // Bucket rows (reference/cpu/src/bucket_rows.cpp): the rows the filter reaches above the
+    // row being filtered, that row and the one being sampled.
+    const int row = std::max(1, std::min(o.bucket_size[1], o.camera.yres));
+    const int reach = filter_table_for(o.filter).ry;
+    const int rows = std::min(o.camera.yres, row * (2 + (reach + row - 1) / row));
+    e.bucket_rows = rows;
+    e.samples = double(o.camera.xres) * rows * double(o.pixel_samples_x) * o.pixel_samples_y;
+  }
   e.bytes_per_sample = host_bytes_per_sample(settings, motion);
   e.sample_buffers = e.samples * e.bytes_per_sample;
   // Float channels, plus an 8-bit RGBA preview.

@@ -28,10 +28,11 @@ constexpr uint64_t kMaxSamplesPerFrame = 2147483647ull;
 constexpr uint64_t kDefaultMaxWorkItems = uint64_t(1) << 25;
 
 // Host memory of one frame, in bytes (doubles: a pathological Format must not overflow).
-// The sample-buffer and image terms are exact for today's whole-frame sampler; the geometry
-// term is an estimate (see estimate_frame_memory).
+// The sample-buffer and image terms are exact for the CPU's samplers; the geometry term is an
+// estimate (see estimate_frame_memory).
 struct FrameMemoryEstimate {
-  double samples = 0;           // width * height * spp
+  double samples = 0;   // samples held at once: width * height * spp, or a few bucket rows' worth
+  int bucket_rows = 0;  // rows of pixels the sample buffers hold (0: the whole frame)
   double bytes_per_sample = 0;  // what the backend keeps per sample on the host
   double sample_buffers = 0;    // samples * bytes_per_sample
   double image = 0;             // the output image (and its EXR/PNG encodings)
@@ -42,8 +43,9 @@ struct FrameMemoryEstimate {
   std::string describe() const;
 };
 
-// The one place the frame's memory is estimated (render_frame checks it before dispatching;
-// bucketed sampling changes the sample-buffer term here and nowhere else). Per sample the CPU
+// The one place the frame's memory is estimated (render_frame checks it before dispatching).
+// The CPU samples a static frame without stage data bucket row by bucket row: it holds the
+// rows a pixel's filter support reaches plus the row being sampled. Per sample the CPU
 // keeps its position (8 B), visibility key (8 B) and colour (12 B), plus winners (8 B) and the
 // dump record (32 B) with stage data; the GPU backend keeps only the image on the host, plus
 // 60 B per sample when it copies stage data back. Geometry: every primitive in front of the

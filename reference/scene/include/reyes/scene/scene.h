@@ -43,8 +43,10 @@ struct RenderOptions {
   // --displacement on|off (a sweep axis): off renders every primitive as if it had no
   // Displacement (no displacement, no displacementbound), to measure what displacement costs.
   bool displacement = true;
-  int bucket_size[2] = {16, 16};  // Option "limits" "bucketsize" (accepted; whole-frame sampler)
-  std::string display_name;       // Display: the default output file
+  // Option "limits" "bucketsize": the CPU samples static frames bucket row by bucket row, rows
+  // of bucket_size[1] pixels across the whole width (reference/cpu/src/bucket_rows.cpp).
+  int bucket_size[2] = {16, 16};
+  std::string display_name;  // Display: the default output file
   std::string display_type, display_mode;
 };
 
