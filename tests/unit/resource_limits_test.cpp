@@ -183,7 +183,8 @@ TEST_F(LimitsCommand, HugeFormatExits71AtOnceWithNothingWritten) {
 
 TEST_F(LimitsCommand, PeakMemoryStaysWithinTheEstimate) {
   // The estimate is a model of what the renderer allocates: check it against the kernel's
-  // peak RSS of a frame whose sample buffers dominate (1024 x 1024 x 16 spp: 470 MB).
+  // peak RSS of a 1024 x 1024 x 16 spp frame (bucket rows: 48 rows of samples, 21 MiB; the
+  // image, 24 MiB; the grids, about 224 MiB).
   const std::string teapot = std::string(REYES_FIXTURES_DIR) + "/teapot.rib";
   ASSERT_EQ(reyes("render " + teapot + " -q --resolution 1024x1024 --spp 16 -o " +
                   (dir_ / "t.exr").string() + " --stats " + (dir_ / "s.json").string()),
@@ -199,7 +200,7 @@ TEST_F(LimitsCommand, PeakMemoryStaysWithinTheEstimate) {
   const double peak = stats["peak_rss_bytes"].get<double>();
   const double process_baseline = 150.0 * (1 << 20);  // code, libraries, the parsed scene
   EXPECT_LT(peak, e.total() + process_baseline) << e.describe();
-  EXPECT_GT(peak, 0.9 * e.sample_buffers) << e.describe();
+  EXPECT_GT(peak, e.sample_buffers + e.image) << e.describe();  // the exact terms
   // And --max-memory below the estimate refuses the same frame.
   EXPECT_EQ(reyes("render " + teapot + " -q --resolution 1024x1024 --spp 16 --max-memory 256M -o " +
                   (dir_ / "u.exr").string()),

@@ -103,10 +103,17 @@ Image sample_and_filter_by_bucket_rows(const RasterTarget& target, const CameraT
   Image image(W, H, image_channel_names(moments));
   const size_t nc = size_t(image.channel_count());
   std::deque<BucketRow> kept;
+  // Rows dropped, whose buffers the next rows reuse: a few rows' memory is allocated once, not
+  // once per row (no page faults on fresh buffers, nothing for an allocator to hold back).
+  std::vector<BucketRow> spare;
   int first_kept = 0, next_to_filter = 0;
   uint64_t covered = 0;
   for (int r = 0; r < row_count; ++r) {
     BucketRow row;
+    if (!spare.empty()) {
+      row = std::move(spare.back());
+      spare.pop_back();
+    }
     row.y0 = r * row_height;
     row.rows = std::min(row_height, H - row.y0);
     row.xy.resize(size_t(W) * size_t(row.rows) * size_t(spp) * 2);
@@ -145,6 +152,7 @@ Image sample_and_filter_by_bucket_rows(const RasterTarget& target, const CameraT
     next_to_filter = ready_to;
     // Rows no unfiltered pixel reaches.
     while (!kept.empty() && kept.front().y0 + kept.front().rows <= next_to_filter - tv.ry) {
+      spare.push_back(std::move(kept.front()));
       kept.pop_front();
       ++first_kept;
     }
