@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -17,6 +18,7 @@
 #include "gpu/gpu_test_support.h"
 #include "render_cli.h"
 #include "reyes/backend/render.h"
+#include "reyes/compare/oracle.h"
 #include "reyes/scene/rib_parser.h"
 
 namespace reyes {
@@ -107,6 +109,16 @@ TEST_P(GpuVsReference, StagesAndImageMatch) {
       EXPECT_LT(d.mean_abs, 2e-3) << "max " << d.max_abs;
       EXPECT_LT(d.frac_over, 0.005) << "max " << d.max_abs;
     }
+    // In both builds: the oracle on the GPU's own dumps. Projection and depth interpolation are
+    // unfused on the device (reyes/core/rounded.h), so the exact fill-rule and key rule holds
+    // whatever the compiler contracted elsewhere.
+    if (c.rasterizer == Rasterizer::kBoundingBox) {
+      const OracleResult r = run_oracle(g.stages);
+      SCOPED_TRACE(oracle_summary(r));
+      ASSERT_TRUE(r.applicable);
+      EXPECT_EQ(r.gated_mismatches(), 0u);
+      EXPECT_EQ(r.illegal_winners, 0u);
+    }
   }
 }
 
@@ -188,6 +200,26 @@ TEST(GpuRenderer, MegakernelEqualsMultipass) {
   EXPECT_GT(tp["multipass.split_levels"], 0u);
   EXPECT_EQ(m.stats.grids, p.stats.grids);
   EXPECT_EQ(m.stats.samples_covered, p.stats.samples_covered);
+  // Where the schedules part, stage by stage (the two kernels inline the same shared functions;
+  // a difference names the stage whose arithmetic the compiler treated differently).
+  size_t leaf_diff = m.stages.leaves.size() != p.stages.leaves.size(), p_diff = 0, key_diff = 0;
+  for (size_t i = 0; !leaf_diff && i < m.stages.leaves.size(); ++i)
+    leaf_diff += !same_leaf(m.stages.leaves[i], p.stages.leaves[i]);
+  if (m.stages.P.size() == p.stages.P.size())
+    for (size_t i = 0; i < m.stages.P.size(); ++i)
+      p_diff += m.stages.P[i] != p.stages.P[i] || m.stages.N[i] != p.stages.N[i];
+  if (m.stages.samples.size() == p.stages.samples.size())
+    for (size_t i = 0; i < m.stages.samples.size(); ++i)
+      key_diff += m.stages.samples[i].key != p.stages.samples[i].key;
+  const ImageDiff d = image_diff(m.image, p.image);
+  std::printf(
+      "[gpu] megakernel vs multipass: %zu leaves, %zu of %zu grid values, %zu of %zu "
+      "sample keys differ; image max %.3g mean %.3g\n",
+      leaf_diff, p_diff, m.stages.P.size(), key_diff, m.stages.samples.size(), d.max_abs,
+      d.mean_abs);
+  EXPECT_EQ(leaf_diff, 0u);
+  EXPECT_EQ(p_diff, 0u);
+  EXPECT_EQ(key_diff, 0u);
   ASSERT_EQ(m.image.data.size(), p.image.data.size());
   EXPECT_EQ(std::memcmp(m.image.data.data(), p.image.data.data(), m.image.data.size() * 4), 0);
   // The megakernel's per-procedure counters add up.

@@ -3,6 +3,7 @@
 // and the 3D rasterizer's faster sample loops against testing every sample of the region.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -113,6 +114,46 @@ TEST(MotionSampling, ConcentricDiskStaysOnTheDisk) {
       concentric_disk(float(i) / 64.0f, float(j) / 64.0f, x, y);
       EXPECT_LE(x * x + y * y, 1.0f + 1e-5f);
     }
+}
+
+// The shared quarter-turn sine and cosine against libm in double: within two float ulps of
+// the true values over the whole range the disk map uses.
+TEST(MotionSampling, QuarterTurnSineAndCosineAreWithinTwoUlps) {
+  const double kQuarterPi = 0.78539816339744830962;
+  double worst = 0;
+  for (int i = -4096; i <= 4096; ++i) {
+    const float x = float(kQuarterPi * i / 4096.0);
+    float s, c;
+    sin_cos_quarter_turn(x, s, c);
+    const double ts = std::sin(double(x)), tc = std::cos(double(x));
+    const double ulp_s = std::max(std::fabs(std::nextafter(float(ts), 2.0f) - float(ts)), 1e-45f);
+    const double ulp_c = std::fabs(std::nextafter(float(tc), 2.0f) - float(tc));
+    worst = std::max({worst, std::fabs(s - ts) / ulp_s, std::fabs(c - tc) / ulp_c});
+  }
+  EXPECT_LE(worst, 2.0);
+}
+
+// Shirley and Chiu's map written out in double with libm: the shared one (polynomial, rounded
+// alike on host and device) lands within 1e-6 of it everywhere on a 129 x 129 grid.
+TEST(MotionSampling, ConcentricDiskMatchesTheClosedForm) {
+  const double kQuarterPi = 0.78539816339744830962;
+  double worst = 0;
+  for (int i = 0; i <= 128; ++i)
+    for (int j = 0; j <= 128; ++j) {
+      const float u = float(i) / 128.0f, v = float(j) / 128.0f;
+      float x, y;
+      concentric_disk(u, v, x, y);
+      const double a = 2.0 * u - 1.0, b = 2.0 * v - 1.0;
+      double r = 0, phi = 0;
+      if (a == 0 && b == 0) {
+      } else if (std::fabs(a) > std::fabs(b)) {
+        r = a, phi = kQuarterPi * (b / a);
+      } else {
+        r = b, phi = 2 * kQuarterPi - kQuarterPi * (a / b);
+      }
+      worst = std::max({worst, std::fabs(x - r * std::cos(phi)), std::fabs(y - r * std::sin(phi))});
+    }
+  EXPECT_LT(worst, 1e-6);
 }
 
 // The thin lens against a ray traced by hand: the ray from lens point L through P meets the

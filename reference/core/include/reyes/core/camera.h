@@ -2,6 +2,7 @@
 // +z into the screen; ScreenWindow maps to the raster with y down).
 #pragma once
 
+#include "reyes/core/rounded.h"
 #include "reyes/core/vec.h"
 
 namespace reyes {
@@ -49,11 +50,11 @@ REYES_HDI Vec3<T> project_to_raster(const CameraT<T>& cam, Vec3<T> p) {
   T sx = p.x, sy = p.y;
   if (cam.projection == Projection::kPerspective) {
     T k = cam.inv_tan_half_fov / p.z;
-    sx = p.x * k;
-    sy = p.y * k;
+    sx = mul_rn(p.x, k);
+    sy = mul_rn(p.y, k);
   }
-  T rx = (sx - cam.screen_left) * (T(cam.xres) / (cam.screen_right - cam.screen_left));
-  T ry = (cam.screen_top - sy) * (T(cam.yres) / (cam.screen_top - cam.screen_bottom));
+  T rx = mul_rn(sx - cam.screen_left, T(cam.xres) / (cam.screen_right - cam.screen_left));
+  T ry = mul_rn(cam.screen_top - sy, T(cam.yres) / (cam.screen_top - cam.screen_bottom));
   return Vec3<T>(rx, ry, p.z);
 }
 
@@ -75,8 +76,8 @@ REYES_HDI T raster_scale_y(const CameraT<T>& cam) {
 template <typename T>
 REYES_HDI void lens_shift_raster(const CameraT<T>& cam, T z, T lx, T ly, T& dx, T& dy) {
   const T k = cam.lens_radius * cam.inv_tan_half_fov * (T(1) / cam.focal_distance - T(1) / z);
-  dx = k * lx * raster_scale_x(cam);
-  dy = -k * ly * raster_scale_y(cam);
+  dx = mul_rn(k * lx, raster_scale_x(cam));
+  dy = mul_rn(-k * ly, raster_scale_y(cam));
 }
 
 // The largest raster shift a point at a depth in [zmin, zmax] (both > 0) can get through the
@@ -91,8 +92,8 @@ REYES_HDI void circle_of_confusion_raster(const CameraT<T>& cam, T zmin, T zmax,
   a = a < T(0) ? -a : a;
   b = b < T(0) ? -b : b;
   const T k = cam.lens_radius * cam.inv_tan_half_fov * (a > b ? a : b);
-  rx = k * raster_scale_x(cam);
-  ry = k * raster_scale_y(cam);
+  rx = mul_rn(k, raster_scale_x(cam));
+  ry = mul_rn(k, raster_scale_y(cam));
 }
 
 }  // namespace reyes

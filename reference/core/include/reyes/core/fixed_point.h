@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "reyes/core/hd.h"
+#include "reyes/core/rounded.h"
 
 namespace reyes {
 
@@ -94,7 +95,8 @@ REYES_HDI bool triangle_covers(const EdgeTriangle& t, int64_t px, int64_t py, in
 // Interpolates a per-vertex scalar (inputs in the caller's original vertex order).
 template <typename T>
 REYES_HDI T interpolate(const EdgeTriangle& t, const int64_t e[3], const T value[3]) {
-  return (T(e[0]) * value[t.order[0]] + T(e[1]) * value[t.order[1]] + T(e[2]) * value[t.order[2]]) /
+  return (mul_rn(T(e[0]), value[t.order[0]]) + mul_rn(T(e[1]), value[t.order[1]]) +
+          mul_rn(T(e[2]), value[t.order[2]])) /
          T(t.area);
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "reyes/core/hd.h"
+#include "reyes/core/rounded.h"
 #include "reyes/core/vec.h"
 
 namespace reyes {
@@ -12,12 +13,14 @@ namespace reyes {
 constexpr int kMaxMotionKeys = 4;
 
 struct MotionKeys {
-  int count = 1;                          // distinct keys; 1: nothing moves
+  int count = 1;                              // distinct keys; 1: nothing moves
   float time[kMaxMotionKeys] = {0, 1, 1, 1};  // ascending, in [0, 1]
 };
 
 // The compiled key count that holds `count` keys: 1, 2 or 4.
-REYES_HDI int motion_key_slots(int count) { return count <= 1 ? 1 : (count == 2 ? 2 : 4); }
+REYES_HDI int motion_key_slots(int count) {
+  return count <= 1 ? 1 : (count == 2 ? 2 : 4);
+}
 
 // The segment [time[i], time[i+1]] holding t (clamped to the keys' range) and the weight of
 // key i+1 in it.
@@ -41,7 +44,8 @@ REYES_HDI Vec3<T> interpolate_keys(const Vec3<T>* keys, int i, float w) {
   if (w == 0.0f) return keys[i];
   const Vec3<T> a = keys[i], b = keys[i + 1];
   const T wt = T(w);
-  return Vec3<T>(a.x + (b.x - a.x) * wt, a.y + (b.y - a.y) * wt, a.z + (b.z - a.z) * wt);
+  return Vec3<T>(a.x + mul_rn(b.x - a.x, wt), a.y + mul_rn(b.y - a.y, wt),
+                 a.z + mul_rn(b.z - a.z, wt));
 }
 
 }  // namespace reyes

@@ -91,8 +91,27 @@ REYES_HDI uint32_t permute_index(uint32_t i, uint32_t n, uint32_t seed) {
   return x;
 }
 
+// sin and cos of |x| <= pi/4 by their Taylor polynomials (truncated below 2e-9, under a float
+// ulp), written with mul_rn so that host and device round every step alike: libm's and CUDA's
+// sinf/cosf differ in the last bit, and a lens position must be the same on both backends.
+REYES_HDI void sin_cos_quarter_turn(float x, float& s, float& c) {
+  const float x2 = mul_rn(x, x);
+  float ps = 1.0f / 362880.0f;  // 1/9!
+  ps = mul_rn(ps, x2) - 1.0f / 5040.0f;
+  ps = mul_rn(ps, x2) + 1.0f / 120.0f;
+  ps = mul_rn(ps, x2) - 1.0f / 6.0f;
+  s = x + mul_rn(mul_rn(ps, x2), x);
+  float pc = -1.0f / 3628800.0f;  // -1/10!
+  pc = mul_rn(pc, x2) + 1.0f / 40320.0f;
+  pc = mul_rn(pc, x2) - 1.0f / 720.0f;
+  pc = mul_rn(pc, x2) + 1.0f / 24.0f;
+  pc = mul_rn(pc, x2) - 0.5f;
+  c = 1.0f + mul_rn(pc, x2);
+}
+
 // Shirley and Chiu's concentric map of the unit square onto the unit disk (strata stay
-// strata: it keeps areas and adjacency).
+// strata: it keeps areas and adjacency). The angle is pi/4 (b / a) or pi/2 - pi/4 (a / b), so
+// one quarter-turn sine and cosine serve both wedges.
 REYES_HDI void concentric_disk(float u, float v, float& x, float& y) {
   const float a = 2.0f * u - 1.0f, b = 2.0f * v - 1.0f;
   if (a == 0.0f && b == 0.0f) {
@@ -100,16 +119,16 @@ REYES_HDI void concentric_disk(float u, float v, float& x, float& y) {
     return;
   }
   const float kQuarterPi = 0.785398163397448310f;
-  float r, phi;
-  if (a * a > b * b) {
-    r = a;
-    phi = kQuarterPi * (b / a);
+  float s, c;
+  if (mul_rn(a, a) > mul_rn(b, b)) {
+    sin_cos_quarter_turn(mul_rn(kQuarterPi, b / a), s, c);
+    x = mul_rn(a, c);
+    y = mul_rn(a, s);
   } else {
-    r = b;
-    phi = 2.0f * kQuarterPi - kQuarterPi * (a / b);
+    sin_cos_quarter_turn(mul_rn(kQuarterPi, a / b), s, c);
+    x = mul_rn(b, s);
+    y = mul_rn(b, c);
   }
-  x = r * std::cos(phi);
-  y = r * std::sin(phi);
 }
 
 // The pattern cell of pixel (px, py) under the strategy: all pixels share cell (0, 0)
