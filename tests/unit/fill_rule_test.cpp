@@ -2,10 +2,12 @@
 // exactly on shared edges and vertices included; the convention is top-left.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
 #include "reyes/core/fixed_point.h"
+#include "reyes/core/rasterize.h"
 
 namespace reyes {
 namespace {
@@ -91,6 +93,43 @@ TEST(FillRule, BackfaceCullRejectsOnlyNegativeArea) {
   bool positive = edge_function(a, b, c.x, c.y) > 0;
   EXPECT_EQ(setup_triangle(a, b, c, true, t), positive);
   EXPECT_EQ(setup_triangle(a, c, b, true, t), !positive);
+}
+
+// The nearest-neighbour footprint's pixel is floor(centre) for centres on both sides of the
+// origin, the centre computed here in double: a centre a fraction of a subpixel unit left of
+// (or above) pixel 0 lies in pixel -1, not 0.
+TEST(NearestFootprint, PixelIsTheFloorOfTheCentreEitherSideOfTheOrigin) {
+  RasterTarget target;
+  target.width = target.height = 8;
+  target.near_clip = 0.0f;
+  target.far_clip = 1e30f;
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int64_t> pos(-3 * kSubpixel, 3 * kSubpixel);
+  for (int i = 0; i < 20000; ++i) {
+    RasterVertex<float> c[4];
+    double sx = 0, sy = 0;
+    for (RasterVertex<float>& v : c) {
+      v.p = FixedPoint2{pos(rng), pos(rng)};
+      v.z = 1.0f;
+      v.valid = true;
+      sx += double(v.p.x), sy += double(v.p.y);
+    }
+    int64_t px = 0, py = 0;
+    float z = 0;
+    ASSERT_TRUE(nearest_footprint(target, c, false, false, px, py, z));
+    EXPECT_EQ(px, int64_t(std::floor(sx / 4 / kSubpixel))) << sx;
+    EXPECT_EQ(py, int64_t(std::floor(sy / 4 / kSubpixel))) << sy;
+  }
+  // The case truncation got wrong: centres within one subpixel unit left of the origin.
+  RasterVertex<float> c[4];
+  const int64_t xs[4] = {-1, -1, -1, 0};
+  for (int k = 0; k < 4; ++k)
+    c[k].p = FixedPoint2{xs[k], 5 * kSubpixel}, c[k].z = 1, c[k].valid = true;
+  int64_t px = 0, py = 0;
+  float z = 0;
+  ASSERT_TRUE(nearest_footprint(target, c, false, false, px, py, z));
+  EXPECT_EQ(px, -1);
+  EXPECT_EQ(py, 5);
 }
 
 TEST(FixedPoint, SnapRoundsToNearestAndRejectsGuardBand) {

@@ -83,8 +83,13 @@ struct RasterVertex {
   bool valid;  // inside the guard band
 };
 
+// floor(v / d) for d > 0 (C++ division truncates toward zero: wrong left of and above the
+// screen's origin).
+REYES_HDI int64_t floor_div(int64_t v, int64_t d) {
+  return v >= 0 ? v / d : -((-v + d - 1) / d);
+}
 REYES_HDI int64_t floor_div_subpixel(int64_t v) {
-  return v >= 0 ? v / kSubpixel : -((-v + kSubpixel - 1) / kSubpixel);
+  return floor_div(v, kSubpixel);
 }
 
 // The corners (0..3) of triangle `tri` (0: 0-1-2, 1: 0-2-3) of a micropolygon, in the winding
@@ -113,10 +118,10 @@ REYES_HDI void corner_weights(const EdgeTriangle& t, const int64_t e[3], const i
 template <typename T>
 REYES_HDI bool nearest_footprint(const RasterTarget& target, const RasterVertex<T> corner[4],
                                  bool cull_backfacing, bool flip, int64_t& px, int64_t& py, T& z) {
-  const int64_t cx = (corner[0].p.x + corner[1].p.x + corner[2].p.x + corner[3].p.x) / 4;
-  const int64_t cy = (corner[0].p.y + corner[1].p.y + corner[2].p.y + corner[3].p.y) / 4;
-  px = floor_div_subpixel(cx);
-  py = floor_div_subpixel(cy);
+  // The centre is the corners' sum / 4, in subpixel units; one floor division of the sum keeps
+  // a centre just left of (or above) a pixel boundary in the pixel it lies in.
+  px = floor_div(corner[0].p.x + corner[1].p.x + corner[2].p.x + corner[3].p.x, 4 * kSubpixel);
+  py = floor_div(corner[0].p.y + corner[1].p.y + corner[2].p.y + corner[3].p.y, 4 * kSubpixel);
   if (cull_backfacing) {
     int64_t area = edge_function(corner[0].p, corner[1].p, corner[2].p.x, corner[2].p.y) +
                    edge_function(corner[0].p, corner[2].p, corner[3].p.x, corner[3].p.y);
