@@ -14,6 +14,7 @@
 #include "reyes/backend/render.h"
 #include "reyes/compare/exit_codes.h"
 #include "reyes/compare/frame_warnings.h"
+#include "reyes/frame/device_fault.h"
 #include "reyes/frame/frame_setup.h"
 #include "reyes/frame/resource_limits.h"
 #include "reyes/io/dump.h"
@@ -142,6 +143,15 @@ void add_gpu_cli_options(CLI::App* app, RenderCliOptions& o, bool with_schedule)
                       "GPU pixel filter: tiled (shared-memory tiles) or direct (thread per pixel)")
           ->check(CLI::IsMember({"tiled", "direct"}))
           ->capture_default_str());
+  o.gpu_given.push_back(
+      app->add_option("--gpu-max-memory", o.gpu_max_memory,
+                      "GPU: device memory the frame may hold (e.g. 4G; default: "
+                      "what the device has); over it the frame is refused, exit 71"));
+  // A test hook, not a setting: hidden from --help, documented in docs/reliability.md.
+  o.gpu_given.push_back(app->add_option("--gpu-inject-fault", o.gpu_inject_fault,
+                                        "testing: trap (a kernel traps before the frame)")
+                            ->check(CLI::IsMember({"trap"}))
+                            ->group(""));
 }
 
 void apply_overrides(Scene& scene, const RenderCliOptions& o) {
@@ -185,6 +195,10 @@ int report_error(const char* command, const std::exception& e) {
     return kExitOutOfMemory;
   }
   std::cerr << e.what() << "\n";
+  if (dynamic_cast<const DeviceFault*>(&e)) {
+    std::cerr << "reyes " << command << ": the frame was lost on the GPU; nothing was written\n";
+    return kExitInternal;
+  }
   if (dynamic_cast<const ResourceLimitExceeded*>(&e)) return kExitOutOfMemory;
   if (dynamic_cast<const BackendUnavailable*>(&e)) return kExitUnavailable;
   if (dynamic_cast<const std::invalid_argument*>(&e)) return kExitUsage;  // SettingRefused too
@@ -265,6 +279,11 @@ RenderSettings render_settings_for(const RenderCliOptions& o, Backend backend) {
   g.sample_table = o.gpu_sample_table != "off";
   g.resolve = o.gpu_resolve == "raster" ? GpuResolve::kRaster : GpuResolve::kTable;
   g.filter = o.gpu_filter == "direct" ? GpuFilter::kDirect : GpuFilter::kTiled;
+  if (!o.gpu_max_memory.empty() &&
+      (!parse_byte_size(o.gpu_max_memory, g.max_device_memory) || g.max_device_memory == 0))
+    throw std::invalid_argument("--gpu-max-memory: '" + o.gpu_max_memory +
+                                "' is not a memory size");
+  g.inject_trap = o.gpu_inject_fault == "trap";
   apply_limits(o, s);
   return s;
 }

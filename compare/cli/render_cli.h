@@ -43,6 +43,8 @@ struct RenderCliOptions {
   std::string gpu_sample_table = "on";
   std::string gpu_resolve = "table";
   std::string gpu_filter = "tiled";
+  std::string gpu_max_memory;    // "4G"; empty: what the device has
+  std::string gpu_inject_fault;  // testing: "trap"
   // Which of them the user gave (a setting given to a backend that does not read it is refused).
   std::vector<CLI::Option*> gpu_given, cpu_given;
   bool any_gpu_option_given() const;

@@ -11,15 +11,18 @@
 
 #include "device_interface.h"
 #include "device_sync.cuh"
+#include "reyes/frame/device_fault.h"
 
 namespace reyes::gpu::detail {
 
-#define REYES_CUDA_CHECK(expr)                                                               \
-  do {                                                                                       \
-    cudaError_t _e = (expr);                                                                 \
-    if (_e != cudaSuccess)                                                                   \
-      throw std::runtime_error(std::string("CUDA error: ") + cudaGetErrorString(_e) + " (" + \
-                               #expr + ", " __FILE__ ":" + std::to_string(__LINE__) + ")");  \
+// Any CUDA error is a DeviceFault (reyes/frame/device_fault.h): the frame is lost, never
+// returned in part. Device memory that runs out is refused earlier, in device_malloc.
+#define REYES_CUDA_CHECK(expr)                                                                \
+  do {                                                                                        \
+    cudaError_t _e = (expr);                                                                  \
+    if (_e != cudaSuccess)                                                                    \
+      throw ::reyes::DeviceFault(std::string("GPU fault: ") + cudaGetErrorString(_e) + " (" + \
+                                 #expr + ", " __FILE__ ":" + std::to_string(__LINE__) + ")"); \
   } while (0)
 
 // Queue heads and tails (append-only arrays, one frame's worth).

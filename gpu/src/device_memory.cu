@@ -2,6 +2,7 @@
 #include <map>
 
 #include "device_memory.cuh"
+#include "reyes/frame/resource_limits.h"
 
 namespace reyes::gpu::detail {
 
@@ -10,8 +11,61 @@ namespace {
 std::mutex g_mutex;
 // One context per device, alive until exit (the driver frees device memory then).
 std::map<int, Context*> g_contexts;
+// Per device: bytes reyes's arrays hold, and the limit on them (callers hold g_mutex).
+std::map<int, uint64_t> g_held, g_limit;
+
+int current_device() {
+  int d = 0;
+  REYES_CUDA_CHECK(cudaGetDevice(&d));
+  return d;
+}
+
+[[noreturn]] void refuse_allocation(size_t bytes, uint64_t held, uint64_t limit, bool device_out) {
+  size_t free_b = 0, total_b = 0;
+  cudaMemGetInfo(&free_b, &total_b);
+  std::string what = "GPU out of memory: the frame needs another " + format_bytes(double(bytes)) +
+                     " of device memory (reyes holds " + format_bytes(double(held)) + "; ";
+  what += device_out ? "the device has " + format_bytes(double(free_b)) + " free of " +
+                           format_bytes(double(total_b))
+                     : "--gpu-max-memory is " + format_bytes(double(limit));
+  throw ResourceLimitExceeded(what +
+                              "); lower --resolution or --spp, raise --shading-rate, raise "
+                              "--gpu-max-memory, or use --backend cpu");
+}
 
 }  // namespace
+
+void* device_malloc(size_t bytes) {
+  const int d = current_device();
+  uint64_t& held = g_held[d];
+  const uint64_t limit = g_limit[d];
+  if (limit && held + bytes > limit) refuse_allocation(bytes, held, limit, false);
+  void* p = nullptr;
+  const cudaError_t e = cudaMalloc(&p, bytes);
+  if (e == cudaErrorMemoryAllocation) {
+    cudaGetLastError();  // not sticky: clear it, the device stays usable
+    refuse_allocation(bytes, held, limit, true);
+  }
+  REYES_CUDA_CHECK(e);
+  held += bytes;
+  return p;
+}
+
+void device_free(void* ptr, size_t bytes) {
+  uint64_t& held = g_held[current_device()];
+  REYES_CUDA_CHECK(cudaFree(ptr));
+  held -= std::min<uint64_t>(held, bytes);
+}
+
+void set_device_memory_limit(uint64_t bytes) {
+  g_limit[current_device()] = bytes;
+}
+uint64_t device_memory_limit() {
+  return g_limit[current_device()];
+}
+uint64_t device_bytes_held() {
+  return g_held[current_device()];
+}
 
 std::mutex& context_mutex() {
   return g_mutex;
@@ -30,6 +84,20 @@ Context& context(int device) {
         cudaDeviceGetAttribute(&c.multiprocessors, cudaDevAttrMultiProcessorCount, device));
   }
   return c;
+}
+
+void release_arrays(Context& c) {
+  c.patches.release(), c.prims.release(), c.materials.release(), c.lights.release();
+  c.displacements.release(), c.texels.release(), c.filter_table.release();
+  c.split_items.release(), c.split_items_next.release(), c.dice_items.release();
+  c.split_ready.release(), c.dice_ready.release(), c.sample_ready.release();
+  c.sample_items.release(), c.q.release(), c.counters.release(), c.leaves.release();
+  c.grids.release(), c.P.release(), c.N.release(), c.u.release(), c.v.release();
+  c.Ci.release(), c.P_later.release(), c.keys.release(), c.color.release();
+  c.winner_slot.release(), c.winner_mp.release(), c.offsets.release(), c.sample_xy.release();
+  c.mp_table.release(), c.collisions.release(), c.time_lens.release();
+  c.time_stratum_sample.release(), c.image.release();
+  c.pattern_key.clear();
 }
 
 void allocate(Context& c, const Capacities& cap, const FrameParams& p, uint32_t sample_count,

@@ -13,6 +13,17 @@
 
 namespace reyes::gpu::detail {
 
+// cudaMalloc on the current device under the limit set_device_memory_limit gave it. Over the
+// limit, or when the device itself runs out, throws ResourceLimitExceeded saying how much was
+// asked, how much reyes holds, what the device has free and what to change; nothing is
+// allocated then, and the device stays usable. device_free gives the bytes back.
+void* device_malloc(size_t bytes);
+void device_free(void* ptr, size_t bytes);
+// The limit of reyes's arrays on the current device (0: only the device's own memory).
+void set_device_memory_limit(uint64_t bytes);
+uint64_t device_memory_limit();
+uint64_t device_bytes_held();
+
 template <typename T>
 struct DeviceArray {
   T* ptr = nullptr;
@@ -20,19 +31,24 @@ struct DeviceArray {
   // Grows (never shrinks); contents are not kept. `zero` clears new memory.
   void reserve(size_t n, bool zero = false) {
     if (n <= count && ptr) return;
-    if (ptr) REYES_CUDA_CHECK(cudaFree(ptr));
+    if (ptr) device_free(ptr, count * sizeof(T));
     ptr = nullptr;
     count = 0;
     size_t bytes = std::max<size_t>(n, 1) * sizeof(T);
-    REYES_CUDA_CHECK(cudaMalloc(&ptr, bytes));
-    if (zero) REYES_CUDA_CHECK(cudaMemset(ptr, 0, bytes));
+    ptr = static_cast<T*>(device_malloc(bytes));
     count = std::max<size_t>(n, 1);
+    if (zero) REYES_CUDA_CHECK(cudaMemset(ptr, 0, bytes));
   }
   void upload(const std::vector<T>& v, cudaStream_t s) {
     reserve(v.size());
     if (!v.empty())
       REYES_CUDA_CHECK(
           cudaMemcpyAsync(ptr, v.data(), v.size() * sizeof(T), cudaMemcpyHostToDevice, s));
+  }
+  void release() {
+    if (ptr) device_free(ptr, count * sizeof(T));
+    ptr = nullptr;
+    count = 0;
   }
   void download(std::vector<T>& v, size_t n, cudaStream_t s) const {
     v.resize(n);
@@ -76,6 +92,10 @@ struct Context {
   int multiprocessors = 0;
   cudaEvent_t ev[8] = {};
 };
+
+// Frees every array of the context (they grow again on the next frame): a memory limit lower
+// than what earlier frames left allocated starts over under it.
+void release_arrays(Context& c);
 
 // The process's context for `device` (created on first use; callers hold context_mutex()).
 Context& context(int device);

@@ -1,9 +1,12 @@
 // One GPU frame: upload the scene, run attempts (the timed launch sequence) until none
 // overflows, download the results. Also the device probe and the copy-bandwidth measurement.
+#include <algorithm>
+#include <cstdio>
 #include <cstring>
 
 #include "device_memory.cuh"
 #include "kernels.cuh"
+#include "reyes/frame/resource_limits.h"
 
 namespace reyes::gpu::detail {
 
@@ -18,8 +21,44 @@ float elapsed(cudaEvent_t a, cudaEvent_t b) {
 uint32_t grow(uint32_t v) {
   // x4: an overflow stops the frame at the first full buffer, so each rerun may find the next.
   uint64_t n = uint64_t(v) * 4;
-  if (n > 0xffffffffull / 2) throw std::runtime_error("GPU frame: a queue would exceed 2^31 items");
+  if (n > 0xffffffffull / 2)
+    throw ResourceLimitExceeded(
+        "GPU frame: a work queue or grid pool would exceed 2^31 items; raise --shading-rate or "
+        "lower --resolution, or use --backend cpu");
   return uint32_t(n);
+}
+
+int image_channels(const FrameParams& p) {
+  return p.moments ? 12 : 5;
+}
+
+// The sample buffer and the image are a frame's largest arrays and known before anything runs,
+// so a frame they cannot fit is refused before its scene is uploaded. Per sample the device
+// holds the visibility key (8 B), colour (12 B), table offset (2 B) and position (8 B), and the
+// winner's slot and micropolygon (8 B) when stage data are kept.
+void check_sample_buffer_fits(const FrameParams& p, int W, int H, int spp, int channels) {
+  const double samples = double(W) * double(H) * double(spp);
+  const double per_sample = 30.0 + (p.keep_winners ? 8.0 : 0.0);
+  // Moving frames add the time/lens pattern: 12 B an entry and its time-stratum index, 2 B
+  // (one entry a sample under the random strategy).
+  const double pattern = p.moving ? double(time_lens_count(p.target.sampler, W, H)) * 14.0 : 0.0;
+  const double need = samples * per_sample + pattern + double(W) * double(H) * channels * 4.0;
+  size_t free_b = 0, total_b = 0;
+  REYES_CUDA_CHECK(cudaMemGetInfo(&free_b, &total_b));
+  // What reyes holds already is given back when its arrays grow.
+  const double device = double(free_b) + double(device_bytes_held());
+  const uint64_t limit = device_memory_limit();
+  const double may = limit ? std::min(device, double(limit)) : device;
+  if (need <= may) return;
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.0f B", per_sample);
+  throw ResourceLimitExceeded(
+      "GPU out of memory: the frame's sample buffer and image need " + format_bytes(need) + " (" +
+      std::to_string(W) + "x" + std::to_string(H) + " x " + std::to_string(spp) + " samples x " +
+      buf + (p.moving ? ", the time/lens pattern" : "") + ", and the image), more than the " +
+      format_bytes(may) + " of device memory it may use (" +
+      (limit && double(limit) < device ? "--gpu-max-memory" : "free on the device") +
+      "); lower --resolution or --spp, raise --gpu-max-memory, or use --backend cpu");
 }
 
 // Scene data and starting capacities (not timed as part of the frame).
@@ -93,6 +132,7 @@ unsigned long long attempt(Context& c, const FrameRequest& req, const FrameParam
   REYES_CUDA_CHECK(
       cudaMemsetAsync(c.counters.ptr, 0, kCounterCount * sizeof(unsigned long long), s));
   launch_clear(f, s);
+  if (gpu.inject_trap) launch_injected_trap(s);
   REYES_CUDA_CHECK(cudaEventRecord(c.ev[1], s));
   float split_ms = 0, dice_ms = 0, sample_ms = 0;
   int levels = 0;
@@ -117,8 +157,8 @@ unsigned long long attempt(Context& c, const FrameRequest& req, const FrameParam
   const unsigned long long ov = r.counters[kOverflow];
   if (ov) return ov;
   if (megakernel && qs.outstanding != 0)
-    throw std::runtime_error("GPU frame: megakernel ended with " + std::to_string(qs.outstanding) +
-                             " items outstanding");
+    throw DeviceFault("GPU fault: the megakernel ended with " + std::to_string(qs.outstanding) +
+                      " items outstanding");
   r.counters[kSplitLevels] = uint64_t(levels);
   r.counters[kResolveCollisionEntries] = qs.collision_count;
   r.frame_ms = elapsed(c.ev[0], c.ev[4]);
@@ -248,10 +288,14 @@ FrameResult run_frame(const FrameRequest& req) {
                              " samples exceed the sample buffer's 2^31 limit");
   const uint32_t sample_count = uint32_t(samples64);
   const uint32_t prim_count = uint32_t(hs.prims.size());
+  set_device_memory_limit(req.gpu.max_device_memory);
+  if (req.gpu.max_device_memory && device_bytes_held() > req.gpu.max_device_memory)
+    release_arrays(c);
+  check_sample_buffer_fits(p, W, H, spp, image_channels(p));
   upload(c, hs, req.gpu);
 
   FrameResult r;
-  r.channels = p.moments ? 12 : 5;
+  r.channels = image_channels(p);
   QueueState qs;
   for (int n = 1;; ++n) {
     if (n > 32) throw std::runtime_error("GPU frame: queues still overflow after 32 reruns");

@@ -19,12 +19,14 @@ void launch_megakernel(const DeviceFrame& f, int min_blocks, cudaStream_t stream
 int run_multipass(const DeviceFrame& f, int device, cudaStream_t stream, float* split_ms,
                   float* dice_ms, float* sample_ms);
 
-// sample_buffer.cu: the key clear and the sample pattern.
+// sample_buffer.cu: the key clear, the sample pattern and the injected trap.
 void launch_clear(const DeviceFrame& f, cudaStream_t stream);
 void launch_sample_pattern(const DeviceFrame& f, int32_t* xy, cudaStream_t stream);
 void launch_time_lens_pattern(const DeviceFrame& f, float* table, uint16_t* strata,
                               cudaStream_t stream);
 cudaError_t probe_kernel_image();  // cudaSuccess when this build has code for the device
+// Testing (GpuSettings::inject_trap): one thread that traps, a launch failure on demand.
+void launch_injected_trap(cudaStream_t stream);
 
 // resolve.cu: pass 2 of Sample. filter.cu: the pixel filter.
 void launch_resolve(const DeviceFrame& f, GpuResolve choice, cudaStream_t stream);

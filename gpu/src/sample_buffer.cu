@@ -83,6 +83,17 @@ void launch_time_lens_pattern(const DeviceFrame& f, float* table, uint16_t* stra
   REYES_CUDA_CHECK(cudaGetLastError());
 }
 
+namespace {
+__global__ void injected_trap() {
+  __trap();
+}
+}  // namespace
+
+void launch_injected_trap(cudaStream_t stream) {
+  injected_trap<<<1, 1, 0, stream>>>();
+  REYES_CUDA_CHECK(cudaGetLastError());
+}
+
 // A kernel of this build, for the probe: its attributes exist only when the build has code
 // for the device's architecture.
 cudaError_t probe_kernel_image() {

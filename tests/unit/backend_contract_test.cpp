@@ -118,6 +118,23 @@ TEST_F(ExitCodes, UsageErrorsNeverShareACodeWithAVerdict) {
   EXPECT_FALSE(fs::exists(dir_ / "x.exr"));
 }
 
+TEST_F(ExitCodes, GpuMemoryLimitIsASizeAndAGpuSetting) {
+  const std::string out = " -q -o " + (dir_ / "x.exr").string();
+  EXPECT_EQ(reyes("render " + flat() + " --gpu-max-memory 1G" + out), kExitUsage);
+  EXPECT_NE(read("err.txt").find("--gpu-"), std::string::npos) << read("err.txt");
+  // A size that is not one is refused whatever the machine has (before the backend is asked).
+  EXPECT_EQ(reyes("render " + flat() + " --backend gpu --gpu-max-memory lots" + out), kExitUsage)
+      << read("err.txt");
+  EXPECT_NE(read("err.txt").find("--gpu-max-memory: 'lots' is not a memory size"),
+            std::string::npos)
+      << read("err.txt");
+  EXPECT_FALSE(fs::exists(dir_ / "x.exr"));
+  // The option is in --help; the fault-injection test hook is not.
+  EXPECT_EQ(reyes("render --help"), kExitOk);
+  EXPECT_NE(read("out.txt").find("--gpu-max-memory"), std::string::npos);
+  EXPECT_EQ(read("out.txt").find("--gpu-inject-fault"), std::string::npos);
+}
+
 TEST_F(ExitCodes, UnknownCommandNamesTheNearest) {
   EXPECT_EQ(reyes("rendr " + flat()), kExitUsage);
   EXPECT_NE(read("err.txt").find("did you mean 'render'"), std::string::npos) << read("err.txt");

@@ -45,7 +45,9 @@ std::string gpu_settings_text(const GpuSettings& g) {
          " min_blocks=" + std::to_string(g.megakernel_min_blocks) +
          " sample_table=" + (g.sample_table ? "on" : "off") +
          " resolve=" + gpu_resolve_name(g.resolve) + " filter=" + gpu_filter_name(g.filter) +
-         (g.initial_capacity ? " initial_capacity=" + std::to_string(g.initial_capacity) : "");
+         (g.initial_capacity ? " initial_capacity=" + std::to_string(g.initial_capacity) : "") +
+         (g.max_device_memory ? " max_memory=" + std::to_string(g.max_device_memory) : "") +
+         (g.inject_trap ? " inject_fault=trap" : "");
 }
 
 FrameMotion frame_motion(const Scene& scene) {

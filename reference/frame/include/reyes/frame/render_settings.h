@@ -41,10 +41,17 @@ struct GpuSettings {
   // Testing: start every queue and pool at this many items (0: the remembered capacities).
   // Small values force the overflow path (rerun with larger capacities).
   uint32_t initial_capacity = 0;
+  // Device memory reyes's arrays may hold (--gpu-max-memory; 0: what the device has). Over it a
+  // frame is refused with ResourceLimitExceeded, as when the device itself runs out.
+  uint64_t max_device_memory = 0;
+  // Testing (--gpu-inject-fault trap): a kernel that traps before the frame's own launches, so
+  // the launch-failure path can be shown to lose the frame cleanly.
+  bool inject_trap = false;
   bool operator==(const GpuSettings& o) const {
     return schedule == o.schedule && device == o.device &&
            megakernel_min_blocks == o.megakernel_min_blocks && sample_table == o.sample_table &&
-           resolve == o.resolve && filter == o.filter && initial_capacity == o.initial_capacity;
+           resolve == o.resolve && filter == o.filter && initial_capacity == o.initial_capacity &&
+           max_device_memory == o.max_device_memory && inject_trap == o.inject_trap;
   }
   bool operator!=(const GpuSettings& o) const { return !(*this == o); }
 };
