@@ -39,11 +39,15 @@ std::string fixture_path(const std::string& name) {
 
 class GpuFaultCommand : public test::CommandTest {
  protected:
-  int gpu_reyes(const std::string& args) {
-    const std::string cmd =
-        reyes_binary() + " " + args + " > " + path("out.txt") + " 2> " + path("err.txt");
+  // `reyes render` of the teapot on the GPU (320x240, 4 spp) into output(), with `extra`
+  // options; its exit status.
+  int render_teapot(const std::string& extra) {
+    const std::string cmd = reyes_binary() + " render " + fixture_path("teapot.rib") +
+                            " -q --backend gpu --resolution 320x240 --spp 4 " + extra + " -o " +
+                            output() + " > " + path("out.txt") + " 2> " + path("err.txt");
     return test::run_command(cmd);
   }
+  std::string output() const { return path("frame.exr"); }
 };
 
 TEST(GpuFaults, DeviceMemoryLimitRefusesTheFrameAndTheDeviceStaysUsable) {
@@ -81,33 +85,20 @@ TEST(GpuFaults, DeviceMemoryLimitRefusesTheFrameAndTheDeviceStaysUsable) {
 
 TEST_F(GpuFaultCommand, OutOfDeviceMemoryExits71AndWritesNothing) {
   REYES_REQUIRE_GPU();
-  const std::string out = path("frame.exr");
-  EXPECT_EQ(
-      gpu_reyes("render " + fixture_path("teapot.rib") +
-                " -q --backend gpu --resolution 320x240 --spp 4 --gpu-max-memory 1M -o " + out),
-      71)
-      << err();
+  EXPECT_EQ(render_teapot("--gpu-max-memory 1M"), 71) << err();
   EXPECT_NE(err().find("GPU out of memory"), std::string::npos) << err();
-  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_FALSE(std::filesystem::exists(output()));
 }
 
 TEST_F(GpuFaultCommand, KernelTrapExits70AndWritesNothing) {
   REYES_REQUIRE_GPU();
-  const std::string out = path("frame.exr");
-  EXPECT_EQ(
-      gpu_reyes("render " + fixture_path("teapot.rib") +
-                " -q --backend gpu --resolution 320x240 --spp 4 --gpu-inject-fault trap -o " + out),
-      70)
-      << err();
+  EXPECT_EQ(render_teapot("--gpu-inject-fault trap"), 70) << err();
   EXPECT_NE(err().find("GPU fault"), std::string::npos) << err();
   EXPECT_NE(err().find("nothing was written"), std::string::npos) << err();
-  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_FALSE(std::filesystem::exists(output()));
   // Without the trap the same command renders.
-  EXPECT_EQ(gpu_reyes("render " + fixture_path("teapot.rib") +
-                      " -q --backend gpu --resolution 320x240 --spp 4 -o " + out),
-            0)
-      << err();
-  EXPECT_TRUE(std::filesystem::exists(out));
+  EXPECT_EQ(render_teapot(""), 0) << err();
+  EXPECT_TRUE(std::filesystem::exists(output()));
 }
 
 }  // namespace
