@@ -1,7 +1,8 @@
-// Bucket rows (reference/cpu/src/bucket_rows.cpp): a static frame sampled and filtered row by
-// row is byte-identical to the whole-frame sampler (which a render keeping its stage data
-// still uses), with the same sample counts, for every static fixture, row heights that do and
-// do not divide the frame, filters that reach several rows, moments and the nearest rasterizer.
+// Bucket rows (reference/cpu/src/bucket_rows.cpp): a frame sampled and filtered row by row is
+// byte-identical to the whole-frame sampler (which a render keeping its stage data still uses),
+// with the same sample counts, for every fixture, static and moving (each time/lens strategy),
+// row heights that do and do not divide the frame, filters that reach several rows, moments
+// and the nearest rasterizer.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -58,6 +59,31 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, BucketRows,
                                                               "displaced_sphere", "heightmap_plane",
                                                               "torus"),
                                             ::testing::Values(1, 7, 16, 120, 4096)));
+
+// Moving and defocused fixtures: each row's samples keep their frame times and lens positions
+// (the random strategy's pattern made per row), and a grid is listed in every row its
+// micropolygons' regions over the shutter and the lens reach.
+using MovingCase = std::tuple<std::string, TimeLensStrategy, int>;
+class MovingBucketRows : public ::testing::TestWithParam<MovingCase> {};
+
+TEST_P(MovingBucketRows, ImageAndCountsEqualTheWholeFrameSampler) {
+  const auto& [name, strategy, row_height] = GetParam();
+  Scene scene = fixture_scene(name, "96x72");
+  scene.options.bucket_size[1] = row_height;
+  RenderSettings s;
+  s.time_lens = strategy;
+  s.repeat_tile = 3;
+  expect_same_frame(
+      scene, s, name + " " + time_lens_name(strategy) + " rows of " + std::to_string(row_height));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Fixtures, MovingBucketRows,
+    ::testing::Combine(::testing::Values("mb_translate", "mb_spin", "mb_camera", "dof_row",
+                                         "mbdof_teapot"),
+                       ::testing::Values(TimeLensStrategy::kCoherent, TimeLensStrategy::kRandom,
+                                         TimeLensStrategy::kRepetitive),
+                       ::testing::Values(1, 7, 4096)));
 
 TEST(BucketRowsWith, WideFiltersMomentsExposureAndTheNearestRasterizer) {
   Scene scene = fixture_scene("teapot", "200x150");

@@ -71,11 +71,31 @@ TEST(ResourceLimits, BucketRowsHoldAFewRowsOfSamples) {
   s.options.bucket_size[1] = 1;
   s.options.filter.xwidth = s.options.filter.ywidth = 8;
   EXPECT_EQ(estimate_frame_memory(s, RenderSettings{}).bucket_rows, 6);
-  // Stage data, motion or the GPU: the whole frame.
+  // Stage data: the whole frame.
   RenderSettings keep;
   keep.keep_stage_data = true;
   EXPECT_EQ(estimate_frame_memory(s, keep).samples, 1920.0 * 1080 * 16);
   EXPECT_EQ(estimate_frame_memory(s, keep).bucket_rows, 0);
+}
+
+TEST(ResourceLimits, DefocusedFramesHoldBucketRowsWithTheirTimeLensPattern) {
+  const Scene dof = parse_rib_string(
+      "Format 1920 1080 1\nPixelSamples 4 4\nProjection \"perspective\" \"fov\" 40\n"
+      "DepthOfField 2.8 0.05 5\nWorldBegin\n"
+      "Patch \"bilinear\" \"P\" [-1 -1 5  1 -1 5  -1 1 5  1 1 5]\nWorldEnd\n",
+      "dof.rib");
+  RenderSettings random;
+  random.time_lens = TimeLensStrategy::kRandom;
+  const FrameMemoryEstimate e = estimate_frame_memory(dof, random);
+  // Rows of 128 by default for 3D-sampled frames (bucket_row_height): 3 x 128 rows held.
+  EXPECT_EQ(e.bucket_rows, 384);
+  EXPECT_EQ(e.samples, 1920.0 * 384 * 16);
+  // The random strategy's time, lens position and time stratum per sample (made per row).
+  EXPECT_EQ(e.bytes_per_sample, 28.0 + 14.0);
+  // Coherent: one pattern of spp entries for the whole frame.
+  RenderSettings coherent;
+  coherent.time_lens = TimeLensStrategy::kCoherent;
+  EXPECT_EQ(estimate_frame_memory(dof, coherent).bytes_per_sample, 28.0);
 }
 
 TEST(ResourceLimits, GeometryEstimateFollowsTheRenderersMicropolygonCount) {

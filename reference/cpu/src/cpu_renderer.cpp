@@ -98,16 +98,17 @@ FrameOutput render_keyed(const Scene& scene, const RenderSettings& settings,
 
   t0 = Clock::now();
   RasterTarget target = raster_target_for(scene, settings);
-  if (!motion.sampled_3d() && !settings.keep_stage_data) {
-    // Static frames without stage data (a dump holds every sample anyway): bucket rows, so
-    // the sample buffers stay a few rows deep (bucket_rows.h).
+  if (!settings.keep_stage_data) {
+    // Frames without stage data (a dump holds every sample anyway): bucket rows, so the sample
+    // buffers stay a few rows deep (bucket_rows.h).
     double filter_ms = 0;
-    const int row_height = options.bucket_size[1];
+    const int row_height = bucket_row_height(options, motion);
     {
       StageProgress progress(settings.progress, "sample+filter (bucket rows)",
                              uint64_t((target.height + row_height - 1) / row_height));
       out.image = detail::sample_and_filter_by_bucket_rows(
-          target, camera, grids, options, settings.moments, row_height, stats, filter_ms, progress);
+          target, camera, motion.keys, motion.sampled_3d(), grids, options, settings.moments,
+          row_height, stats, filter_ms, progress);
     }
     stats.stage_ms["sample"] = ms_since(t0) - filter_ms;
     stats.stage_ms["filter"] = filter_ms;

@@ -11,54 +11,24 @@
 
 namespace reyes {
 
-namespace {
-
-// The sample buffer as filter_pixel and finish_pixel read it.
-struct SampleView {
-  const ResolvedSamples& rs;
-  const int32_t* xy;
-  int spp;
-  size_t index(int px, int py, int s) const {
-    return (size_t(py) * size_t(rs.width) + size_t(px)) * size_t(spp) + size_t(s);
-  }
-  void offset(int px, int py, int s, int& ox, int& oy, bool& is_covered) const {
-    const size_t si = index(px, py, s);
-    ox = xy[si * 2] - px * kSubpixel;
-    oy = xy[si * 2 + 1] - py * kSubpixel;
-    is_covered = rs.keys[si] != kEmptyKey;
-  }
-  bool coverage(int px, int py, int s, float& depth) const {
-    const uint64_t key = rs.keys[index(px, py, s)];
-    if (key == kEmptyKey) return false;
-    depth = key_depth(key);
-    return true;
-  }
-  void color(int px, int py, int s, float rgb[3]) const {
-    const float* c = &rs.color[index(px, py, s) * 3];
-    rgb[0] = c[0], rgb[1] = c[1], rgb[2] = c[2];
-  }
-};
-
-}  // namespace
-
-std::vector<int32_t> sample_table(int W, int H, const SamplerParams& sampler) {
+std::vector<int32_t> sample_table(int W, int H, const SamplerParams& sampler, int row0) {
   const int spp = sampler.spp();
   std::vector<int32_t> xy(size_t(W) * size_t(H) * size_t(spp) * 2);
   tbb::parallel_for(0, H, [&](int y) {
     for (int x = 0; x < W; ++x)
       for (int s = 0; s < spp; ++s) {
         size_t i = ((size_t(y) * W + x) * spp + s) * 2;
-        sample_position(sampler, x, y, s, xy[i], xy[i + 1]);
+        sample_position(sampler, x, row0 + y, s, xy[i], xy[i + 1]);
       }
   });
   return xy;
 }
 
-std::vector<float> time_lens_table(int width, int height, const SamplerParams& sampler) {
+std::vector<float> time_lens_table(int width, int height, const SamplerParams& sampler, int row0) {
   const uint64_t n = time_lens_count(sampler, width, height);
   std::vector<float> table(size_t(n) * 3);
   tbb::parallel_for(uint64_t(0), n, [&](uint64_t i) {
-    const SampleTimeLens e = time_lens_entry(sampler, width, i);
+    const SampleTimeLens e = time_lens_entry(sampler, width, i, row0);
     table[size_t(i) * 3 + 0] = e.time;
     table[size_t(i) * 3 + 1] = e.lens_x;
     table[size_t(i) * 3 + 2] = e.lens_y;
@@ -66,14 +36,15 @@ std::vector<float> time_lens_table(int width, int height, const SamplerParams& s
   return table;
 }
 
-std::vector<uint16_t> time_stratum_table(int width, int height, const SamplerParams& sampler) {
+std::vector<uint16_t> time_stratum_table(int width, int height, const SamplerParams& sampler,
+                                         int row0) {
   const uint64_t n = time_lens_count(sampler, width, height);
   const uint64_t spp = uint64_t(sampler.spp());
   std::vector<uint16_t> table{};
   table.resize(size_t(n));
   tbb::parallel_for(uint64_t(0), n / spp, [&](uint64_t cell) {
     int px, py, s;
-    time_lens_pixel(sampler, width, cell * spp, px, py, s);
+    time_lens_pixel(sampler, width, cell * spp, px, py, s, row0);
     for (int k = 0; k < int(spp); ++k)
       table[size_t(cell * spp + time_stratum(sampler, px, py, k))] = uint16_t(k);
   });
@@ -86,7 +57,12 @@ Image filter_samples(const ResolvedSamples& rs, const RenderOptions& options, bo
   Image image(W, H, image_channel_names(moments));
   const std::vector<int32_t> computed =
       rs.sample_xy.empty() ? sample_table(W, H, rs.sampler) : std::vector<int32_t>();
-  const SampleView view{rs, rs.sample_xy.empty() ? computed.data() : rs.sample_xy.data(), spp};
+  const SampleBlock view{rs.keys.data(),
+                         rs.color.data(),
+                         rs.sample_xy.empty() ? computed.data() : rs.sample_xy.data(),
+                         0,
+                         W,
+                         spp};
   const FilterTable table = filter_table_for(options.filter);
   const FilterTableView tv{table.weights.data(), table.tx, table.ty, table.rx, table.ry};
   const float gain = options.exposure_gain, gamma = options.exposure_gamma;

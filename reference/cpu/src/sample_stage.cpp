@@ -23,18 +23,14 @@ void atomic_min_u64(uint64_t* target, uint64_t value) {
 }
 
 // Calls fn(grid_index, mp_index, corners, sides_one, flip) for every micropolygon of grid k.
-// `y_shift` (fixed point, a whole number of pixels) moves the corners up into a bucket row
-// whose first pixel row is y_shift / kSubpixel: integer edge functions are exact under it.
 template <typename T, typename Fn>
 void for_each_micropolygon(const CameraT<T>& camera, const GridSet<T>& grids, size_t k,
-                           std::vector<RasterVertex<T>>& scratch, int64_t y_shift, Fn&& fn) {
+                           std::vector<RasterVertex<T>>& scratch, Fn&& fn) {
   const GridHeader& h = grids.headers[k];
   const size_t count = grid_vertex_count(h.nu, h.nv);
   scratch.resize(count);
-  for (size_t i = 0; i < count; ++i) {
+  for (size_t i = 0; i < count; ++i)
     scratch[i] = make_raster_vertex(camera, grids.P[h.vertex_offset + i]);
-    if (scratch[i].valid) scratch[i].p.y -= y_shift;
-  }
   const bool sides_one = (h.flags & kGridSidesOne) != 0;
   const bool flip = (h.flags & kGridFlipNormal) != 0;
   for (int j = 0; j < h.nv; ++j) {
@@ -50,34 +46,23 @@ void for_each_micropolygon(const CameraT<T>& camera, const GridSet<T>& grids, si
 
 // How a grid's micropolygons cover samples: calls fn(mp, corner_index, raster) per micropolygon,
 // where raster(visit) samples it, calling visit(sample, depth, weights[4]) per covered sample and
-// returning the samples tested. Static: the precomputed raster corners, rasterize_micropolygon.
+// returning the samples tested; counts in `outside` those with a corner outside the guard band.
+// Static: the precomputed raster corners, rasterize_micropolygon.
 template <typename T>
 struct StaticCoverage {
   const RasterTarget& target;
   const CameraT<T>& camera;
   const GridSet<T>& grids;
-  int64_t y_shift = 0;      // a bucket row's first row, in fixed point (target is the row)
-  bool bucket_row = false;  // target is one bucket row of the frame
-  // The nearest rasterizer's pixel is the corners' centroid, whose division truncates: not
-  // invariant under the row's shift where the shifted centroid is just below zero. A
-  // micropolygon belongs to the row its whole-frame centroid falls in, and only there.
-  bool nearest_pixel_in_row(const RasterVertex<T>* c) const {
-    const int64_t cy = (c[0].p.y + c[1].p.y + c[2].p.y + c[3].p.y + 4 * y_shift) / 4;
-    const int64_t py = floor_div_subpixel(cy) - y_shift / kSubpixel;
-    return py >= 0 && py < target.height;
-  }
   template <typename Fn>
   void operator()(size_t k, std::vector<RasterVertex<T>>& scratch, uint64_t& outside,
                   Fn&& fn) const {
     for_each_micropolygon(
-        camera, grids, k, scratch, y_shift,
+        camera, grids, k, scratch,
         [&](uint32_t mp, const RasterVertex<T>* c, const uint32_t* idx, bool sides_one, bool flip) {
           if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) {
             ++outside;
             return;
           }
-          if (bucket_row && target.rasterizer == Rasterizer::kNearest && !nearest_pixel_in_row(c))
-            return;
           auto raster = [&](auto& visit) {
             return rasterize_micropolygon(target, c, sides_one, flip, visit);
           };
@@ -124,7 +109,7 @@ struct MovingCoverage {
 // Pass 1 (visibility: the minimum key per sample) and pass 2 (colours, and winners, from the
 // micropolygon holding each sample's key), over any coverage.
 // `grid_list`: the grids to sample (null: every grid), and whether to count micropolygons
-// outside the guard band (a bucket row leaves that to count_outside_guard_band).
+// outside the guard band (a bucket row leaves that to the row binning, bucket_rows.cpp).
 template <typename T, typename Coverage>
 void sample_passes(const Coverage& cover, const GridSet<T>& grids,
                    const std::vector<uint32_t>* grid_list, bool count_outside, bool keep_winners,
@@ -180,6 +165,20 @@ void sample_passes(const Coverage& cover, const GridSet<T>& grids,
     for (uint64_t o : outside) stats.micropolygons_outside_guard_band += o;
 }
 
+// Calls fn(coverage) with the frame's coverage: static, or moving at its key count.
+template <typename T, typename Fn>
+void with_coverage(const RasterTarget& target, const CameraT<T>& camera, const MotionKeys& motion,
+                   bool moving, const GridSet<T>& grids, Fn&& fn) {
+  if (!moving)
+    fn(StaticCoverage<T>{target, camera, grids});
+  else if (grids.keys == 1)
+    fn(MovingCoverage<T, 1>{target, camera, motion, grids});
+  else if (grids.keys == 2)
+    fn(MovingCoverage<T, 2>{target, camera, motion, grids});
+  else
+    fn(MovingCoverage<T, 4>{target, camera, motion, grids});
+}
+
 }  // namespace
 
 template <typename T>
@@ -194,19 +193,9 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Mo
     buffers.winner_grid.assign(sample_count, ~0u);
     buffers.winner_mp.assign(sample_count, ~0u);
   }
-  if (!moving) {
-    sample_passes(StaticCoverage<T>{target, camera, grids}, grids, nullptr, true, keep_winners,
-                  buffers, stats, &progress);
-  } else if (grids.keys == 1) {
-    sample_passes(MovingCoverage<T, 1>{target, camera, motion, grids}, grids, nullptr, true,
-                  keep_winners, buffers, stats, &progress);
-  } else if (grids.keys == 2) {
-    sample_passes(MovingCoverage<T, 2>{target, camera, motion, grids}, grids, nullptr, true,
-                  keep_winners, buffers, stats, &progress);
-  } else {
-    sample_passes(MovingCoverage<T, 4>{target, camera, motion, grids}, grids, nullptr, true,
-                  keep_winners, buffers, stats, &progress);
-  }
+  with_coverage(target, camera, motion, moving, grids, [&](const auto& cover) {
+    sample_passes(cover, grids, nullptr, true, keep_winners, buffers, stats, &progress);
+  });
   stats.samples_total = sample_count;
   uint64_t covered = 0;
   for (uint64_t key : buffers.keys) covered += key != kEmptyKey;
@@ -214,45 +203,27 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Mo
 }
 
 template <typename T>
-void sample_static_bucket_row(const RasterTarget& row_target, int row_y0, const CameraT<T>& camera,
-                              const GridSet<T>& grids, const std::vector<uint32_t>& grid_list,
-                              SampleBuffers& buffers, RenderStats& stats) {
+void sample_bucket_row(const RasterTarget& row_target, const CameraT<T>& camera,
+                       const MotionKeys& motion, bool moving, const GridSet<T>& grids,
+                       const std::vector<uint32_t>& grid_list, SampleBuffers& buffers,
+                       RenderStats& stats) {
   const size_t sample_count =
-      size_t(row_target.width) * size_t(row_target.height) * size_t(row_target.sampler.spp());
+      size_t(row_target.width) * size_t(row_target.rows) * size_t(row_target.sampler.spp());
   buffers.keys.assign(sample_count, kEmptyKey);
   buffers.color.assign(sample_count * 3, 0.0f);
-  StaticCoverage<T> cover{row_target, camera, grids, int64_t(row_y0) * kSubpixel, true};
-  sample_passes(cover, grids, &grid_list, false, false, buffers, stats, nullptr);
-}
-
-template <typename T>
-uint64_t count_outside_guard_band(const CameraT<T>& camera, const GridSet<T>& grids) {
-  tbb::enumerable_thread_specific<std::vector<RasterVertex<T>>> scratch;
-  std::atomic<uint64_t> outside{0};
-  tbb::parallel_for(size_t(0), grids.headers.size(), [&](size_t k) {
-    uint64_t mine = 0;
-    for_each_micropolygon(camera, grids, k, scratch.local(), 0,
-                          [&](uint32_t, const RasterVertex<T>* c, const uint32_t*, bool, bool) {
-                            mine += !(c[0].valid && c[1].valid && c[2].valid && c[3].valid);
-                          });
-    outside.fetch_add(mine, std::memory_order_relaxed);
+  with_coverage(row_target, camera, motion, moving, grids, [&](const auto& cover) {
+    sample_passes(cover, grids, &grid_list, false, false, buffers, stats, nullptr);
   });
-  return outside.load();
 }
 
-template void sample_static_bucket_row<float>(const RasterTarget&, int, const CameraT<float>&,
-                                              const GridSet<float>&, const std::vector<uint32_t>&,
-                                              SampleBuffers&, RenderStats&);
-template void sample_static_bucket_row<double>(const RasterTarget&, int, const CameraT<double>&,
-                                               const GridSet<double>&, const std::vector<uint32_t>&,
-                                               SampleBuffers&, RenderStats&);
-template uint64_t count_outside_guard_band<float>(const CameraT<float>&, const GridSet<float>&);
-template uint64_t count_outside_guard_band<double>(const CameraT<double>&, const GridSet<double>&);
-template void sample_grids<float>(const RasterTarget&, const CameraT<float>&, const MotionKeys&,
-                                  bool, const GridSet<float>&, bool, SampleBuffers&, RenderStats&,
-                                  StageProgress&);
-template void sample_grids<double>(const RasterTarget&, const CameraT<double>&, const MotionKeys&,
-                                   bool, const GridSet<double>&, bool, SampleBuffers&, RenderStats&,
-                                   StageProgress&);
+#define REYES_INSTANTIATE_SAMPLE_STAGE(T)                                                        \
+  template void sample_bucket_row<T>(const RasterTarget&, const CameraT<T>&, const MotionKeys&,  \
+                                     bool, const GridSet<T>&, const std::vector<uint32_t>&,      \
+                                     SampleBuffers&, RenderStats&);                              \
+  template void sample_grids<T>(const RasterTarget&, const CameraT<T>&, const MotionKeys&, bool, \
+                                const GridSet<T>&, bool, SampleBuffers&, RenderStats&,           \
+                                StageProgress&);
+REYES_INSTANTIATE_SAMPLE_STAGE(float)
+REYES_INSTANTIATE_SAMPLE_STAGE(double)
 
 }  // namespace reyes::detail

@@ -80,17 +80,14 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Mo
                   bool moving, const GridSet<T>& grids, bool keep_winners, SampleBuffers& buffers,
                   RenderStats& stats, StageProgress& progress);  // counts 2 per grid
 
-// One bucket row of a static frame: `row_target` is the row (its height the row's, its
-// sample_xy the row's positions moved up by row_y0 pixels), `grid_list` the grids that reach
-// it. Fills buffers.keys and buffers.color for the row's samples; adds the row's tests and hits
-// to `stats` (each sample is tested in exactly one row, so the frame's totals are the
-// whole-frame sampler's).
+// One bucket row: `row_target` is a window of the frame (RasterTarget::row0/rows, its tables
+// the window's), `grid_list` the grids that reach it. Fills buffers.keys and buffers.color for
+// the row's samples; adds the row's tests and hits to `stats` (each sample is tested in exactly
+// one row, so the frame's totals are the whole-frame sampler's).
 template <typename T>
-void sample_static_bucket_row(const RasterTarget& row_target, int row_y0, const CameraT<T>& camera,
-                              const GridSet<T>& grids, const std::vector<uint32_t>& grid_list,
-                              SampleBuffers& buffers, RenderStats& stats);
-// Micropolygons with a corner outside the guard band (not sampled).
-template <typename T>
-uint64_t count_outside_guard_band(const CameraT<T>& camera, const GridSet<T>& grids);
+void sample_bucket_row(const RasterTarget& row_target, const CameraT<T>& camera,
+                       const MotionKeys& motion, bool moving, const GridSet<T>& grids,
+                       const std::vector<uint32_t>& grid_list, SampleBuffers& buffers,
+                       RenderStats& stats);
 
 }  // namespace reyes::detail

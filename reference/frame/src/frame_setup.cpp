@@ -50,6 +50,11 @@ std::string gpu_settings_text(const GpuSettings& g) {
          (g.inject_trap ? " inject_fault=trap" : "");
 }
 
+int bucket_row_height(const RenderOptions& o, const FrameMotion& motion) {
+  const int rows = o.bucket_size[1] > 0 ? o.bucket_size[1] : motion.sampled_3d() ? 128 : 16;
+  return std::max(1, std::min(rows, o.camera.yres));
+}
+
 FrameMotion frame_motion(const Scene& scene) {
   FrameMotion f;
   const RenderOptions& o = scene.options;

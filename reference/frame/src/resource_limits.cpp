@@ -20,8 +20,10 @@ constexpr double kVerticesPerMicropolygon = 1.25;
 double host_bytes_per_sample(const RenderSettings& s, const FrameMotion& motion) {
   if (s.backend == Backend::kGpu) return s.keep_stage_data ? 60.0 : 0.0;
   const double always = 8 /* position */ + 8 /* key */ + 12 /* colour */;
-  // A 3D-sampled frame adds each sample's time and lens position and its time stratum.
-  const double moving = motion.sampled_3d() ? 12 + 2 : 0;
+  // A 3D-sampled frame under the random strategy adds each sample's time and lens position and
+  // its time stratum (the other strategies' pattern is a few cells).
+  const bool per_sample_pattern = motion.sampled_3d() && s.time_lens == TimeLensStrategy::kRandom;
+  const double moving = per_sample_pattern ? 12 + 2 : 0;
   return always + moving + (s.keep_stage_data ? 8 /* winners */ + 32 /* dump record */ : 0);
 }
 
@@ -122,10 +124,10 @@ FrameMemoryEstimate estimate_frame_memory(const Scene& scene, const RenderSettin
   const double pixels = double(o.camera.xres) * double(o.camera.yres);
   e.samples = pixels * double(o.pixel_samples_x) * double(o.pixel_samples_y);
   const FrameMotion motion = frame_motion(scene);
-  if (settings.backend == Backend::kCpu && !motion.sampled_3d() && !settings.keep_stage_data) {
+  if (settings.backend == Backend::kCpu && !settings.keep_stage_data) {
     // Bucket rows (reference/cpu/src/bucket_rows.cpp): the rows the filter reaches above the
     // row being filtered, that row and the one being sampled.
-    const int row = std::max(1, std::min(o.bucket_size[1], o.camera.yres));
+    const int row = bucket_row_height(o, motion);
     const int reach = filter_table_for(o.filter).ry;
     const int rows = std::min(o.camera.yres, row * (2 + (reach + row - 1) / row));
     e.bucket_rows = rows;

@@ -32,7 +32,28 @@ struct RasterTarget {
   // (px, py) whose time lies in stratum j (the inverse of the time permutation), so the moving
   // rasterizer can test each time slice's samples only.
   const uint16_t* time_stratum_sample = nullptr;
+  // The rows of the frame the sample buffers hold: [row0, row0 + rows) (rows 0: all of
+  // `height`). A bucket row or a GPU band is a window: its samples keep the frame's positions,
+  // coverage and time/lens entries, only stored in fewer rows, so they are the frame's bit for
+  // bit. sample_xy, and time_lens and time_stratum_sample under the random strategy (one entry
+  // per sample), hold the window's samples only.
+  int row0 = 0;
+  int rows = 0;
 };
+
+// One past the last frame row the target's buffers hold.
+REYES_HDI int window_end(const RasterTarget& t) {
+  return t.rows > 0 ? t.row0 + t.rows : t.height;
+}
+
+REYES_HDI int window_rows(const RasterTarget& t) {
+  return window_end(t) - t.row0;
+}
+
+// Where sample s of frame pixel (px, py), a pixel inside the window, lies in the window's buffers.
+REYES_HDI uint32_t window_sample_index(const RasterTarget& t, int64_t px, int64_t py, int s) {
+  return uint32_t(((py - t.row0) * t.width + px) * t.sampler.spp()) + uint32_t(s);
+}
 
 // Where sample s of pixel (px, py) of a `width`-wide image finds its time and lens position in
 // RasterTarget::time_lens: the strategy decides how many distinct ones there are (spp coherent,
@@ -57,9 +78,11 @@ REYES_HDI uint64_t time_lens_count(const SamplerParams& p, int width, int height
   return uint64_t(width) * uint64_t(height) * spp;
 }
 
-// The pixel whose pattern entry `index` is (for tabulating: any pixel with that entry).
+// The pixel whose pattern entry `index` is (for tabulating: any pixel with that entry), in a
+// table of a window whose first frame row is row0 (the random strategy tabulates the window's
+// samples only).
 REYES_HDI void time_lens_pixel(const SamplerParams& p, int width, uint64_t index, int& px, int& py,
-                               int& s) {
+                               int& s, int row0 = 0) {
   const uint64_t spp = uint64_t(p.spp());
   s = int(index % spp);
   const uint64_t cell = index / spp;
@@ -71,8 +94,19 @@ REYES_HDI void time_lens_pixel(const SamplerParams& p, int width, uint64_t index
     py = int(cell / k);
   } else {
     px = int(cell % uint64_t(width));
-    py = int(cell / uint64_t(width));
+    py = int(cell / uint64_t(width)) + row0;
   }
+}
+
+// Entries in the target's time/lens tables (its window's, under the random strategy).
+REYES_HDI uint64_t window_time_lens_count(const RasterTarget& t) {
+  return time_lens_count(t.sampler, t.width, window_rows(t));
+}
+
+// time_lens_index in the target's tables (its window's, under the random strategy).
+REYES_HDI uint32_t window_time_lens_index(const RasterTarget& t, int px, int py, int s) {
+  const int wy = t.sampler.time_lens == TimeLensStrategy::kRandom ? py - t.row0 : py;
+  return time_lens_index(t.sampler, t.width, px, wy, s);
 }
 
 // A grid vertex projected to the raster: fixed-point position and camera depth.
@@ -140,15 +174,16 @@ REYES_HD uint32_t rasterize_micropolygon(const RasterTarget& target,
                                          const RasterVertex<T> corner[4], bool cull_backfacing,
                                          bool flip, Visitor& visit) {
   const int spp = target.sampler.spp();
+  const int64_t width = target.width, row0 = target.row0, row_end = window_end(target);
   if (!(corner[0].valid && corner[1].valid && corner[2].valid && corner[3].valid)) return 0;
   uint32_t tested = 0;
   if (target.rasterizer == Rasterizer::kNearest) {
     int64_t px, py;
     T z;
     if (!nearest_footprint(target, corner, cull_backfacing, flip, px, py, z)) return 0;
-    if (px < 0 || py < 0 || px >= target.width || py >= target.height) return 0;
+    if (px < 0 || py < row0 || px >= width || py >= row_end) return 0;
     const T w[4] = {T(0.25), T(0.25), T(0.25), T(0.25)};
-    const uint32_t base = uint32_t((py * target.width + px) * spp);
+    const uint32_t base = window_sample_index(target, px, py, 0);
     for (int s = 0; s < spp; ++s) visit(base + uint32_t(s), z, w);
     return uint32_t(spp);
   }
@@ -161,13 +196,14 @@ REYES_HD uint32_t rasterize_micropolygon(const RasterTarget& target,
     int64_t px0 = floor_div_subpixel(t.min_x), px1 = floor_div_subpixel(t.max_x);
     int64_t py0 = floor_div_subpixel(t.min_y), py1 = floor_div_subpixel(t.max_y);
     px0 = px0 < 0 ? 0 : px0;
-    py0 = py0 < 0 ? 0 : py0;
-    px1 = px1 >= target.width ? target.width - 1 : px1;
-    py1 = py1 >= target.height ? target.height - 1 : py1;
+    py0 = py0 < row0 ? row0 : py0;
+    px1 = px1 >= width ? width - 1 : px1;
+    py1 = py1 >= row_end ? row_end - 1 : py1;
     const T z3[3] = {corner[idx[0]].z, corner[idx[1]].z, corner[idx[2]].z};
     for (int64_t py = py0; py <= py1; ++py) {
       for (int64_t px = px0; px <= px1; ++px) {
-        const uint32_t base = uint32_t((py * target.width + px) * spp);
+        // (window_sample_index, from locals: the visitor's stores may alias the target)
+        const uint32_t base = uint32_t(((py - row0) * width + px) * spp);
         for (int s = 0; s < spp; ++s) {
           int32_t sx, sy;
           if (target.sample_xy) {

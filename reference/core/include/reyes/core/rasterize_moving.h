@@ -23,15 +23,16 @@ struct SampleTimeLens {
 };
 
 REYES_HDI SampleTimeLens sample_time_lens(const RasterTarget& target, int px, int py, int s) {
-  const float* e =
-      target.time_lens + size_t(time_lens_index(target.sampler, target.width, px, py, s)) * 3;
+  const float* e = target.time_lens + size_t(window_time_lens_index(target, px, py, s)) * 3;
   return SampleTimeLens{e[0], e[1], e[2]};
 }
 
-// Tabulated entry `index` of the frame's time/lens pattern (what RasterTarget::time_lens holds).
-REYES_HDI SampleTimeLens time_lens_entry(const SamplerParams& p, int width, uint64_t index) {
+// Tabulated entry `index` of the time/lens pattern of a window whose first frame row is row0
+// (what RasterTarget::time_lens holds).
+REYES_HDI SampleTimeLens time_lens_entry(const SamplerParams& p, int width, uint64_t index,
+                                         int row0 = 0) {
   int px, py, s;
-  time_lens_pixel(p, width, index, px, py, s);
+  time_lens_pixel(p, width, index, px, py, s, row0);
   const SampleRecord r = make_sample(p, px, py, s);
   SampleTimeLens e;
   e.time = r.time;
@@ -183,11 +184,14 @@ REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, cons
                                                 bool cull_backfacing, bool flip, Visitor& visit) {
   T x0, y0, x1, y1;
   if (!moving_region<K>(cam, P, x0, y0, x1, y1)) return 0;
+  // Nothing to place in a window (a bucket row, a GPU band) the region misses.
+  if (int64_t(std::floor(y1)) < target.row0 || int64_t(std::floor(y0)) >= window_end(target))
+    return 0;
   const int spp = target.sampler.spp();
   const TimeLensStrategy strategy = target.sampler.time_lens;
   uint32_t tested = 0;
   auto sample_xy = [&](int64_t px, int64_t py, int s, int32_t& sx, int32_t& sy) {
-    const uint32_t i = uint32_t((py * target.width + px) * spp) + uint32_t(s);
+    const uint32_t i = window_sample_index(target, px, py, s);
     if (target.sample_xy) {
       sx = target.sample_xy[i * 2];
       sy = target.sample_xy[i * 2 + 1];
@@ -223,9 +227,9 @@ REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, cons
           int64_t px0 = floor_div_subpixel(mx0), px1 = floor_div_subpixel(mx1);
           int64_t py0 = floor_div_subpixel(my0), py1 = floor_div_subpixel(my1);
           px0 = px0 < 0 ? 0 : px0;
-          py0 = py0 < 0 ? 0 : py0;
+          py0 = py0 < target.row0 ? target.row0 : py0;
           px1 = px1 >= target.width ? target.width - 1 : px1;
-          py1 = py1 >= target.height ? target.height - 1 : py1;
+          py1 = py1 >= window_end(target) ? window_end(target) - 1 : py1;
           // The first pixel of this cell at or after the bound's corner.
           px0 += ((int64_t(cx) - px0 % k) % k + k) % k;
           py0 += ((int64_t(cy) - py0 % k) % k + k) % k;
@@ -250,14 +254,16 @@ REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, cons
     int64_t px0 = int64_t(std::floor(x0)), px1 = int64_t(std::floor(x1));
     int64_t py0 = int64_t(std::floor(y0)), py1 = int64_t(std::floor(y1));
     px0 = px0 < 0 ? 0 : px0;
-    py0 = py0 < 0 ? 0 : py0;
+    py0 = py0 < target.row0 ? target.row0 : py0;
     px1 = px1 >= target.width ? target.width - 1 : px1;
-    py1 = py1 >= target.height ? target.height - 1 : py1;
+    py1 = py1 >= window_end(target) ? window_end(target) - 1 : py1;
     for (int64_t py = py0; py <= py1; ++py) {
       for (int64_t px = px0; px <= px1; ++px) {
-        const int s_begin = sliced ? int(target.time_stratum_sample[time_lens_index(
-                                         target.sampler, target.width, int(px), int(py), j)])
-                                   : 0;
+        const int s_begin =
+            sliced
+                ? int(target
+                          .time_stratum_sample[window_time_lens_index(target, int(px), int(py), j)])
+                : 0;
         const int s_end = sliced ? s_begin + 1 : spp;
         for (int s = s_begin; s < s_end; ++s) {
           int32_t sx, sy;

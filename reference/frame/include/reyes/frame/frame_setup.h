@@ -39,6 +39,13 @@ struct FrameMotion {
 };
 FrameMotion frame_motion(const Scene& scene);
 
+// The height of the CPU's bucket rows (reference/cpu/src/bucket_rows.cpp): Option "limits"
+// "bucketsize"'s when the scene sets it; else 16 pixels, or 128 for a 3D-sampled frame, whose
+// micropolygons each reach many rows over the shutter and the lens and are placed at every
+// sample time and lens position again in each (docs/reliability.md, section 1b, measures it).
+// At most the frame's height.
+int bucket_row_height(const RenderOptions& options, const FrameMotion& motion);
+
 // Primitive `prim`'s camera-space control points at each of the frame's key slots
 // (frame.slots() of them; keys past keys.count repeat the last). A static frame gets the
 // primitive at shutter open.

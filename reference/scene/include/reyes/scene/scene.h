@@ -43,9 +43,10 @@ struct RenderOptions {
   // --displacement on|off (a sweep axis): off renders every primitive as if it had no
   // Displacement (no displacement, no displacementbound), to measure what displacement costs.
   bool displacement = true;
-  // Option "limits" "bucketsize": the CPU samples static frames bucket row by bucket row, rows
-  // of bucket_size[1] pixels across the whole width (reference/cpu/src/bucket_rows.cpp).
-  int bucket_size[2] = {16, 16};
+  // Option "limits" "bucketsize": the CPU samples frames bucket row by bucket row, rows of
+  // bucket_size[1] pixels across the whole width (reference/cpu/src/bucket_rows.cpp); 0 when the
+  // scene does not say (bucket_row_height, frame_setup.h, picks the rows then).
+  int bucket_size[2] = {0, 0};
   std::string display_name;  // Display: the default output file
   std::string display_type, display_mode;
 };
