@@ -146,7 +146,15 @@ void add_gpu_cli_options(CLI::App* app, RenderCliOptions& o, bool with_schedule)
   o.gpu_given.push_back(
       app->add_option("--gpu-max-memory", o.gpu_max_memory,
                       "GPU: device memory the frame may hold (e.g. 4G; default: "
-                      "what the device has); over it the frame is refused, exit 71"));
+                      "what the device has); a sample buffer over it is sampled in bands, a "
+                      "frame that still does not fit is refused, exit 71"));
+  o.gpu_given.push_back(
+      app->add_option("--gpu-band-rows", o.gpu_band_rows,
+                      "GPU: sample the frame in bands of at most N rows (each band runs the "
+                      "geometry again; same image); 0: bands only when the sample buffer does "
+                      "not fit the device")
+          ->check(CLI::NonNegativeNumber)
+          ->capture_default_str());
   // A test hook, not a setting: hidden from --help, documented in docs/reliability.md.
   o.gpu_given.push_back(app->add_option("--gpu-inject-fault", o.gpu_inject_fault,
                                         "testing: trap (a kernel traps before the frame)")
@@ -283,6 +291,7 @@ RenderSettings render_settings_for(const RenderCliOptions& o, Backend backend) {
       (!parse_byte_size(o.gpu_max_memory, g.max_device_memory) || g.max_device_memory == 0))
     throw std::invalid_argument("--gpu-max-memory: '" + o.gpu_max_memory +
                                 "' is not a memory size");
+  g.band_rows = o.gpu_band_rows;
   g.inject_trap = o.gpu_inject_fault == "trap";
   apply_limits(o, s);
   return s;

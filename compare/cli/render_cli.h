@@ -44,6 +44,7 @@ struct RenderCliOptions {
   std::string gpu_resolve = "table";
   std::string gpu_filter = "tiled";
   std::string gpu_max_memory;    // "4G"; empty: what the device has
+  int gpu_band_rows = 0;         // 0: bands only when the sample buffer does not fit
   std::string gpu_inject_fault;  // testing: "trap"
   // Which of them the user gave (a setting given to a backend that does not read it is refused).
   std::vector<CLI::Option*> gpu_given, cpu_given;

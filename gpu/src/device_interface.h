@@ -44,6 +44,9 @@ struct FrameParams {
   int motion_slots;
   int moving;
   int displaced;  // some primitive is displaced (others pay nothing for it)
+  // The pixel rows this pass filters, [band_row0, band_row0 + band_rows): the whole frame, or
+  // a band whose samples (target.row0/rows) reach the filter's support around it.
+  int band_row0, band_rows;
 };
 
 struct HostScene {
@@ -129,7 +132,8 @@ struct FrameResult {
   uint64_t counters[kCounterCount] = {};
   double frame_ms = 0;
   std::map<std::string, double> stage_ms;
-  int attempts = 1;       // 1 + reruns after an overflow
+  int attempts = 1;       // 1 + reruns after an overflow (summed over bands)
+  int bands = 1;          // row bands the frame was sampled in (GpuSettings::band_rows)
   Capacities capacities;  // those of the successful attempt
   int workers = 0;        // megakernel: resident blocks * warps per block
   int blocks = 0;

@@ -133,7 +133,7 @@ void allocate(Context& c, const Capacities& cap, const FrameParams& p, uint32_t 
   c.offsets.reserve(size_t(sample_count) * 2);
   c.sample_xy.reserve(size_t(sample_count) * 2);
   if (p.moving) {
-    const uint64_t n = time_lens_count(p.target.sampler, p.target.width, p.target.height);
+    const uint64_t n = window_time_lens_count(p.target);
     if (c.time_lens.count < n * 3) c.pattern_key.clear();
     c.time_lens.reserve(n * 3);
     c.time_stratum_sample.reserve(n);

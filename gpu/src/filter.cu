@@ -17,15 +17,16 @@ __device__ __forceinline__ FilterTableView filter_table(const DeviceFrame& f) {
 }
 
 // The sample buffer read directly: offsets inside the pixel, coverage and depth from the
-// key, colour. (Pointers by value: a reference to the kernel parameter could force a copy of
-// the whole DeviceFrame to local memory.)
+// key, colour; the buffer holds frame rows from row0 (a band's window). (Pointers by value: a
+// reference to the kernel parameter could force a copy of the whole DeviceFrame to local
+// memory.)
 struct BufferSamples {
   const unsigned long long* keys;
   const float* color_buffer;
   const unsigned char* offsets;
-  int width, spp;
+  int width, spp, row0;
   __device__ size_t index(int px, int py, int s) const {
-    return (size_t(py) * size_t(width) + size_t(px)) * size_t(spp) + size_t(s);
+    return (size_t(py - row0) * size_t(width) + size_t(px)) * size_t(spp) + size_t(s);
   }
   __device__ void offset(int px, int py, int s, int& ox, int& oy, bool& is_covered) const {
     const size_t si = index(px, py, s);
@@ -46,8 +47,12 @@ struct BufferSamples {
 };
 
 __device__ __forceinline__ BufferSamples buffer_samples(const DeviceFrame& f) {
-  return BufferSamples{f.keys, f.color, f.offsets, f.params.target.width,
-                       f.params.target.sampler.spp()};
+  return BufferSamples{f.keys,
+                       f.color,
+                       f.offsets,
+                       f.params.target.width,
+                       f.params.target.sampler.spp(),
+                       f.params.target.row0};
 }
 
 __device__ __forceinline__ unsigned write_pixel(const DeviceFrame& f, int x, int y,
@@ -63,7 +68,8 @@ __device__ __forceinline__ unsigned write_pixel(const DeviceFrame& f, int x, int
 // when a tile's samples do not fit the tiled filter's shared memory).
 __global__ void __launch_bounds__(kThreads) filter_pixels(DeviceFrame f) {
   const int W = f.params.target.width, H = f.params.target.height;
-  const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y);
+  const int x = int(blockIdx.x * blockDim.x + threadIdx.x);
+  const int y = f.params.band_row0 + int(blockIdx.y);
   unsigned covered_here = 0;
   if (x < W) {
     const PixelSums sums =
@@ -103,15 +109,18 @@ __global__ void __launch_bounds__(kTileW* kTileH) filter_tiles(DeviceFrame f) {
   const int spp = f.params.target.sampler.spp();
   const int rx = f.params.filter_rx, ry = f.params.filter_ry;
   const int TW = kTileW + 2 * rx, TH = kTileH + 2 * ry, TP = TW * TH;
-  const int x0 = int(blockIdx.x) * kTileW - rx, y0 = int(blockIdx.y) * kTileH - ry;
+  const int band0 = f.params.band_row0, band1 = band0 + f.params.band_rows;
+  const int x0 = int(blockIdx.x) * kTileW - rx, y0 = band0 + int(blockIdx.y) * kTileH - ry;
+  // The rows the buffer holds (the band's filter support lies inside them).
+  const int buffer0 = f.params.target.row0, buffer1 = window_end(f.params.target);
   const int tid = int(threadIdx.y) * kTileW + int(threadIdx.x);
   const int n = TP * spp;
   for (int k = tid; k < n; k += kTileW * kTileH) {
     const int p = k / spp, s = k - p * spp;
     const int gx = x0 + p % TW, gy = y0 + p / TW;
     uint32_t word = 0;
-    if (gx >= 0 && gx < W && gy >= 0 && gy < H) {
-      const size_t si = (size_t(gy) * W + gx) * spp + s;
+    if (gx >= 0 && gx < W && gy >= buffer0 && gy < buffer1) {
+      const size_t si = (size_t(gy - buffer0) * W + gx) * spp + s;
       const uchar2 o = *reinterpret_cast<const uchar2*>(f.offsets + si * 2);
       word = uint32_t(o.x) | (uint32_t(o.y) << 8) | (f.keys[si] != kEmptyKey ? kCoveredBit : 0u);
     }
@@ -119,9 +128,9 @@ __global__ void __launch_bounds__(kTileW* kTileH) filter_tiles(DeviceFrame f) {
   }
   __syncthreads();
   const int x = int(blockIdx.x) * kTileW + int(threadIdx.x);
-  const int y = int(blockIdx.y) * kTileH + int(threadIdx.y);
+  const int y = band0 + int(blockIdx.y) * kTileH + int(threadIdx.y);
   unsigned covered_here = 0;
-  if (x < W && y < H) {
+  if (x < W && y < band1) {
     const TileSamples samples{tile, buffer_samples(f), x0, y0, TW, TP};
     covered_here = write_pixel(f, x, y, filter_pixel(filter_table(f), x, y, W, H, spp, samples));
   }
@@ -131,7 +140,7 @@ __global__ void __launch_bounds__(kTileW* kTileH) filter_tiles(DeviceFrame f) {
 }  // namespace
 
 void launch_filter(const DeviceFrame& f, GpuFilter choice, cudaStream_t stream) {
-  const int W = f.params.target.width, H = f.params.target.height;
+  const int W = f.params.target.width, H = f.params.band_rows;
   const size_t bytes =
       filter_tile_words(f.params.filter_rx, f.params.filter_ry, f.params.target.sampler.spp()) * 4;
   if (bytes <= 48 * 1024 && choice == GpuFilter::kTiled) {

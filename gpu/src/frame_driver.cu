@@ -1,6 +1,7 @@
 // One GPU frame: upload the scene, run attempts (the timed launch sequence) until none
 // overflows, download the results. Also the device probe and the copy-bandwidth measurement.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 
@@ -33,32 +34,77 @@ int image_channels(const FrameParams& p) {
 }
 
 // The sample buffer and the image are a frame's largest arrays and known before anything runs,
-// so a frame they cannot fit is refused before its scene is uploaded. Per sample the device
-// holds the visibility key (8 B), colour (12 B), table offset (2 B) and position (8 B), and the
-// winner's slot and micropolygon (8 B) when stage data are kept.
-void check_sample_buffer_fits(const FrameParams& p, int W, int H, int spp, int channels) {
-  const double samples = double(W) * double(H) * double(spp);
-  const double per_sample = 30.0 + (p.keep_winners ? 8.0 : 0.0);
-  // Moving frames add the time/lens pattern: 12 B an entry and its time-stratum index, 2 B
-  // (one entry a sample under the random strategy).
-  const double pattern = p.moving ? double(time_lens_count(p.target.sampler, W, H)) * 14.0 : 0.0;
-  const double need = samples * per_sample + pattern + double(W) * double(H) * channels * 4.0;
+// so a frame they cannot fit is sampled in bands or refused before its scene is uploaded. Per
+// sample the device holds the visibility key (8 B), colour (12 B), table offset (2 B) and
+// position (8 B), and the winner's slot and micropolygon (8 B) when stage data are kept.
+struct SampleBufferBudget {
+  double per_sample;          // bytes
+  double pattern_per_sample;  // the random strategy's time/lens entry and stratum index
+  double fixed;               // the image and the pattern of the other strategies
+  double may;                 // device memory the frame may use
+  bool limited_by_flag;
+  double need(double samples) const { return samples * (per_sample + pattern_per_sample) + fixed; }
+};
+
+SampleBufferBudget sample_buffer_budget(const FrameParams& p, int W, int H, int channels) {
+  SampleBufferBudget b;
+  b.per_sample = 30.0 + (p.keep_winners ? 8.0 : 0.0);
+  // Moving frames add the time/lens pattern: 12 B an entry and its time-stratum index, 2 B (one
+  // entry a sample under the random strategy, a few cells under the others).
+  const bool per_sample_pattern =
+      p.moving && p.target.sampler.time_lens == TimeLensStrategy::kRandom;
+  b.pattern_per_sample = per_sample_pattern ? 14.0 : 0.0;
+  b.fixed = double(W) * double(H) * channels * 4.0;
+  if (p.moving && !per_sample_pattern)
+    b.fixed += double(time_lens_count(p.target.sampler, W, H)) * 14.0;
   size_t free_b = 0, total_b = 0;
   REYES_CUDA_CHECK(cudaMemGetInfo(&free_b, &total_b));
   // What reyes holds already is given back when its arrays grow.
   const double device = double(free_b) + double(device_bytes_held());
   const uint64_t limit = device_memory_limit();
-  const double may = limit ? std::min(device, double(limit)) : device;
-  if (need <= may) return;
+  b.may = limit ? std::min(device, double(limit)) : device;
+  b.limited_by_flag = limit && double(limit) < device;
+  return b;
+}
+
+[[noreturn]] void refuse_sample_buffer(const FrameParams& p, const SampleBufferBudget& b, int W,
+                                       int H, int spp, const std::string& why) {
+  const double need = b.need(double(W) * double(H) * double(spp));
   char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.0f B", per_sample);
+  std::snprintf(buf, sizeof(buf), "%.0f B", b.per_sample + b.pattern_per_sample);
   throw ResourceLimitExceeded(
       "GPU out of memory: the frame's sample buffer and image need " + format_bytes(need) + " (" +
       std::to_string(W) + "x" + std::to_string(H) + " x " + std::to_string(spp) + " samples x " +
       buf + (p.moving ? ", the time/lens pattern" : "") + ", and the image), more than the " +
-      format_bytes(may) + " of device memory it may use (" +
-      (limit && double(limit) < device ? "--gpu-max-memory" : "free on the device") +
-      "); lower --resolution or --spp, raise --gpu-max-memory, or use --backend cpu");
+      format_bytes(b.may) + " of device memory it may use (" +
+      (b.limited_by_flag ? "--gpu-max-memory" : "free on the device") + "); " + why +
+      "lower --resolution or --spp, raise --gpu-max-memory, or use --backend cpu");
+}
+
+// Rows per band: the whole frame when its sample buffer fits (or the band_rows asked for);
+// else the tallest bands whose buffer, with the filter's rows above and below, fits half the
+// memory the frame may use (the other half is left to the scene, the queues and the grid
+// pools, which grow while the frame runs). A frame that must keep every sample (stage data)
+// or whose one-row band does not fit is refused.
+int band_rows_for(const FrameParams& p, const GpuSettings& gpu, int W, int H, int spp,
+                  int channels) {
+  const SampleBufferBudget b = sample_buffer_budget(p, W, H, channels);
+  // Stage data hold every sample of the frame at once: bands do not apply.
+  const int asked = gpu.band_rows > 0 && !p.keep_winners ? std::min(gpu.band_rows, H) : H;
+  const int ry = p.filter_ry;
+  auto window_samples = [&](int rows) {
+    return double(W) * double(std::min(H, rows + 2 * ry)) * double(spp);
+  };
+  // Sample indices are 32-bit: a buffer holds fewer than 2^31 samples.
+  const double most = double((1u << 31) - 1);
+  if (b.need(window_samples(asked)) <= b.may && window_samples(asked) <= most) return asked;
+  if (p.keep_winners)
+    refuse_sample_buffer(p, b, W, H, spp, "stage data keep every sample at once; ");
+  const double budget = b.may / 2 - b.fixed;
+  const double per_row = double(W) * double(spp) * (b.per_sample + b.pattern_per_sample);
+  const double rows = std::min(budget / per_row, std::floor(most / (double(W) * spp))) - 2 * ry;
+  if (!(rows >= 1)) refuse_sample_buffer(p, b, W, H, spp, "not even one row of it fits; ");
+  return std::min(asked, int(rows));
 }
 
 // Scene data and starting capacities (not timed as part of the frame).
@@ -105,7 +151,8 @@ unsigned long long attempt(Context& c, const FrameRequest& req, const FrameParam
   DeviceFrame f = device_frame(c, p, prim_count, sample_count);
   const SamplerParams& sp = p.target.sampler;
   const std::string key =
-      std::to_string(W) + "x" + std::to_string(H) + ":" + std::to_string(sp.strata_x) + "," +
+      std::to_string(W) + "x" + std::to_string(H) + "@" + std::to_string(p.target.row0) + "+" +
+      std::to_string(p.target.rows) + ":" + std::to_string(sp.strata_x) + "," +
       std::to_string(sp.strata_y) + ":" + std::to_string(sp.seed) + ":" +
       std::to_string(sp.jitter) + ":" +
       (p.moving ? std::string(time_lens_name(sp.time_lens)) + ":" + std::to_string(sp.repeat_tile)
@@ -275,6 +322,19 @@ double measure_copy_bandwidth(size_t bytes, int repeats, int device) {
   return 2.0 * double(bytes) / (ms * 1e-3) / 1e9;  // read + write
 }
 
+// The bands' counters in the frame's: each band runs the frame's geometry again (its counters
+// are every band's), sampling counters add up (a band's filter rows' samples are tested once
+// in it and again in the bands whose filter support reaches them).
+void add_band(FrameResult& frame, const FrameResult& band) {
+  for (int k : {kSamplesTested, kSamplesHit, kSamplesCovered, kResolveAmbiguous, kResolveMissed})
+    frame.counters[k] += band.counters[k];
+  frame.frame_ms += band.frame_ms;
+  for (const auto& kv : band.stage_ms) frame.stage_ms[kv.first] += kv.second;
+  frame.attempts += band.attempts;
+  frame.capacities = band.capacities;
+  ++frame.bands;
+}
+
 FrameResult run_frame(const FrameRequest& req) {
   std::lock_guard<std::mutex> lock(context_mutex());
   const HostScene& hs = *req.scene;
@@ -282,31 +342,48 @@ FrameResult run_frame(const FrameRequest& req) {
   FrameParams p = hs.params;
   p.keep_winners = req.keep_stage_data ? 1 : 0;
   const int W = p.target.width, H = p.target.height, spp = p.target.sampler.spp();
-  const uint64_t samples64 = uint64_t(W) * uint64_t(H) * uint64_t(spp);
-  if (samples64 >= (1ull << 31))
-    throw std::runtime_error("GPU frame: " + std::to_string(samples64) +
-                             " samples exceed the sample buffer's 2^31 limit");
-  const uint32_t sample_count = uint32_t(samples64);
   const uint32_t prim_count = uint32_t(hs.prims.size());
   set_device_memory_limit(req.gpu.max_device_memory);
   if (req.gpu.max_device_memory && device_bytes_held() > req.gpu.max_device_memory)
     release_arrays(c);
-  check_sample_buffer_fits(p, W, H, spp, image_channels(p));
+  const int channels = image_channels(p);
+  const int band = band_rows_for(p, req.gpu, W, H, spp, channels);
   upload(c, hs, req.gpu);
 
-  FrameResult r;
-  r.channels = image_channels(p);
+  FrameResult frame;
   QueueState qs;
-  for (int n = 1;; ++n) {
-    if (n > 32) throw std::runtime_error("GPU frame: queues still overflow after 32 reruns");
-    const unsigned long long ov = attempt(c, req, p, prim_count, sample_count, qs, r);
-    if (!ov) break;
-    // Never a silently incomplete image: grow what overflowed and render the frame again.
-    grow_overflowed(c.cap, ov);
-    r.attempts = n + 1;
+  uint32_t sample_count = 0;
+  for (int y0 = 0; y0 < H; y0 += band) {
+    // The band's pixel rows, and the rows of samples their filter support reaches.
+    p.band_row0 = y0;
+    p.band_rows = std::min(band, H - y0);
+    const bool whole = p.band_rows == H;
+    p.target.row0 = whole ? 0 : std::max(0, y0 - p.filter_ry);
+    p.target.rows = whole ? 0 : std::min(H, y0 + band + p.filter_ry) - p.target.row0;
+    const uint64_t samples64 = uint64_t(W) * uint64_t(window_rows(p.target)) * uint64_t(spp);
+    if (samples64 >= (1ull << 31))
+      throw ResourceLimitExceeded("GPU frame: " + std::to_string(samples64) +
+                                  " samples exceed the sample buffer's 2^31 limit; sample in "
+                                  "bands (--gpu-band-rows) or use --backend cpu");
+    sample_count = uint32_t(samples64);
+    FrameResult r;
+    r.channels = channels;
+    for (int n = 1;; ++n) {
+      if (n > 32) throw std::runtime_error("GPU frame: queues still overflow after 32 reruns");
+      const unsigned long long ov = attempt(c, req, p, prim_count, sample_count, qs, r);
+      if (!ov) break;
+      // Never a silently incomplete image: grow what overflowed and render the band again.
+      grow_overflowed(c.cap, ov);
+      r.attempts = n + 1;
+    }
+    if (y0 == 0)
+      frame = std::move(r);
+    else
+      add_band(frame, r);
   }
-  download(c, req, qs, sample_count, size_t(W) * size_t(H), r);
-  return r;
+  // Every band filtered its rows of the one image; stage data come from whole frames only.
+  download(c, req, qs, sample_count, size_t(W) * size_t(H), frame);
+  return frame;
 }
 
 }  // namespace reyes::gpu::detail

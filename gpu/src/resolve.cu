@@ -214,7 +214,7 @@ __global__ void __launch_bounds__(kThreads) resolve_samples(DeviceFrame f) {
     }
     const unsigned pixel = i / unsigned(spp);
     const int s = int(i - pixel * unsigned(spp));
-    const int x = int(pixel % unsigned(W)), y = int(pixel / unsigned(W));
+    const int x = int(pixel % unsigned(W)), y = f.params.target.row0 + int(pixel / unsigned(W));
     int32_t sx, sy;
     if (f.params.target.sample_xy) {
       sx = f.params.target.sample_xy[size_t(i) * 2];

@@ -1,7 +1,7 @@
 // The sample buffer's per-frame setup: clearing the visibility keys, and the sample pattern
 // (each sample's fixed-point position for the rasterizer's table, and its offset inside its
 // pixel for the filter; for moving frames its time and lens position), a pure function of
-// resolution, sampler and seed.
+// resolution, sampler and seed; of the target's window (a band) only, at frame positions.
 #include "kernels.cuh"
 #include "reyes/core/rasterize_moving.h"
 
@@ -23,7 +23,7 @@ __global__ void sample_pattern(DeviceFrame f, int32_t* xy) {
   for (unsigned i = blockIdx.x * blockDim.x + threadIdx.x; i < f.sample_count; i += stride) {
     const unsigned pixel = i / unsigned(spp);
     const int s = int(i - pixel * unsigned(spp));
-    const int x = int(pixel % unsigned(W)), y = int(pixel / unsigned(W));
+    const int x = int(pixel % unsigned(W)), y = f.params.target.row0 + int(pixel / unsigned(W));
     int32_t sx, sy;
     sample_position(f.params.target.sampler, x, y, s, sx, sy);
     xy[size_t(i) * 2] = sx;
@@ -41,7 +41,7 @@ __global__ void time_lens_pattern(DeviceFrame f, float* table, uint16_t* strata,
   const int W = f.params.target.width;
   const unsigned stride = gridDim.x * blockDim.x;
   for (unsigned i = blockIdx.x * blockDim.x + threadIdx.x; i < count; i += stride) {
-    const SampleTimeLens e = time_lens_entry(sp, W, i);
+    const SampleTimeLens e = time_lens_entry(sp, W, i, f.params.target.row0);
     table[size_t(i) * 3 + 0] = e.time;
     table[size_t(i) * 3 + 1] = e.lens_x;
     table[size_t(i) * 3 + 2] = e.lens_y;
@@ -49,7 +49,7 @@ __global__ void time_lens_pattern(DeviceFrame f, float* table, uint16_t* strata,
   const unsigned spp = unsigned(sp.spp());
   for (unsigned cell = blockIdx.x * blockDim.x + threadIdx.x; cell < count / spp; cell += stride) {
     int px, py, s;
-    time_lens_pixel(sp, W, uint64_t(cell) * spp, px, py, s);
+    time_lens_pixel(sp, W, uint64_t(cell) * spp, px, py, s, f.params.target.row0);
     for (unsigned k = 0; k < spp; ++k)
       strata[size_t(cell) * spp + time_stratum(sp, px, py, int(k))] = uint16_t(k);
   }
@@ -77,8 +77,7 @@ void launch_sample_pattern(const DeviceFrame& f, int32_t* xy, cudaStream_t strea
 
 void launch_time_lens_pattern(const DeviceFrame& f, float* table, uint16_t* strata,
                               cudaStream_t stream) {
-  const uint64_t n =
-      time_lens_count(f.params.target.sampler, f.params.target.width, f.params.target.height);
+  const uint64_t n = window_time_lens_count(f.params.target);
   time_lens_pattern<<<stride_blocks(f), kThreads, 0, stream>>>(f, table, strata, uint32_t(n));
   REYES_CUDA_CHECK(cudaGetLastError());
 }

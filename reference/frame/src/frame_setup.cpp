@@ -47,6 +47,7 @@ std::string gpu_settings_text(const GpuSettings& g) {
          " resolve=" + gpu_resolve_name(g.resolve) + " filter=" + gpu_filter_name(g.filter) +
          (g.initial_capacity ? " initial_capacity=" + std::to_string(g.initial_capacity) : "") +
          (g.max_device_memory ? " max_memory=" + std::to_string(g.max_device_memory) : "") +
+         (g.band_rows ? " band_rows=" + std::to_string(g.band_rows) : "") +
          (g.inject_trap ? " inject_fault=trap" : "");
 }
 

@@ -44,6 +44,10 @@ struct GpuSettings {
   // Device memory reyes's arrays may hold (--gpu-max-memory; 0: what the device has). Over it a
   // frame is refused with ResourceLimitExceeded, as when the device itself runs out.
   uint64_t max_device_memory = 0;
+  // Sample the frame in bands of at most this many rows (--gpu-band-rows; 0: the whole frame at
+  // once when its sample buffer fits the device memory it may use, else the tallest bands that
+  // fit). Each band runs the frame's geometry again; the image is the whole frame's bit for bit.
+  int band_rows = 0;
   // Testing (--gpu-inject-fault trap): a kernel that traps before the frame's own launches, so
   // the launch-failure path can be shown to lose the frame cleanly.
   bool inject_trap = false;
@@ -51,7 +55,8 @@ struct GpuSettings {
     return schedule == o.schedule && device == o.device &&
            megakernel_min_blocks == o.megakernel_min_blocks && sample_table == o.sample_table &&
            resolve == o.resolve && filter == o.filter && initial_capacity == o.initial_capacity &&
-           max_device_memory == o.max_device_memory && inject_trap == o.inject_trap;
+           max_device_memory == o.max_device_memory && band_rows == o.band_rows &&
+           inject_trap == o.inject_trap;
   }
   bool operator!=(const GpuSettings& o) const { return !(*this == o); }
 };
