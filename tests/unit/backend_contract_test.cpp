@@ -11,6 +11,7 @@
 
 #include "reyes/backend/render.h"
 #include "reyes/compare/exit_codes.h"
+#include "reyes/frame/frame_setup.h"
 #include "test_scenes.h"
 
 namespace reyes {
@@ -133,6 +134,21 @@ TEST_F(ExitCodes, GpuMemoryLimitIsASizeAndAGpuSetting) {
   EXPECT_EQ(reyes("render --help"), kExitOk);
   EXPECT_NE(read("out.txt").find("--gpu-max-memory"), std::string::npos);
   EXPECT_EQ(read("out.txt").find("--gpu-inject-fault"), std::string::npos);
+}
+
+TEST_F(ExitCodes, GpuBandRowsIsACountAndAGpuSetting) {
+  const std::string out = " -q -o " + (dir_ / "x.exr").string();
+  EXPECT_EQ(reyes("render " + flat() + " --gpu-band-rows 8" + out), kExitUsage);
+  EXPECT_NE(read("err.txt").find("--gpu-"), std::string::npos) << read("err.txt");
+  EXPECT_EQ(reyes("render " + flat() + " --backend gpu --gpu-band-rows -3" + out), kExitUsage);
+  EXPECT_FALSE(fs::exists(dir_ / "x.exr"));
+  EXPECT_EQ(reyes("render --help"), kExitOk);
+  EXPECT_NE(read("out.txt").find("--gpu-band-rows"), std::string::npos);
+  // The setting is part of the GPU's settings text (EXR metadata, --stats).
+  GpuSettings g;
+  g.band_rows = 12;
+  EXPECT_NE(gpu_settings_text(g).find("band_rows=12"), std::string::npos);
+  EXPECT_EQ(gpu_settings_text(GpuSettings{}).find("band_rows"), std::string::npos);
 }
 
 TEST_F(ExitCodes, UnknownCommandNamesTheNearest) {
