@@ -88,9 +88,7 @@ bool grid_row_span(const CameraT<T>& camera, const GridSet<T>& grids, size_t k, 
       continue;
     }
     Vec3<T> P[4][K];
-    for (int q = 0; q < 4; ++q)
-      for (int key = 0; key < K; ++key)
-        P[q][key] = grids.key_position(key, h.vertex_offset + idx[q]);
+    grids.template key_corners<K>(h, idx, P);
     T x0, y0, x1, y1;
     if (!moving_region<K>(camera, P, x0, y0, x1, y1)) {
       ++outside;

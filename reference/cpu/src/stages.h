@@ -52,6 +52,12 @@ struct GridSet {
   const Vec3<T>& key_position(int key, size_t vertex) const {
     return key == 0 ? P[vertex] : P_later[size_t(key - 1) * P.size() + vertex];
   }
+  // A micropolygon's corners (vertex indices idx[4] in grid h) at each of the K keys.
+  template <int K>
+  void key_corners(const GridHeader& h, const uint32_t idx[4], Vec3<T> (&out)[4][K]) const {
+    for (int q = 0; q < 4; ++q)
+      for (int key = 0; key < K; ++key) out[q][key] = key_position(key, h.vertex_offset + idx[q]);
+  }
 };
 
 template <typename T, int K>
