@@ -107,6 +107,17 @@ REYES_HDI int cover_sample(const RasterTarget& target, const RasterVertex<T> cor
                            bool cull_backfacing, bool flip, int32_t sx, int32_t sy,
                            Visitor& visit) {
   if (!(corner[0].valid && corner[1].valid && corner[2].valid && corner[3].valid)) return 0;
+  // Most samples of a moving micropolygon's region miss its image at their own time: reject
+  // those outside the four corners' bound before the edge set-up (a triangle's own bound,
+  // tested below, lies inside it, so this changes no result).
+  int64_t bx0 = corner[0].p.x, bx1 = bx0, by0 = corner[0].p.y, by1 = by0;
+  for (int q = 1; q < 4; ++q) {
+    bx0 = corner[q].p.x < bx0 ? corner[q].p.x : bx0;
+    bx1 = corner[q].p.x > bx1 ? corner[q].p.x : bx1;
+    by0 = corner[q].p.y < by0 ? corner[q].p.y : by0;
+    by1 = corner[q].p.y > by1 ? corner[q].p.y : by1;
+  }
+  if (sx < bx0 || sx > bx1 || sy < by0 || sy > by1) return 0;
   int calls = 0;
   for (int tri = 0; tri < 2; ++tri) {
     int idx[3];
