@@ -47,11 +47,11 @@ TEST(ResourceLimits, SampleBufferAndImageTermsAreTheClosedForm) {
   RenderSettings cpu;
   const FrameMemoryEstimate e = estimate_frame_memory(s, cpu);
   EXPECT_EQ(e.samples, 64.0 * 48 * 16);
-  EXPECT_EQ(e.bytes_per_sample, 28.0);  // position 8, key 8, colour 12
-  EXPECT_EQ(e.sample_buffers, 64.0 * 48 * 16 * 28);
+  EXPECT_EQ(e.bytes_per_sample, 28.5);  // position 8, key 8, colour 12, winner ids 0.5
+  EXPECT_EQ(e.sample_buffers, 64.0 * 48 * 16 * 28.5);
   EXPECT_EQ(e.image, 64.0 * 48 * (5 * 4 + 4));  // R G B A Z floats and an RGBA preview
   cpu.keep_stage_data = true;
-  EXPECT_EQ(estimate_frame_memory(s, cpu).bytes_per_sample, 68.0);  // + winners, dump records
+  EXPECT_EQ(estimate_frame_memory(s, cpu).bytes_per_sample, 68.5);  // + winners, dump records
   RenderSettings gpu;
   gpu.backend = Backend::kGpu;
   EXPECT_EQ(estimate_frame_memory(s, gpu).sample_buffers, 0.0);  // on the device, not the host
@@ -91,11 +91,11 @@ TEST(ResourceLimits, DefocusedFramesHoldBucketRowsWithTheirTimeLensPattern) {
   EXPECT_EQ(e.bucket_rows, 384);
   EXPECT_EQ(e.samples, 1920.0 * 384 * 16);
   // The random strategy's time, lens position and time stratum per sample (made per row).
-  EXPECT_EQ(e.bytes_per_sample, 28.0 + 14.0);
+  EXPECT_EQ(e.bytes_per_sample, 28.5 + 14.0);
   // Coherent: one pattern of spp entries for the whole frame.
   RenderSettings coherent;
   coherent.time_lens = TimeLensStrategy::kCoherent;
-  EXPECT_EQ(estimate_frame_memory(dof, coherent).bytes_per_sample, 28.0);
+  EXPECT_EQ(estimate_frame_memory(dof, coherent).bytes_per_sample, 28.5);
 }
 
 TEST(ResourceLimits, GeometryEstimateFollowsTheRenderersMicropolygonCount) {

@@ -22,6 +22,37 @@ void atomic_min_u64(uint64_t* target, uint64_t value) {
   }
 }
 
+// Which micropolygon ids hold some sample's key after pass 1, as bits indexed by the id scaled
+// to the set's size (ids are hashes): pass 2 re-rasterizes only the micropolygons that may, so
+// one hidden everywhere, or moving over samples another one wins, is rasterized once. A false
+// positive only costs a rasterization; the colour pass still matches every key exactly.
+class WinnerIds {
+ public:
+  // Half a byte per sample: at most one bit in four set, so at most a quarter of the losers
+  // pass (resource_limits.cpp counts it).
+  static constexpr uint64_t kBitsPerSample = 4;
+
+  explicit WinnerIds(const std::vector<uint64_t>& keys) {
+    const uint64_t wanted = (uint64_t(keys.size()) * kBitsPerSample + 63) / 64 * 64;
+    bits_ = wanted < 64 ? 64 : wanted > (uint64_t(1) << 32) ? uint64_t(1) << 32 : wanted;
+    words_.assign(size_t(bits_ / 64), 0);
+    for (uint64_t key : keys)
+      if (key != kEmptyKey) {
+        const uint64_t b = bit(uint32_t(key));
+        words_[size_t(b >> 6)] |= uint64_t(1) << (b & 63);
+      }
+  }
+  bool may_hold(uint32_t id) const {
+    const uint64_t b = bit(id);
+    return (words_[size_t(b >> 6)] >> (b & 63)) & 1u;
+  }
+
+ private:
+  uint64_t bit(uint32_t id) const { return (uint64_t(id) * bits_) >> 32; }
+  std::vector<uint64_t> words_;
+  uint64_t bits_ = 64;
+};
+
 // Calls fn(grid_index, mp_index, corners, sides_one, flip) for every micropolygon of grid k.
 template <typename T, typename Fn>
 void for_each_micropolygon(const CameraT<T>& camera, const GridSet<T>& grids, size_t k,
@@ -133,6 +164,7 @@ void sample_passes(const Coverage& cover, const GridSet<T>& grids,
     hits.local() += my_hits;
     if (progress) progress->advance();
   });
+  const WinnerIds winners(buffers.keys);
   tbb::parallel_for(size_t(0), n, [&](size_t i) {
     const size_t k = grid_at(i);
     const uint32_t lh = grids.leaf_hash[k];
@@ -141,6 +173,7 @@ void sample_passes(const Coverage& cover, const GridSet<T>& grids,
     cover(k, scratch.local(), ignored,
           [&](uint32_t mp, const uint32_t* corner_index, auto& raster) {
             const uint32_t id = micropolygon_id(lh, mp);
+            if (!winners.may_hold(id)) return;
             auto visit = [&](uint32_t sample, T z, const T* w) {
               if (keys[sample] != visibility_key(float(z), id)) return;
               const Vec3<T> color = resolve_sample_color(

@@ -19,7 +19,8 @@ constexpr double kVerticesPerMicropolygon = 1.25;
 
 double host_bytes_per_sample(const RenderSettings& s, const FrameMotion& motion) {
   if (s.backend == Backend::kGpu) return s.keep_stage_data ? 60.0 : 0.0;
-  const double always = 8 /* position */ + 8 /* key */ + 12 /* colour */;
+  const double always =
+      8 /* position */ + 8 /* key */ + 12 /* colour */ + 0.5 /* pass 2's winner ids */;
   // A 3D-sampled frame under the random strategy adds each sample's time and lens position and
   // its time stratum (the other strategies' pattern is a few cells).
   const bool per_sample_pattern = motion.sampled_3d() && s.time_lens == TimeLensStrategy::kRandom;
@@ -77,6 +78,13 @@ std::string format_count(double n) {
   return buf;
 }
 
+// Bytes per sample keep their half byte (the winner-id bits): "28.5", "60".
+std::string format_per_sample(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", bytes);
+  return buf;
+}
+
 }  // namespace
 
 std::string format_bytes(double bytes) {
@@ -112,7 +120,7 @@ bool parse_byte_size(const std::string& text, uint64_t& bytes) {
 std::string FrameMemoryEstimate::describe() const {
   return "sample buffers " +
          (bucket_rows ? "(" + std::to_string(bucket_rows) + " rows at once) " : std::string()) +
-         format_count(samples) + " samples x " + format_count(bytes_per_sample) +
+         format_count(samples) + " samples x " + format_per_sample(bytes_per_sample) +
          " B = " + format_bytes(sample_buffers) + ", image " + format_bytes(image) +
          ", geometry ~" + format_count(micropolygons) +
          " micropolygons = " + format_bytes(geometry);

@@ -39,7 +39,7 @@ struct FrameMemoryEstimate {
   double micropolygons = 0;     // estimated from the primitives' screen coverage
   double geometry = 0;          // grids, shading and (when kept) stage-data copies
   double total() const { return sample_buffers + image + geometry; }
-  // "sample buffers 4e12 samples x 28 B = 102 TiB, image ..., geometry ...".
+  // "sample buffers 4e12 samples x 28.5 B = 103 TiB, image ..., geometry ...".
   std::string describe() const;
 };
 
