@@ -99,25 +99,37 @@ REYES_HDI bool moving_region(const CameraT<T>& cam, const Vec3<T> (&P)[4][K], T&
   return true;
 }
 
-// Coverage of one sample at fixed-point (sx, sy) by a micropolygon with these corners (the
-// bounding-box rasterizer's integer test): calls visit(depth, weights[4]) for each triangle
-// that covers it, in the order rasterize_micropolygon visits them. Returns the number of calls.
+// The fixed-point bound of a placed micropolygon's four corners; each of its triangles' own
+// bounds lies inside it.
+struct CornerBound {
+  int64_t x0, y0, x1, y1;
+};
+
+template <typename T>
+REYES_HDI CornerBound corner_bound(const RasterVertex<T> c[4]) {
+  CornerBound b{c[0].p.x, c[0].p.y, c[0].p.x, c[0].p.y};
+  for (int q = 1; q < 4; ++q) {
+    b.x0 = c[q].p.x < b.x0 ? c[q].p.x : b.x0;
+    b.x1 = c[q].p.x > b.x1 ? c[q].p.x : b.x1;
+    b.y0 = c[q].p.y < b.y0 ? c[q].p.y : b.y0;
+    b.y1 = c[q].p.y > b.y1 ? c[q].p.y : b.y1;
+  }
+  return b;
+}
+
+// Coverage of one sample at fixed-point (sx, sy) by a micropolygon with these corners and
+// their bound (the bounding-box rasterizer's integer test): calls visit(depth, weights[4]) for
+// each triangle that covers it, in the order rasterize_micropolygon visits them. Returns the
+// number of calls.
 template <typename T, typename Visitor>
 REYES_HDI int cover_sample(const RasterTarget& target, const RasterVertex<T> corner[4],
-                           bool cull_backfacing, bool flip, int32_t sx, int32_t sy,
-                           Visitor& visit) {
+                           const CornerBound& bound, bool cull_backfacing, bool flip, int32_t sx,
+                           int32_t sy, Visitor& visit) {
   if (!(corner[0].valid && corner[1].valid && corner[2].valid && corner[3].valid)) return 0;
   // Most samples of a moving micropolygon's region miss its image at their own time: reject
-  // those outside the four corners' bound before the edge set-up (a triangle's own bound,
-  // tested below, lies inside it, so this changes no result).
-  int64_t bx0 = corner[0].p.x, bx1 = bx0, by0 = corner[0].p.y, by1 = by0;
-  for (int q = 1; q < 4; ++q) {
-    bx0 = corner[q].p.x < bx0 ? corner[q].p.x : bx0;
-    bx1 = corner[q].p.x > bx1 ? corner[q].p.x : bx1;
-    by0 = corner[q].p.y < by0 ? corner[q].p.y : by0;
-    by1 = corner[q].p.y > by1 ? corner[q].p.y : by1;
-  }
-  if (sx < bx0 || sx > bx1 || sy < by0 || sy > by1) return 0;
+  // those outside the corners' bound before the edge set-up (a triangle's own bound, tested
+  // below, lies inside it, so this changes no result).
+  if (sx < bound.x0 || sx > bound.x1 || sy < bound.y0 || sy > bound.y1) return 0;
   int calls = 0;
   for (int tri = 0; tri < 2; ++tri) {
     int idx[3];
@@ -137,6 +149,14 @@ REYES_HDI int cover_sample(const RasterTarget& target, const RasterVertex<T> cor
     ++calls;
   }
   return calls;
+}
+
+// The same for corners placed for this one sample: their bound computed here.
+template <typename T, typename Visitor>
+REYES_HDI int cover_sample(const RasterTarget& target, const RasterVertex<T> corner[4],
+                           bool cull_backfacing, bool flip, int32_t sx, int32_t sy,
+                           Visitor& visit) {
+  return cover_sample(target, corner, corner_bound(corner), cull_backfacing, flip, sx, sy, visit);
 }
 
 // The region over the part [t0, t1] of the shutter: the bound of the corners at t0, at t1 and
@@ -228,15 +248,9 @@ REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, cons
           RasterVertex<T> c[4];
           moving_corners<K>(cam, motion, P, sample_time_lens(target, cx, cy, s), c);
           if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) continue;
-          int64_t mx0 = c[0].p.x, mx1 = c[0].p.x, my0 = c[0].p.y, my1 = c[0].p.y;
-          for (int q = 1; q < 4; ++q) {
-            mx0 = c[q].p.x < mx0 ? c[q].p.x : mx0;
-            mx1 = c[q].p.x > mx1 ? c[q].p.x : mx1;
-            my0 = c[q].p.y < my0 ? c[q].p.y : my0;
-            my1 = c[q].p.y > my1 ? c[q].p.y : my1;
-          }
-          int64_t px0 = floor_div_subpixel(mx0), px1 = floor_div_subpixel(mx1);
-          int64_t py0 = floor_div_subpixel(my0), py1 = floor_div_subpixel(my1);
+          const CornerBound b = corner_bound(c);
+          int64_t px0 = floor_div_subpixel(b.x0), px1 = floor_div_subpixel(b.x1);
+          int64_t py0 = floor_div_subpixel(b.y0), py1 = floor_div_subpixel(b.y1);
           px0 = px0 < 0 ? 0 : px0;
           py0 = py0 < target.row0 ? target.row0 : py0;
           px1 = px1 >= target.width ? target.width - 1 : px1;
@@ -250,7 +264,7 @@ REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, cons
               const uint32_t i = sample_xy(px, py, s, sx, sy);
               ++tested;
               auto at_sample = [&](T z, const T* w) { visit(i, z, w); };
-              cover_sample(target, c, cull_backfacing, flip, sx, sy, at_sample);
+              cover_sample(target, c, b, cull_backfacing, flip, sx, sy, at_sample);
             }
         }
       }
