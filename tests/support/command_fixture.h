@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -17,8 +18,11 @@ class CommandTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    // The process id too: two test binaries running at once (the GPU suite of two builds, the
+    // planted faults beside it) must not share, and remove, each other's scratch directory.
     dir_ = std::filesystem::temp_directory_path() /
-           ("reyes_" + std::string(info->test_suite_name()) + "_" + info->name());
+           ("reyes_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" +
+            std::to_string(::getpid()));
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }
