@@ -202,23 +202,27 @@ TEST(GpuRenderer, MegakernelEqualsMultipass) {
   EXPECT_EQ(m.stats.samples_covered, p.stats.samples_covered);
   // Where the schedules part, stage by stage (the two kernels inline the same shared functions;
   // a difference names the stage whose arithmetic the compiler treated differently).
-  size_t leaf_diff = m.stages.leaves.size() != p.stages.leaves.size(), p_diff = 0, key_diff = 0;
+  size_t leaf_diff = m.stages.leaves.size() != p.stages.leaves.size(), p_diff = 0, ci_diff = 0,
+         key_diff = 0;
   for (size_t i = 0; !leaf_diff && i < m.stages.leaves.size(); ++i)
     leaf_diff += !same_leaf(m.stages.leaves[i], p.stages.leaves[i]);
   if (m.stages.P.size() == p.stages.P.size())
     for (size_t i = 0; i < m.stages.P.size(); ++i)
       p_diff += m.stages.P[i] != p.stages.P[i] || m.stages.N[i] != p.stages.N[i];
+  if (m.stages.Ci.size() == p.stages.Ci.size())
+    for (size_t i = 0; i < m.stages.Ci.size(); ++i) ci_diff += m.stages.Ci[i] != p.stages.Ci[i];
   if (m.stages.samples.size() == p.stages.samples.size())
     for (size_t i = 0; i < m.stages.samples.size(); ++i)
       key_diff += m.stages.samples[i].key != p.stages.samples[i].key;
   const ImageDiff d = image_diff(m.image, p.image);
   std::printf(
-      "[gpu] megakernel vs multipass: %zu leaves, %zu of %zu grid values, %zu of %zu "
-      "sample keys differ; image max %.3g mean %.3g\n",
-      leaf_diff, p_diff, m.stages.P.size(), key_diff, m.stages.samples.size(), d.max_abs,
-      d.mean_abs);
+      "[gpu] megakernel vs multipass: %zu leaves, %zu of %zu grid values (P, N), %zu of %zu "
+      "shaded colours, %zu of %zu sample keys differ; image max %.3g mean %.3g\n",
+      leaf_diff, p_diff, m.stages.P.size(), ci_diff, m.stages.Ci.size(), key_diff,
+      m.stages.samples.size(), d.max_abs, d.mean_abs);
   EXPECT_EQ(leaf_diff, 0u);
   EXPECT_EQ(p_diff, 0u);
+  EXPECT_EQ(ci_diff, 0u);
   EXPECT_EQ(key_diff, 0u);
   ASSERT_EQ(m.image.data.size(), p.image.data.size());
   EXPECT_EQ(std::memcmp(m.image.data.data(), p.image.data.data(), m.image.data.size() * 4), 0);

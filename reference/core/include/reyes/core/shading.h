@@ -72,10 +72,11 @@ REYES_HDI ShadingPoint make_shading_point(const float u_range[2], const float v_
 }
 
 // Shades one vertex. P and N in camera space (eye at the origin); N need not be normalized.
-// Returns Ci (premultiplied by Oi, which is 1: only opaque surfaces are supported).
+// Returns Ci (premultiplied by Oi, which is 1: only opaque surfaces are supported). Called,
+// never inlined, on the device, so both GPU schedules shade with the same roundings.
 template <typename T>
-REYES_HD Vec3<T> shade_vertex(const Material& m, const Light* lights, int light_count, Vec3<T> P,
-                              Vec3<T> N, const ShadingPoint& sp) {
+REYES_HD_CALLED Vec3<T> shade_vertex(const Material& m, const Light* lights, int light_count,
+                                     Vec3<T> P, Vec3<T> N, const ShadingPoint& sp) {
   const Vec3<T> up(T(0), T(0), T(-1));
   Vec3<T> Nn = normalize_or(N, up);
   Vec3<T> V = normalize_or(-P, up);           // towards the eye
