@@ -134,6 +134,7 @@ struct FrameResult {
   std::map<std::string, double> stage_ms;
   int attempts = 1;       // 1 + reruns after an overflow (summed over bands)
   int bands = 1;          // row bands the frame was sampled in (GpuSettings::band_rows)
+  int band_restarts = 0;  // bands started again, shorter, when the pools outgrew the budget
   Capacities capacities;  // those of the successful attempt
   int workers = 0;        // megakernel: resident blocks * warps per block
   int blocks = 0;

@@ -86,7 +86,7 @@ Context& context(int device) {
   return c;
 }
 
-void release_arrays(Context& c) {
+void release_arrays(Context& c, bool keep_image) {
   c.patches.release(), c.prims.release(), c.materials.release(), c.lights.release();
   c.displacements.release(), c.texels.release(), c.filter_table.release();
   c.split_items.release(), c.split_items_next.release(), c.dice_items.release();
@@ -96,59 +96,88 @@ void release_arrays(Context& c) {
   c.Ci.release(), c.P_later.release(), c.keys.release(), c.color.release();
   c.winner_slot.release(), c.winner_mp.release(), c.offsets.release(), c.sample_xy.release();
   c.mp_table.release(), c.collisions.release(), c.time_lens.release();
-  c.time_stratum_sample.release(), c.image.release();
+  c.time_stratum_sample.release();
+  if (!keep_image) c.image.release();
   c.pattern_key.clear();
 }
 
-void allocate(Context& c, const Capacities& cap, const FrameParams& p, uint32_t sample_count,
-              size_t pixels) {
+namespace {
+
+// Every array a frame grows, at the size a frame of (cap, p, sample_count, pixels) needs, as
+// visit(array, count, zero): allocate reserves them and frame_bytes adds up what they would
+// hold, so the memory budget is always what allocate does.
+template <typename Visit>
+void visit_frame_arrays(Context& c, const Capacities& cap, const FrameParams& p,
+                        uint32_t sample_count, size_t pixels, Visit&& visit) {
   // Ready flags start at zero and hold epochs, so a grown array is zeroed once (reserve zeroes
   // only what it allocates). Items are as wide as the frame's motion keys.
   const size_t split_bytes = split_item_bytes(p.motion_slots);
-  c.split_items.reserve(size_t(cap.split_items) * split_bytes);
-  c.split_items_next.reserve(size_t(cap.split_items) * split_bytes);
-  c.split_ready.reserve(cap.split_items, true);
-  c.dice_items.reserve(size_t(cap.dice_items) * dice_item_bytes(p.motion_slots));
-  c.dice_ready.reserve(cap.dice_items, true);
-  if (cap.grids > c.grids.count) {
-    c.grids.reserve(cap.grids);
-    c.sample_items.reserve(cap.grids);
-    c.sample_ready.reserve(cap.grids, true);
-  }
-  c.leaves.reserve(cap.leaves);
-  if (cap.vertices > c.P.count / 3) {
-    c.P.reserve(size_t(cap.vertices) * 3);
-    c.N.reserve(size_t(cap.vertices) * 3);
-    c.Ci.reserve(size_t(cap.vertices) * 3);
-    c.u.reserve(cap.vertices);
-    c.v.reserve(cap.vertices);
-  }
+  visit(c.split_items, size_t(cap.split_items) * split_bytes, false);
+  visit(c.split_items_next, size_t(cap.split_items) * split_bytes, false);
+  visit(c.split_ready, cap.split_items, true);
+  visit(c.dice_items, size_t(cap.dice_items) * dice_item_bytes(p.motion_slots), false);
+  visit(c.dice_ready, cap.dice_items, true);
+  visit(c.grids, cap.grids, false);
+  visit(c.sample_items, cap.grids, false);
+  visit(c.sample_ready, cap.grids, true);
+  visit(c.leaves, cap.leaves, false);
+  visit(c.P, size_t(cap.vertices) * 3, false);
+  visit(c.N, size_t(cap.vertices) * 3, false);
+  visit(c.Ci, size_t(cap.vertices) * 3, false);
+  visit(c.u, cap.vertices, false);
+  visit(c.v, cap.vertices, false);
   // Indexed with the frame's vertex capacity as the key stride (cap.vertices only grows).
-  if (p.motion_slots > 1) c.P_later.reserve(size_t(p.motion_slots - 1) * cap.vertices * 3);
-  c.q.reserve(1);
-  c.counters.reserve(kCounterCount);
-  c.keys.reserve(sample_count);
-  c.color.reserve(size_t(sample_count) * 3);
-  if (c.offsets.count < size_t(sample_count) * 2) c.pattern_key.clear();
-  c.offsets.reserve(size_t(sample_count) * 2);
-  c.sample_xy.reserve(size_t(sample_count) * 2);
+  if (p.motion_slots > 1) visit(c.P_later, size_t(p.motion_slots - 1) * cap.vertices * 3, false);
+  visit(c.q, 1, false);
+  visit(c.counters, kCounterCount, false);
+  visit(c.keys, sample_count, false);
+  visit(c.color, size_t(sample_count) * 3, false);
+  visit(c.offsets, size_t(sample_count) * 2, false);
+  visit(c.sample_xy, size_t(sample_count) * 2, false);
   if (p.moving) {
     const uint64_t n = window_time_lens_count(p.target);
-    if (c.time_lens.count < n * 3) c.pattern_key.clear();
-    c.time_lens.reserve(n * 3);
-    c.time_stratum_sample.reserve(n);
+    visit(c.time_lens, n * 3, false);
+    visit(c.time_stratum_sample, n, false);
   }
   if (p.keep_winners) {
-    c.winner_slot.reserve(sample_count);
-    c.winner_mp.reserve(sample_count);
+    visit(c.winner_slot, sample_count, false);
+    visit(c.winner_mp, sample_count, false);
   }
-  c.image.reserve(pixels * size_t(p.moments ? 12 : 5));
+  visit(c.image, pixels * size_t(p.moments ? 12 : 5), false);
   // The resolve's table: a power of two >= 2 x the vertex capacity (> 2 x any frame's
   // micropolygon count); each frame uses and clears only the part its micropolygons need.
   size_t table = 1024;
   while (table < 2 * size_t(cap.vertices)) table <<= 1;
-  c.mp_table.reserve(table);
-  c.collisions.reserve(cap.collisions);
+  visit(c.mp_table, table, false);
+  visit(c.collisions, cap.collisions, false);
+}
+
+// What DeviceArray::reserve(n) leaves an array holding.
+template <typename T>
+size_t bytes_after_reserve(const DeviceArray<T>& a, size_t n) {
+  const size_t count = n <= a.count && a.ptr ? a.count : std::max<size_t>(n, 1);
+  return count * sizeof(T);
+}
+
+}  // namespace
+
+void allocate(Context& c, const Capacities& cap, const FrameParams& p, uint32_t sample_count,
+              size_t pixels) {
+  // A pattern array that grows loses its contents: make the frame recompute the pattern.
+  if (c.offsets.count < size_t(sample_count) * 2) c.pattern_key.clear();
+  if (p.moving && c.time_lens.count < window_time_lens_count(p.target) * 3) c.pattern_key.clear();
+  visit_frame_arrays(c, cap, p, sample_count, pixels,
+                     [](auto& array, size_t n, bool zero) { array.reserve(n, zero); });
+}
+
+uint64_t frame_bytes(Context& c, const Capacities& cap, const FrameParams& p, uint32_t sample_count,
+                     size_t pixels) {
+  uint64_t held = device_bytes_held();
+  visit_frame_arrays(c, cap, p, sample_count, pixels, [&](auto& array, size_t n, bool) {
+    const size_t now = array.ptr ? array.count * sizeof(*array.ptr) : 0;
+    held = held - now + bytes_after_reserve(array, n);
+  });
+  return held;
 }
 
 DeviceFrame device_frame(Context& c, const FrameParams& p, uint32_t prim_count,

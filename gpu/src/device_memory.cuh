@@ -94,8 +94,9 @@ struct Context {
 };
 
 // Frees every array of the context (they grow again on the next frame): a memory limit lower
-// than what earlier frames left allocated starts over under it.
-void release_arrays(Context& c);
+// than what earlier frames left allocated starts over under it. keep_image: all but the image
+// (a frame part-filtered into it starts its next band over in shorter bands).
+void release_arrays(Context& c, bool keep_image = false);
 
 // The process's context for `device` (created on first use; callers hold context_mutex()).
 Context& context(int device);
@@ -104,6 +105,10 @@ std::mutex& context_mutex();
 // Grows the context's arrays to `cap` and the frame's sample buffer and image.
 void allocate(Context& c, const Capacities& cap, const FrameParams& p, uint32_t sample_count,
               size_t pixels);
+// The bytes reyes would hold on the device after allocate(c, cap, p, sample_count, pixels):
+// what it holds now (the scene included), with each frame array at the size allocate leaves.
+uint64_t frame_bytes(Context& c, const Capacities& cap, const FrameParams& p, uint32_t sample_count,
+                     size_t pixels);
 
 DeviceFrame device_frame(Context& c, const FrameParams& p, uint32_t prim_count,
                          uint32_t sample_count);

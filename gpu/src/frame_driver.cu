@@ -33,78 +33,96 @@ int image_channels(const FrameParams& p) {
   return p.moments ? 12 : 5;
 }
 
-// The sample buffer and the image are a frame's largest arrays and known before anything runs,
-// so a frame they cannot fit is sampled in bands or refused before its scene is uploaded. Per
-// sample the device holds the visibility key (8 B), colour (12 B), table offset (2 B) and
-// position (8 B), and the winner's slot and micropolygon (8 B) when stage data are kept.
-struct SampleBufferBudget {
-  double per_sample;          // bytes
-  double pattern_per_sample;  // the random strategy's time/lens entry and stratum index
-  double fixed;               // the image and the pattern of the other strategies
-  double may;                 // device memory the frame may use
+// The device memory a frame may use: the device's (what is free and what reyes holds, which it
+// gives back when its arrays grow), or --gpu-max-memory when that is less.
+struct DeviceBudget {
+  double may;  // bytes
   bool limited_by_flag;
-  double need(double samples) const { return samples * (per_sample + pattern_per_sample) + fixed; }
 };
 
-SampleBufferBudget sample_buffer_budget(const FrameParams& p, int W, int H, int channels) {
-  SampleBufferBudget b;
-  b.per_sample = 30.0 + (p.keep_winners ? 8.0 : 0.0);
-  // Moving frames add the time/lens pattern: 12 B an entry and its time-stratum index, 2 B (one
-  // entry a sample under the random strategy, a few cells under the others).
-  const bool per_sample_pattern =
-      p.moving && p.target.sampler.time_lens == TimeLensStrategy::kRandom;
-  b.pattern_per_sample = per_sample_pattern ? 14.0 : 0.0;
-  b.fixed = double(W) * double(H) * channels * 4.0;
-  if (p.moving && !per_sample_pattern)
-    b.fixed += double(time_lens_count(p.target.sampler, W, H)) * 14.0;
+DeviceBudget device_budget() {
   size_t free_b = 0, total_b = 0;
   REYES_CUDA_CHECK(cudaMemGetInfo(&free_b, &total_b));
-  // What reyes holds already is given back when its arrays grow.
   const double device = double(free_b) + double(device_bytes_held());
   const uint64_t limit = device_memory_limit();
-  b.may = limit ? std::min(device, double(limit)) : device;
-  b.limited_by_flag = limit && double(limit) < device;
-  return b;
+  return DeviceBudget{limit ? std::min(device, double(limit)) : device,
+                      limit && double(limit) < device};
 }
 
-[[noreturn]] void refuse_sample_buffer(const FrameParams& p, const SampleBufferBudget& b, int W,
-                                       int H, int spp, const std::string& why) {
-  const double need = b.need(double(W) * double(H) * double(spp));
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.0f B", b.per_sample + b.pattern_per_sample);
+// The frame's parameters for a band of `rows` pixel rows starting at y0 (the whole frame when
+// rows >= H): its sample window is the band and the rows its filter support reaches.
+FrameParams band_params(FrameParams p, int H, int y0, int rows) {
+  p.band_row0 = y0;
+  p.band_rows = std::min(rows, H - y0);
+  const bool whole = p.band_rows == H;
+  p.target.row0 = whole ? 0 : std::max(0, y0 - p.filter_ry);
+  p.target.rows = whole ? 0 : std::min(H, y0 + rows + p.filter_ry) - p.target.row0;
+  return p;
+}
+
+uint64_t band_samples(const FrameParams& band, int W, int spp) {
+  return uint64_t(W) * uint64_t(window_rows(band.target)) * uint64_t(spp);
+}
+
+// The tallest band of `rows` rows: one whose filter reaches rows above and below it (the whole
+// frame when rows >= H).
+FrameParams tallest_band(const FrameParams& p, int H, int rows) {
+  return band_params(p, H, rows >= H ? 0 : std::min(p.filter_ry, H - rows), rows);
+}
+
+// What reyes holds on the device once such a band is allocated at the context's capacities
+// (without its sample buffer: with_samples false).
+double band_bytes(Context& c, const FrameParams& p, int W, int H, int spp, int rows,
+                  bool with_samples = true) {
+  const FrameParams band = tallest_band(p, H, rows);
+  const uint64_t samples = with_samples ? band_samples(band, W, spp) : 0;
+  return double(frame_bytes(c, c.cap, band, uint32_t(std::min<uint64_t>(samples, 0xffffffffu)),
+                            size_t(W) * size_t(H)));
+}
+
+[[noreturn]] void refuse_frame(Context& c, const FrameParams& p, const DeviceBudget& b, int W,
+                               int H, int spp, int rows, const std::string& why) {
+  const double need = band_bytes(c, p, W, H, spp, rows);
+  const double without_samples = band_bytes(c, p, W, H, spp, rows, false);
+  const std::string what =
+      rows >= H ? "the frame"
+                : "a band of " + std::to_string(rows) + " row" + (rows == 1 ? "" : "s");
   throw ResourceLimitExceeded(
-      "GPU out of memory: the frame's sample buffer and image need " + format_bytes(need) + " (" +
-      std::to_string(W) + "x" + std::to_string(H) + " x " + std::to_string(spp) + " samples x " +
-      buf + (p.moving ? ", the time/lens pattern" : "") + ", and the image), more than the " +
-      format_bytes(b.may) + " of device memory it may use (" +
+      "GPU out of memory: " + what + " needs " + format_bytes(need) + " of device memory (its " +
+      "sample buffer " + format_bytes(need - without_samples) + ", " + std::to_string(W) + " x " +
+      std::to_string(spp) + " samples a row; the image, the scene" +
+      (p.moving ? ", the time/lens pattern" : "") + " and the geometry queues and pools " +
+      format_bytes(without_samples) + "), more than the " + format_bytes(b.may) + " it may use (" +
       (b.limited_by_flag ? "--gpu-max-memory" : "free on the device") + "); " + why +
-      "lower --resolution or --spp, raise --gpu-max-memory, or use --backend cpu");
+      "lower --resolution or --spp, raise --shading-rate, raise --gpu-max-memory, or use " +
+      "--backend cpu");
 }
 
-// Rows per band: the whole frame when its sample buffer fits (or the band_rows asked for);
-// else the tallest bands whose buffer, with the filter's rows above and below, fits half the
-// memory the frame may use (the other half is left to the scene, the queues and the grid
-// pools, which grow while the frame runs). A frame that must keep every sample (stage data)
-// or whose one-row band does not fit is refused.
-int band_rows_for(const FrameParams& p, const GpuSettings& gpu, int W, int H, int spp,
-                  int channels) {
-  const SampleBufferBudget b = sample_buffer_budget(p, W, H, channels);
+// Rows per band: the whole frame when it fits (or the band_rows asked for); else the tallest
+// band that fits, counted as allocate() will hold it at the context's capacities (the scene,
+// queues, grid pools and image included: every band runs the frame's whole geometry). A frame
+// that must keep every sample (stage data), or whose one-row band does not fit, is refused.
+int band_rows_for(Context& c, const FrameParams& p, const GpuSettings& gpu, int W, int H, int spp) {
+  const DeviceBudget b = device_budget();
   // Stage data hold every sample of the frame at once: bands do not apply.
   const int asked = gpu.band_rows > 0 && !p.keep_winners ? std::min(gpu.band_rows, H) : H;
-  const int ry = p.filter_ry;
-  auto window_samples = [&](int rows) {
-    return double(W) * double(std::min(H, rows + 2 * ry)) * double(spp);
-  };
   // Sample indices are 32-bit: a buffer holds fewer than 2^31 samples.
-  const double most = double((1u << 31) - 1);
-  if (b.need(window_samples(asked)) <= b.may && window_samples(asked) <= most) return asked;
-  if (p.keep_winners)
-    refuse_sample_buffer(p, b, W, H, spp, "stage data keep every sample at once; ");
-  const double budget = b.may / 2 - b.fixed;
-  const double per_row = double(W) * double(spp) * (b.per_sample + b.pattern_per_sample);
-  const double rows = std::min(budget / per_row, std::floor(most / (double(W) * spp))) - 2 * ry;
-  if (!(rows >= 1)) refuse_sample_buffer(p, b, W, H, spp, "not even one row of it fits; ");
-  return std::min(asked, int(rows));
+  auto fits = [&](int rows) {
+    return band_samples(tallest_band(p, H, rows), W, spp) < (1ull << 31) &&
+           band_bytes(c, p, W, H, spp, rows) <= b.may;
+  };
+  if (fits(asked)) return asked;
+  if (p.keep_winners) refuse_frame(c, p, b, W, H, spp, H, "stage data keep every sample at once; ");
+  if (!fits(1)) refuse_frame(c, p, b, W, H, spp, 1, "not even one row of samples fits; ");
+  int lo = 1, hi = asked - 1;  // fits(lo), and the answer is at most hi
+  while (lo < hi) {
+    const int mid = lo + (hi - lo + 1) / 2;
+    if (fits(mid))
+      lo = mid;
+    else
+      hi = mid - 1;
+  }
+  return lo;
 }
 
 // Scene data and starting capacities (not timed as part of the frame).
@@ -347,20 +365,18 @@ FrameResult run_frame(const FrameRequest& req) {
   if (req.gpu.max_device_memory && device_bytes_held() > req.gpu.max_device_memory)
     release_arrays(c);
   const int channels = image_channels(p);
-  const int band = band_rows_for(p, req.gpu, W, H, spp, channels);
+  // The scene first: the bands' budget counts it.
   upload(c, hs, req.gpu);
+  int band = band_rows_for(c, p, req.gpu, W, H, spp);
 
   FrameResult frame;
+  bool first_band = true;
+  int restarts = 0;
   QueueState qs;
   uint32_t sample_count = 0;
   for (int y0 = 0; y0 < H; y0 += band) {
-    // The band's pixel rows, and the rows of samples their filter support reaches.
-    p.band_row0 = y0;
-    p.band_rows = std::min(band, H - y0);
-    const bool whole = p.band_rows == H;
-    p.target.row0 = whole ? 0 : std::max(0, y0 - p.filter_ry);
-    p.target.rows = whole ? 0 : std::min(H, y0 + band + p.filter_ry) - p.target.row0;
-    const uint64_t samples64 = uint64_t(W) * uint64_t(window_rows(p.target)) * uint64_t(spp);
+    const FrameParams band_p = band_params(p, H, y0, band);
+    const uint64_t samples64 = band_samples(band_p, W, spp);
     if (samples64 >= (1ull << 31))
       throw ResourceLimitExceeded("GPU frame: " + std::to_string(samples64) +
                                   " samples exceed the sample buffer's 2^31 limit; sample in "
@@ -368,19 +384,37 @@ FrameResult run_frame(const FrameRequest& req) {
     sample_count = uint32_t(samples64);
     FrameResult r;
     r.channels = channels;
-    for (int n = 1;; ++n) {
-      if (n > 32) throw std::runtime_error("GPU frame: queues still overflow after 32 reruns");
-      const unsigned long long ov = attempt(c, req, p, prim_count, sample_count, qs, r);
-      if (!ov) break;
-      // Never a silently incomplete image: grow what overflowed and render the band again.
-      grow_overflowed(c.cap, ov);
-      r.attempts = n + 1;
+    try {
+      for (int n = 1;; ++n) {
+        if (n > 32) throw std::runtime_error("GPU frame: queues still overflow after 32 reruns");
+        const unsigned long long ov = attempt(c, req, band_p, prim_count, sample_count, qs, r);
+        if (!ov) break;
+        // Never a silently incomplete image: grow what overflowed and render the band again.
+        grow_overflowed(c.cap, ov);
+        r.attempts = n + 1;
+      }
+    } catch (const ResourceLimitExceeded&) {
+      // The queues or pools grew past the budget the band was sized for: start this band again
+      // in shorter bands sized at the grown capacities (rows already filtered are final).
+      if (p.keep_winners) throw;
+      release_arrays(c, /*keep_image=*/true);
+      const Capacities grown = c.cap;  // upload would restart them at initial_capacity
+      upload(c, hs, req.gpu);
+      c.cap = grown;
+      const int shorter = std::min(band - 1, band_rows_for(c, p, req.gpu, W, H, spp));
+      if (shorter < 1) throw;
+      band = shorter;
+      ++restarts;
+      y0 -= band;  // the loop adds it back
+      continue;
     }
-    if (y0 == 0)
+    if (first_band)
       frame = std::move(r);
     else
       add_band(frame, r);
+    first_band = false;
   }
+  frame.band_restarts = restarts;
   // Every band filtered its rows of the one image; stage data come from whole frames only.
   download(c, req, qs, sample_count, size_t(W) * size_t(H), frame);
   return frame;

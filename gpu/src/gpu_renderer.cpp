@@ -120,6 +120,7 @@ void fill_counters(const detail::FrameResult& r, std::map<std::string, uint64_t>
   m["multipass.split_levels"] = c[detail::kSplitLevels];
   m["attempts"] = uint64_t(r.attempts);
   m["bands"] = uint64_t(r.bands);
+  m["bands.restarted"] = uint64_t(r.band_restarts);
   m["resolve.collision_entries"] = c[detail::kResolveCollisionEntries];
   m["resolve.ambiguous_samples"] = c[detail::kResolveAmbiguous];
   m["resolve.missed_samples"] = c[detail::kResolveMissed];

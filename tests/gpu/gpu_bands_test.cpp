@@ -86,8 +86,8 @@ INSTANTIATE_TEST_SUITE_P(Strategies, GpuMovingBands,
 
 TEST(GpuBands, ASampleBufferOverTheMemoryLimitIsSampledInBands) {
   REYES_REQUIRE_GPU();
-  // 1280x720 x 16 samples: a 442 MB sample buffer and an 18 MB image over a 384 MiB limit;
-  // half of it for the bands' buffers leaves bands of about 295 rows (3 bands).
+  // 1280x720 x 16 samples: a 442 MB sample buffer and an 18 MB image over a 384 MiB limit; the
+  // geometry pools at the default capacities (~250 MiB) leave bands of under 200 rows.
   const Scene scene = fixture("teapot.rib", "1280x720", 16);
   RenderSettings s = settings_with(Rasterizer::kBoundingBox, false);
   const FrameOutput whole = gpu_render(scene, s, GpuSchedule::kMegakernel);
@@ -98,6 +98,22 @@ TEST(GpuBands, ASampleBufferOverTheMemoryLimitIsSampledInBands) {
   // Stage data keep every sample at once: the same limit refuses them.
   s.keep_stage_data = true;
   EXPECT_THROW(gpu_render(scene, s, GpuSchedule::kMegakernel), ResourceLimitExceeded);
+}
+
+TEST(GpuBands, PoolsThatGrowPastTheLimitStartTheirBandAgainInShorterBands) {
+  REYES_REQUIRE_GPU();
+  // Tiny starting capacities: the first band is sized for pools that then grow (x4 a rerun)
+  // past the 384 MiB limit; that band starts again in bands sized at the grown pools, and the
+  // image is still the whole frame's.
+  const Scene scene = fixture("teapot.rib", "1280x720", 16);
+  RenderSettings s = settings_with(Rasterizer::kBoundingBox, false);
+  const FrameOutput whole = gpu_render(scene, s, GpuSchedule::kMegakernel);
+  s.gpu.initial_capacity = 1024;
+  s.gpu.max_device_memory = uint64_t(384) << 20;
+  const FrameOutput banded = gpu_render(scene, s, GpuSchedule::kMegakernel);
+  EXPECT_GT(banded.stats.counters.at("bands"), 1u);
+  EXPECT_GT(banded.stats.counters.at("bands.restarted"), 0u);
+  expect_same_image(banded, whole, "384 MiB from 1024-item capacities");
 }
 
 }  // namespace

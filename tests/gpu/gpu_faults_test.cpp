@@ -65,8 +65,8 @@ TEST(GpuFaults, DeviceMemoryLimitRefusesTheFrameAndTheDeviceStaysUsable) {
     EXPECT_NE(std::strstr(e.what(), "sample buffer"), nullptr) << e.what();
     EXPECT_NE(std::strstr(e.what(), "--gpu-max-memory"), nullptr) << e.what();
   }
-  // A limit the sample buffer fits but the queues and grid pools do not: refused by the
-  // allocator, at whichever array crosses it.
+  // A limit the sample buffer fits but the queues and grid pools do not: refused before
+  // upload too (the budget counts the pools at their capacities).
   s.gpu.max_device_memory = 11u << 20;
   try {
     gpu_render(scene, s, GpuSchedule::kMegakernel);
