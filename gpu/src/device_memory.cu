@@ -28,7 +28,7 @@ int current_device() {
   what += device_out ? "the device has " + format_bytes(double(free_b)) + " free of " +
                            format_bytes(double(total_b))
                      : "--gpu-max-memory is " + format_bytes(double(limit));
-  throw ResourceLimitExceeded(what +
+  throw DeviceMemoryRefused(what +
                               "); lower --resolution or --spp, raise --shading-rate, raise "
                               "--gpu-max-memory, or use --backend cpu");
 }
@@ -152,13 +152,6 @@ void visit_frame_arrays(Context& c, const Capacities& cap, const FrameParams& p,
   visit(c.collisions, cap.collisions, false);
 }
 
-// What DeviceArray::reserve(n) leaves an array holding.
-template <typename T>
-size_t bytes_after_reserve(const DeviceArray<T>& a, size_t n) {
-  const size_t count = n <= a.count && a.ptr ? a.count : std::max<size_t>(n, 1);
-  return count * sizeof(T);
-}
-
 }  // namespace
 
 void allocate(Context& c, const Capacities& cap, const FrameParams& p, uint32_t sample_count,
@@ -174,8 +167,7 @@ uint64_t frame_bytes(Context& c, const Capacities& cap, const FrameParams& p, ui
                      size_t pixels) {
   uint64_t held = device_bytes_held();
   visit_frame_arrays(c, cap, p, sample_count, pixels, [&](auto& array, size_t n, bool) {
-    const size_t now = array.ptr ? array.count * sizeof(*array.ptr) : 0;
-    held = held - now + bytes_after_reserve(array, n);
+    held = held - array.bytes() + array.bytes_after_reserve(n);
   });
   return held;
 }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "device_frame.cuh"
+#include "reyes/frame/resource_limits.h"
 #include "split.cuh"
 
 namespace reyes::gpu::detail {
@@ -16,7 +17,11 @@ namespace reyes::gpu::detail {
 // cudaMalloc on the current device under the limit set_device_memory_limit gave it. Over the
 // limit, or when the device itself runs out, throws ResourceLimitExceeded saying how much was
 // asked, how much reyes holds, what the device has free and what to change; nothing is
-// allocated then, and the device stays usable. device_free gives the bytes back.
+// allocated then, and the device stays usable (a DeviceMemoryRefused, so a frame can tell it
+// from the other limits). device_free gives the bytes back.
+struct DeviceMemoryRefused : ResourceLimitExceeded {
+  using ResourceLimitExceeded::ResourceLimitExceeded;
+};
 void* device_malloc(size_t bytes);
 void device_free(void* ptr, size_t bytes);
 // The limit of reyes's arrays on the current device (0: only the device's own memory).
@@ -44,6 +49,11 @@ struct DeviceArray {
     if (!v.empty())
       REYES_CUDA_CHECK(
           cudaMemcpyAsync(ptr, v.data(), v.size() * sizeof(T), cudaMemcpyHostToDevice, s));
+  }
+  size_t bytes() const { return ptr ? count * sizeof(T) : 0; }
+  // What reserve(n) leaves the array holding.
+  size_t bytes_after_reserve(size_t n) const {
+    return (n <= count && ptr ? count : std::max<size_t>(n, 1)) * sizeof(T);
   }
   void release() {
     if (ptr) device_free(ptr, count * sizeof(T));

@@ -33,6 +33,45 @@ int image_channels(const FrameParams& p) {
   return p.moments ? 12 : 5;
 }
 
+// The scene's arrays and the host data they hold, as visit(array, data).
+template <typename Visit>
+void visit_scene_arrays(Context& c, const HostScene& hs, Visit&& visit) {
+  visit(c.patches, hs.patches);
+  visit(c.prims, hs.prims);
+  visit(c.materials, hs.materials);
+  visit(c.lights, hs.lights);
+  visit(c.displacements, hs.displacements);
+  visit(c.texels, hs.texels);
+  visit(c.filter_table, hs.filter_table);
+}
+
+// Scene data (not timed as part of the frame).
+void upload_scene(Context& c, const HostScene& hs) {
+  visit_scene_arrays(c, hs, [&](auto& array, const auto& data) { array.upload(data, c.stream); });
+}
+
+// The bytes uploading the scene would add to what reyes holds.
+double scene_bytes_to_add(Context& c, const HostScene& hs) {
+  double add = 0;
+  visit_scene_arrays(c, hs, [&](auto& array, const auto& data) {
+    add += double(array.bytes_after_reserve(data.size())) - double(array.bytes());
+  });
+  return add;
+}
+
+// The frame's starting capacities: the ones earlier frames grew to, or initial_capacity, and
+// room for every primitive.
+void start_capacities(Context& c, const HostScene& hs, const GpuSettings& gpu) {
+  if (gpu.initial_capacity) {
+    const uint32_t n = gpu.initial_capacity;
+    c.cap.split_items = c.cap.dice_items = c.cap.grids = c.cap.leaves = n;
+    c.cap.vertices = n * 16;
+  }
+  const uint32_t prims = uint32_t(hs.prims.size());
+  c.cap.split_items = std::max(c.cap.split_items, prims * 2 + 64);
+  c.cap.leaves = std::max(c.cap.leaves, prims * 2 + 64);
+}
+
 // The device memory a frame may use: the device's (what is free and what reyes holds, which it
 // gives back when its arrays grow), or --gpu-max-memory when that is less.
 struct DeviceBudget {
@@ -72,18 +111,20 @@ FrameParams tallest_band(const FrameParams& p, int H, int rows) {
 
 // What reyes holds on the device once such a band is allocated at the context's capacities
 // (without its sample buffer: with_samples false).
-double band_bytes(Context& c, const FrameParams& p, int W, int H, int spp, int rows,
-                  bool with_samples = true) {
+double band_bytes(Context& c, const HostScene& hs, const FrameParams& p, int W, int H, int spp,
+                  int rows, bool with_samples = true) {
   const FrameParams band = tallest_band(p, H, rows);
   const uint64_t samples = with_samples ? band_samples(band, W, spp) : 0;
-  return double(frame_bytes(c, c.cap, band, uint32_t(std::min<uint64_t>(samples, 0xffffffffu)),
+  return scene_bytes_to_add(c, hs) +
+         double(frame_bytes(c, c.cap, band, uint32_t(std::min<uint64_t>(samples, 0xffffffffu)),
                             size_t(W) * size_t(H)));
 }
 
-[[noreturn]] void refuse_frame(Context& c, const FrameParams& p, const DeviceBudget& b, int W,
-                               int H, int spp, int rows, const std::string& why) {
-  const double need = band_bytes(c, p, W, H, spp, rows);
-  const double without_samples = band_bytes(c, p, W, H, spp, rows, false);
+[[noreturn]] void refuse_frame(Context& c, const HostScene& hs, const FrameParams& p,
+                               const DeviceBudget& b, int W, int H, int spp, int rows,
+                               const std::string& why) {
+  const double need = band_bytes(c, hs, p, W, H, spp, rows);
+  const double without_samples = band_bytes(c, hs, p, W, H, spp, rows, false);
   const std::string what =
       rows >= H ? "the frame"
                 : "a band of " + std::to_string(rows) + " row" + (rows == 1 ? "" : "s");
@@ -102,18 +143,20 @@ double band_bytes(Context& c, const FrameParams& p, int W, int H, int spp, int r
 // band that fits, counted as allocate() will hold it at the context's capacities (the scene,
 // queues, grid pools and image included: every band runs the frame's whole geometry). A frame
 // that must keep every sample (stage data), or whose one-row band does not fit, is refused.
-int band_rows_for(Context& c, const FrameParams& p, const GpuSettings& gpu, int W, int H, int spp) {
+int band_rows_for(Context& c, const HostScene& hs, const FrameParams& p, const GpuSettings& gpu,
+                  int W, int H, int spp) {
   const DeviceBudget b = device_budget();
   // Stage data hold every sample of the frame at once: bands do not apply.
   const int asked = gpu.band_rows > 0 && !p.keep_winners ? std::min(gpu.band_rows, H) : H;
   // Sample indices are 32-bit: a buffer holds fewer than 2^31 samples.
   auto fits = [&](int rows) {
     return band_samples(tallest_band(p, H, rows), W, spp) < (1ull << 31) &&
-           band_bytes(c, p, W, H, spp, rows) <= b.may;
+           band_bytes(c, hs, p, W, H, spp, rows) <= b.may;
   };
   if (fits(asked)) return asked;
-  if (p.keep_winners) refuse_frame(c, p, b, W, H, spp, H, "stage data keep every sample at once; ");
-  if (!fits(1)) refuse_frame(c, p, b, W, H, spp, 1, "not even one row of samples fits; ");
+  if (p.keep_winners)
+    refuse_frame(c, hs, p, b, W, H, spp, H, "stage data keep every sample at once; ");
+  if (!fits(1)) refuse_frame(c, hs, p, b, W, H, spp, 1, "not even one row of samples fits; ");
   int lo = 1, hi = asked - 1;  // fits(lo), and the answer is at most hi
   while (lo < hi) {
     const int mid = lo + (hi - lo + 1) / 2;
@@ -123,26 +166,6 @@ int band_rows_for(Context& c, const FrameParams& p, const GpuSettings& gpu, int 
       hi = mid - 1;
   }
   return lo;
-}
-
-// Scene data and starting capacities (not timed as part of the frame).
-void upload(Context& c, const HostScene& hs, const GpuSettings& gpu) {
-  const cudaStream_t s = c.stream;
-  c.patches.upload(hs.patches, s);
-  c.prims.upload(hs.prims, s);
-  c.materials.upload(hs.materials, s);
-  c.lights.upload(hs.lights, s);
-  c.displacements.upload(hs.displacements, s);
-  c.texels.upload(hs.texels, s);
-  c.filter_table.upload(hs.filter_table, s);
-  if (gpu.initial_capacity) {
-    const uint32_t n = gpu.initial_capacity;
-    c.cap.split_items = c.cap.dice_items = c.cap.grids = c.cap.leaves = n;
-    c.cap.vertices = n * 16;
-  }
-  const uint32_t prims = uint32_t(hs.prims.size());
-  c.cap.split_items = std::max(c.cap.split_items, prims * 2 + 64);
-  c.cap.leaves = std::max(c.cap.leaves, prims * 2 + 64);
 }
 
 // Grows whatever overflowed (x4) for the next attempt.
@@ -365,9 +388,10 @@ FrameResult run_frame(const FrameRequest& req) {
   if (req.gpu.max_device_memory && device_bytes_held() > req.gpu.max_device_memory)
     release_arrays(c);
   const int channels = image_channels(p);
-  // The scene first: the bands' budget counts it.
-  upload(c, hs, req.gpu);
-  int band = band_rows_for(c, p, req.gpu, W, H, spp);
+  start_capacities(c, hs, req.gpu);
+  // Before anything is uploaded: a frame that cannot fit is refused with the device untouched.
+  int band = band_rows_for(c, hs, p, req.gpu, W, H, spp);
+  upload_scene(c, hs);
 
   FrameResult frame;
   bool first_band = true;
@@ -393,15 +417,13 @@ FrameResult run_frame(const FrameRequest& req) {
         grow_overflowed(c.cap, ov);
         r.attempts = n + 1;
       }
-    } catch (const ResourceLimitExceeded&) {
+    } catch (const DeviceMemoryRefused&) {
       // The queues or pools grew past the budget the band was sized for: start this band again
       // in shorter bands sized at the grown capacities (rows already filtered are final).
       if (p.keep_winners) throw;
       release_arrays(c, /*keep_image=*/true);
-      const Capacities grown = c.cap;  // upload would restart them at initial_capacity
-      upload(c, hs, req.gpu);
-      c.cap = grown;
-      const int shorter = std::min(band - 1, band_rows_for(c, p, req.gpu, W, H, spp));
+      const int shorter = std::min(band - 1, band_rows_for(c, hs, p, req.gpu, W, H, spp));
+      upload_scene(c, hs);
       if (shorter < 1) throw;
       band = shorter;
       ++restarts;

@@ -108,9 +108,8 @@ TEST(GpuBands, PoolsThatGrowPastTheLimitStartTheirBandAgainInShorterBands) {
   const Scene scene = fixture("teapot.rib", "1280x720", 16);
   RenderSettings s = settings_with(Rasterizer::kBoundingBox, false);
   const FrameOutput whole = gpu_render(scene, s, GpuSchedule::kMegakernel);
-  s.gpu.initial_capacity = 1024;
   s.gpu.max_device_memory = uint64_t(384) << 20;
-  const FrameOutput banded = gpu_render(scene, s, GpuSchedule::kMegakernel);
+  const FrameOutput banded = gpu_render(scene, s, GpuSchedule::kMegakernel, 1024);
   EXPECT_GT(banded.stats.counters.at("bands"), 1u);
   EXPECT_GT(banded.stats.counters.at("bands.restarted"), 0u);
   expect_same_image(banded, whole, "384 MiB from 1024-item capacities");

@@ -55,7 +55,8 @@ TEST(GpuFaults, DeviceMemoryLimitRefusesTheFrameAndTheDeviceStaysUsable) {
   const Scene scene = fixture("teapot.rib", "320x240", 4);
   RenderSettings s = settings_with(Rasterizer::kBoundingBox, false);
   const FrameOutput before = gpu_render(scene, s, GpuSchedule::kMegakernel);
-  // 1 MiB holds the image but not the 320x240x4 sample buffer (9.2 MB): refused before upload.
+  // 1 MiB holds neither the pools nor the 320x240x4 sample buffer (9.2 MB): refused before the
+  // scene is uploaded.
   s.gpu.max_device_memory = 1u << 20;
   try {
     gpu_render(scene, s, GpuSchedule::kMegakernel);
@@ -65,7 +66,7 @@ TEST(GpuFaults, DeviceMemoryLimitRefusesTheFrameAndTheDeviceStaysUsable) {
     EXPECT_NE(std::strstr(e.what(), "sample buffer"), nullptr) << e.what();
     EXPECT_NE(std::strstr(e.what(), "--gpu-max-memory"), nullptr) << e.what();
   }
-  // A limit the sample buffer fits but the queues and grid pools do not: refused before
+  // A limit the sample buffer fits but the queues and grid pools do not: refused before the
   // upload too (the budget counts the pools at their capacities).
   s.gpu.max_device_memory = 11u << 20;
   try {
