@@ -2,6 +2,7 @@
 #include <map>
 
 #include "device_memory.cuh"
+#include "reyes/core/pixel_pipeline.h"
 #include "reyes/frame/resource_limits.h"
 
 namespace reyes::gpu::detail {
@@ -29,8 +30,8 @@ int current_device() {
                            format_bytes(double(total_b))
                      : "--gpu-max-memory is " + format_bytes(double(limit));
   throw DeviceMemoryRefused(what +
-                              "); lower --resolution or --spp, raise --shading-rate, raise "
-                              "--gpu-max-memory, or use --backend cpu");
+                            "); lower --resolution or --spp, raise --shading-rate, raise "
+                            "--gpu-max-memory, or use --backend cpu");
 }
 
 }  // namespace
@@ -87,17 +88,9 @@ Context& context(int device) {
 }
 
 void release_arrays(Context& c, bool keep_image) {
-  c.patches.release(), c.prims.release(), c.materials.release(), c.lights.release();
-  c.displacements.release(), c.texels.release(), c.filter_table.release();
-  c.split_items.release(), c.split_items_next.release(), c.dice_items.release();
-  c.split_ready.release(), c.dice_ready.release(), c.sample_ready.release();
-  c.sample_items.release(), c.q.release(), c.counters.release(), c.leaves.release();
-  c.grids.release(), c.P.release(), c.N.release(), c.u.release(), c.v.release();
-  c.Ci.release(), c.P_later.release(), c.keys.release(), c.color.release();
-  c.winner_slot.release(), c.winner_mp.release(), c.offsets.release(), c.sample_xy.release();
-  c.mp_table.release(), c.collisions.release(), c.time_lens.release();
-  c.time_stratum_sample.release();
-  if (!keep_image) c.image.release();
+  c.for_each_array([&](auto& array) {
+    if (!keep_image || static_cast<const void*>(&array) != &c.image) array.release();
+  });
   c.pattern_key.clear();
 }
 
@@ -143,7 +136,7 @@ void visit_frame_arrays(Context& c, const Capacities& cap, const FrameParams& p,
     visit(c.winner_slot, sample_count, false);
     visit(c.winner_mp, sample_count, false);
   }
-  visit(c.image, pixels * size_t(p.moments ? 12 : 5), false);
+  visit(c.image, pixels * size_t(pixel_channel_count(p.moments != 0)), false);
   // The resolve's table: a power of two >= 2 x the vertex capacity (> 2 x any frame's
   // micropolygon count); each frame uses and clears only the part its micropolygons need.
   size_t table = 1024;

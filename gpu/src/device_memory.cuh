@@ -101,6 +101,18 @@ struct Context {
   DeviceArray<float> image;
   int multiprocessors = 0;
   cudaEvent_t ev[8] = {};
+
+  // Every DeviceArray above, as f(array): a new array is added here, beside its declaration, or
+  // release_arrays would leave it allocated under a lower memory limit.
+  template <typename F>
+  void for_each_array(F&& f) {
+    f(patches), f(prims), f(materials), f(lights), f(displacements), f(texels), f(filter_table);
+    f(split_items), f(split_items_next), f(dice_items);
+    f(split_ready), f(dice_ready), f(sample_ready), f(sample_items);
+    f(q), f(counters), f(leaves), f(grids), f(P), f(N), f(u), f(v), f(Ci), f(P_later);
+    f(keys), f(color), f(winner_slot), f(winner_mp), f(offsets), f(sample_xy), f(mp_table);
+    f(collisions), f(time_lens), f(time_stratum_sample), f(image);
+  }
 };
 
 // Frees every array of the context (they grow again on the next frame): a memory limit lower

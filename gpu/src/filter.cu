@@ -57,7 +57,7 @@ __device__ __forceinline__ BufferSamples buffer_samples(const DeviceFrame& f) {
 
 __device__ __forceinline__ unsigned write_pixel(const DeviceFrame& f, int x, int y,
                                                 const PixelSums& sums) {
-  const int nc = f.params.moments ? 12 : 5;
+  const int nc = pixel_channel_count(f.params.moments != 0);
   return finish_pixel(
       sums, x, y, f.params.target.sampler.spp(), f.params.exposure_gain, f.params.exposure_gamma,
       f.params.moments != 0, buffer_samples(f),

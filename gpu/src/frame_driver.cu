@@ -7,6 +7,7 @@
 
 #include "device_memory.cuh"
 #include "kernels.cuh"
+#include "reyes/core/pixel_pipeline.h"
 #include "reyes/frame/resource_limits.h"
 
 namespace reyes::gpu::detail {
@@ -30,7 +31,7 @@ uint32_t grow(uint32_t v) {
 }
 
 int image_channels(const FrameParams& p) {
-  return p.moments ? 12 : 5;
+  return pixel_channel_count(p.moments != 0);
 }
 
 // The scene's arrays and the host data they hold, as visit(array, data).

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "reyes/core/pixel_pipeline.h"
 #include "reyes/cpu/cpu_renderer.h"
 #include "reyes/frame/frame_setup.h"
 #include "reyes/io/image_io.h"
@@ -25,6 +26,13 @@
 
 namespace reyes {
 namespace {
+
+// The EXR's channel names and the channels the shared finish_pixel writes (the GPU sizes its
+// image by pixel_channel_count) are one list.
+TEST(PixelChannels, NamesAreTheChannelsFinishPixelWrites) {
+  for (bool moments : {false, true})
+    EXPECT_EQ(int(image_channel_names(moments).size()), pixel_channel_count(moments)) << moments;
+}
 
 const double kColor[3] = {0.2, 0.5, 0.9};
 

@@ -70,6 +70,11 @@ REYES_HDI float expose(float v, float gain, float gamma) {
   return v;
 }
 
+// The channels finish_pixel writes: R G B A Z, and with moments the seven below.
+REYES_HDI constexpr int pixel_channel_count(bool moments) {
+  return moments ? 12 : 5;
+}
+
 // Writes the pixel to out[]: R G B A, Z (the nearest covered sample of the pixel, FLT_MAX when
 // none), then with `moments` R.sum R.sumsq G.sum G.sumsq B.sum B.sumsq count over the pixel's
 // own samples, of the exposed values (the quantity the image shows; uncovered samples are 0).
