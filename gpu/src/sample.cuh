@@ -39,6 +39,103 @@ __device__ __forceinline__ void micropolygon_key_corners(const DeviceFrame& f, c
   }
 }
 
+__device__ __forceinline__ int64_t shfl_i64(int64_t v, int lane) {
+  return int64_t(__shfl_sync(~0u, (long long)v, lane));
+}
+
+// Pass 1 of a moving frame under the coherent or repetitive strategy, balanced over the warp.
+// The shared rasterize_moving_micropolygon gives each lane a micropolygon and tests its
+// placements' pixels one lane at a time; a placement touches 1 to 9 pixels, so most lanes of a
+// warp idled (7.6 of 32 active on the mbdof teapot, ncu). Here the lanes place their
+// micropolygons for one (cell, s) at a time, as that loop does, and then share out the
+// placements' (pixel) tests evenly: the same tests (the same cell_pixels), each by the shared
+// cover_sample, so the same keys and counts. Every lane calls it.
+template <int K>
+__device__ inline void sample_moving_grid_by_placement(const DeviceFrame& f, const GridRecord& g,
+                                                       unsigned& tested, unsigned& hits,
+                                                       unsigned& outside) {
+  const RasterTarget& target = f.params.target;
+  const unsigned mps = grid_micropolygon_count(g.nu, g.nv);
+  const bool sides_one = (g.flags & kGridSidesOne) != 0;
+  const bool flip = (g.flags & kGridFlipNormal) != 0;
+  const int spp = target.sampler.spp(), k = pattern_cell_size(target.sampler);
+  const int lane = lane_id();
+  for (unsigned m0 = 0; m0 < mps; m0 += 32) {
+    const unsigned m = m0 + unsigned(lane);
+    Vec3<float> P[4][K];
+    float x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    bool live = m < mps;
+    if (live) {
+      uint32_t idx[4];
+      micropolygon_key_corners<K>(f, g, m, P, idx);
+      live = moving_region<K>(f.params.camera, P, x0, y0, x1, y1);
+      if (!live) ++outside;
+      // Nothing to place in a window the region misses.
+      if (live && (int64_t(floorf(y1)) < target.row0 || int64_t(floorf(y0)) >= window_end(target)))
+        live = false;
+    }
+    const int64_t rx0 = int64_t(floorf(x0)), rx1 = int64_t(floorf(x1));
+    const int64_t ry0 = int64_t(floorf(y0)), ry1 = int64_t(floorf(y1));
+    const uint32_t id = micropolygon_id(g.leaf_hash, m);
+    for (int cy = 0; cy < k; ++cy)
+      for (int cx = 0; cx < k; ++cx) {
+        const bool reached = live && cell_reached(cx, rx0, rx1, k) && cell_reached(cy, ry0, ry1, k);
+        for (int s = 0; s < spp; ++s) {
+          // This lane's placement and how many pixels it tests.
+          RasterVertex<float> c[4] = {};
+          CellPixels r{0, 0, -1, -1, k};
+          if (reached) {
+            moving_corners<K>(f.params.camera, f.params.motion, P,
+                              sample_time_lens(target, cx, cy, s), c);
+            if (c[0].valid && c[1].valid && c[2].valid && c[3].valid)
+              r = cell_pixels(target, corner_bound(c), cx, cy, k);
+          }
+          const unsigned n = unsigned(r.count());
+          unsigned total = 0;
+          const unsigned start = warp_exclusive_scan(n, total);
+          const unsigned end = start + n;
+          const int columns = int(r.columns());
+          // The tests, 32 at a time: test t belongs to the first lane whose placement ends past it.
+          for (unsigned t0 = 0; t0 < total; t0 += 32) {
+            const unsigned t = t0 + unsigned(lane);
+            int owner = 0;
+            for (int step = 16; step >= 1; step >>= 1)
+              if (__shfl_sync(~0u, end, owner + step - 1) <= t) owner += step;
+            owner = owner < 31 ? owner : 31;
+            RasterVertex<float> oc[4];
+            for (int q = 0; q < 4; ++q) {
+              oc[q].p.x = shfl_i64(c[q].p.x, owner);
+              oc[q].p.y = shfl_i64(c[q].p.y, owner);
+              oc[q].z = __shfl_sync(~0u, c[q].z, owner);
+              oc[q].valid = true;
+            }
+            const unsigned local = t - __shfl_sync(~0u, start, owner);
+            const int owner_columns = __shfl_sync(~0u, columns, owner);
+            const int64_t opx0 = shfl_i64(r.px0, owner), opy0 = shfl_i64(r.py0, owner);
+            const uint32_t owner_id = __shfl_sync(~0u, id, owner);
+            if (t >= total) continue;
+            const int64_t px = opx0 + int64_t(local % unsigned(owner_columns)) * k;
+            const int64_t py = opy0 + int64_t(local / unsigned(owner_columns)) * k;
+            const uint32_t i = window_sample_index(target, px, py, s);
+            int32_t sx, sy;
+            if (target.sample_xy) {
+              sx = target.sample_xy[i * 2];
+              sy = target.sample_xy[i * 2 + 1];
+            } else {
+              sample_position(target.sampler, int(px), int(py), s, sx, sy);
+            }
+            ++tested;
+            auto visit = [&](float z, const float*) {
+              ++hits;
+              atomicMin(f.keys + i, (unsigned long long)visibility_key(z, owner_id));
+            };
+            cover_sample(target, oc, corner_bound(oc), sides_one, flip, sx, sy, visit);
+          }
+        }
+      }
+  }
+}
+
 // Pass 1 (visibility): 64-bit atomic minimum of the (depth, id) key. Every lane calls it.
 template <int K, bool Moving>
 __device__ inline void sample_grid(const DeviceFrame& f, const GridRecord& g) {
@@ -46,6 +143,15 @@ __device__ inline void sample_grid(const DeviceFrame& f, const GridRecord& g) {
   const bool sides_one = (g.flags & kGridSidesOne) != 0;
   const bool flip = (g.flags & kGridFlipNormal) != 0;
   unsigned tested = 0, outside = 0, hits = 0;
+  if constexpr (Moving) {
+    if (f.params.target.sampler.time_lens != TimeLensStrategy::kRandom) {
+      sample_moving_grid_by_placement<K>(f, g, tested, hits, outside);
+      warp_count(f, kSamplesTested, tested);
+      warp_count(f, kSamplesHit, hits);
+      warp_count(f, kOutsideGuardBand, outside);
+      return;
+    }
+  }
   for (unsigned m = unsigned(lane_id()); m < mps; m += 32) {
     const uint32_t id = micropolygon_id(g.leaf_hash, m);
     unsigned long long* keys = f.keys;

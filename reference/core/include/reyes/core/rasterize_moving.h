@@ -159,6 +159,43 @@ REYES_HDI int cover_sample(const RasterTarget& target, const RasterVertex<T> cor
   return cover_sample(target, corner, corner_bound(corner), cull_backfacing, flip, sx, sy, visit);
 }
 
+// The coherent and repetitive strategies' pattern cell: k x k pixels whose sample s shares one
+// time and lens position (k = 1: coherent, every pixel alike).
+REYES_HDI int pattern_cell_size(const SamplerParams& p) {
+  return p.time_lens == TimeLensStrategy::kCoherent ? 1 : (p.repeat_tile > 0 ? p.repeat_tile : 1);
+}
+
+// Whether pixels of cell column (or row) c occur in [lo, hi], cells k pixels apart.
+REYES_HDI bool cell_reached(int64_t c, int64_t lo, int64_t hi, int k) {
+  return hi - lo + 1 >= k || ((c - lo) % k + k) % k <= hi - lo;
+}
+
+// The pixels of pattern cell (cx, cy), every k-th, that a micropolygon placed for that cell's
+// sample s touches: its corners' bound, clamped to the window.
+struct CellPixels {
+  int64_t px0, py0, px1, py1;
+  int k;
+  REYES_HDI int64_t columns() const { return px1 < px0 ? 0 : (px1 - px0) / k + 1; }
+  REYES_HDI int64_t rows() const { return py1 < py0 ? 0 : (py1 - py0) / k + 1; }
+  REYES_HDI int64_t count() const { return columns() * rows(); }
+};
+
+REYES_HDI CellPixels cell_pixels(const RasterTarget& target, const CornerBound& b, int cx, int cy,
+                                 int k) {
+  CellPixels r;
+  r.k = k;
+  r.px0 = floor_div_subpixel(b.x0), r.px1 = floor_div_subpixel(b.x1);
+  r.py0 = floor_div_subpixel(b.y0), r.py1 = floor_div_subpixel(b.y1);
+  r.px0 = r.px0 < 0 ? 0 : r.px0;
+  r.py0 = r.py0 < target.row0 ? target.row0 : r.py0;
+  r.px1 = r.px1 >= target.width ? target.width - 1 : r.px1;
+  r.py1 = r.py1 >= window_end(target) ? window_end(target) - 1 : r.py1;
+  // The first pixel of this cell at or after the bound's corner.
+  r.px0 += ((int64_t(cx) - r.px0 % k) % k + k) % k;
+  r.py0 += ((int64_t(cy) - r.py0 % k) % k + k) % k;
+  return r;
+}
+
 // The region over the part [t0, t1] of the shutter: the bound of the corners at t0, at t1 and
 // at every key between (positions are piecewise linear in time), grown as in moving_region.
 template <int K, typename T>
@@ -232,34 +269,21 @@ REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, cons
     return i;
   };
   if (strategy != TimeLensStrategy::kRandom) {
-    const int k = strategy == TimeLensStrategy::kCoherent
-                      ? 1
-                      : (target.sampler.repeat_tile > 0 ? target.sampler.repeat_tile : 1);
+    const int k = pattern_cell_size(target.sampler);
     // Pixels the micropolygon can reach at all (its region over the shutter and the lens).
     const int64_t rx0 = int64_t(std::floor(x0)), rx1 = int64_t(std::floor(x1));
     const int64_t ry0 = int64_t(std::floor(y0)), ry1 = int64_t(std::floor(y1));
-    auto cell_reached = [&](int64_t c, int64_t lo, int64_t hi) {
-      return hi - lo + 1 >= k || ((c - lo) % k + k) % k <= hi - lo;
-    };
     for (int cy = 0; cy < k; ++cy)
       for (int cx = 0; cx < k; ++cx) {
-        if (!cell_reached(cx, rx0, rx1) || !cell_reached(cy, ry0, ry1)) continue;
+        if (!cell_reached(cx, rx0, rx1, k) || !cell_reached(cy, ry0, ry1, k)) continue;
         for (int s = 0; s < spp; ++s) {
           RasterVertex<T> c[4];
           moving_corners<K>(cam, motion, P, sample_time_lens(target, cx, cy, s), c);
           if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) continue;
           const CornerBound b = corner_bound(c);
-          int64_t px0 = floor_div_subpixel(b.x0), px1 = floor_div_subpixel(b.x1);
-          int64_t py0 = floor_div_subpixel(b.y0), py1 = floor_div_subpixel(b.y1);
-          px0 = px0 < 0 ? 0 : px0;
-          py0 = py0 < target.row0 ? target.row0 : py0;
-          px1 = px1 >= target.width ? target.width - 1 : px1;
-          py1 = py1 >= window_end(target) ? window_end(target) - 1 : py1;
-          // The first pixel of this cell at or after the bound's corner.
-          px0 += ((int64_t(cx) - px0 % k) % k + k) % k;
-          py0 += ((int64_t(cy) - py0 % k) % k + k) % k;
-          for (int64_t py = py0; py <= py1; py += k)
-            for (int64_t px = px0; px <= px1; px += k) {
+          const CellPixels r = cell_pixels(target, b, cx, cy, k);
+          for (int64_t py = r.py0; py <= r.py1; py += k)
+            for (int64_t px = r.px0; px <= r.px1; px += k) {
               int32_t sx, sy;
               const uint32_t i = sample_xy(px, py, s, sx, sy);
               ++tested;
