@@ -216,12 +216,7 @@ __global__ void __launch_bounds__(kThreads) resolve_samples(DeviceFrame f) {
     const int s = int(i - pixel * unsigned(spp));
     const int x = int(pixel % unsigned(W)), y = f.params.target.row0 + int(pixel / unsigned(W));
     int32_t sx, sy;
-    if (f.params.target.sample_xy) {
-      sx = f.params.target.sample_xy[size_t(i) * 2];
-      sy = f.params.target.sample_xy[size_t(i) * 2 + 1];
-    } else {
-      sample_position(f.params.target.sampler, x, y, s, sx, sy);
-    }
+    window_sample_position(f.params.target, i, x, y, s, sx, sy);
     const uint32_t payload = uint32_t(e);
     bool found = false;
     if (payload != kAmbiguous) {

@@ -118,12 +118,7 @@ __device__ inline void sample_moving_grid_by_placement(const DeviceFrame& f, con
             const int64_t py = opy0 + int64_t(local / unsigned(owner_columns)) * k;
             const uint32_t i = window_sample_index(target, px, py, s);
             int32_t sx, sy;
-            if (target.sample_xy) {
-              sx = target.sample_xy[i * 2];
-              sy = target.sample_xy[i * 2 + 1];
-            } else {
-              sample_position(target.sampler, int(px), int(py), s, sx, sy);
-            }
+            window_sample_position(target, i, px, py, s, sx, sy);
             ++tested;
             auto visit = [&](float z, const float*) {
               ++hits;

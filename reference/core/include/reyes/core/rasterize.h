@@ -55,6 +55,18 @@ REYES_HDI uint32_t window_sample_index(const RasterTarget& t, int64_t px, int64_
   return uint32_t(((py - t.row0) * t.width + px) * t.sampler.spp()) + uint32_t(s);
 }
 
+// The fixed-point position of the window's sample i, sample s of pixel (px, py): read from the
+// target's position table when it has one, else hashed again (the same values).
+REYES_HDI void window_sample_position(const RasterTarget& t, uint32_t i, int64_t px, int64_t py,
+                                      int s, int32_t& sx, int32_t& sy) {
+  if (t.sample_xy) {
+    sx = t.sample_xy[size_t(i) * 2];
+    sy = t.sample_xy[size_t(i) * 2 + 1];
+  } else {
+    sample_position(t.sampler, int(px), int(py), s, sx, sy);
+  }
+}
+
 // Where sample s of pixel (px, py) of a `width`-wide image finds its time and lens position in
 // RasterTarget::time_lens: the strategy decides how many distinct ones there are (spp coherent,
 // k*k*spp repetitive, one per sample random), and time_lens_count how many to tabulate.
@@ -206,12 +218,7 @@ REYES_HD uint32_t rasterize_micropolygon(const RasterTarget& target,
         const uint32_t base = uint32_t(((py - row0) * width + px) * spp);
         for (int s = 0; s < spp; ++s) {
           int32_t sx, sy;
-          if (target.sample_xy) {
-            sx = target.sample_xy[(base + uint32_t(s)) * 2];
-            sy = target.sample_xy[(base + uint32_t(s)) * 2 + 1];
-          } else {
-            sample_position(target.sampler, int(px), int(py), s, sx, sy);
-          }
+          window_sample_position(target, base + uint32_t(s), px, py, s, sx, sy);
           ++tested;
           if (sx < t.min_x || sx > t.max_x || sy < t.min_y || sy > t.max_y) continue;
           int64_t e[3];

@@ -260,12 +260,7 @@ REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, cons
   uint32_t tested = 0;
   auto sample_xy = [&](int64_t px, int64_t py, int s, int32_t& sx, int32_t& sy) {
     const uint32_t i = window_sample_index(target, px, py, s);
-    if (target.sample_xy) {
-      sx = target.sample_xy[i * 2];
-      sy = target.sample_xy[i * 2 + 1];
-    } else {
-      sample_position(target.sampler, int(px), int(py), s, sx, sy);
-    }
+    window_sample_position(target, i, px, py, s, sx, sy);
     return i;
   };
   if (strategy != TimeLensStrategy::kRandom) {
