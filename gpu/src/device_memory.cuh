@@ -35,7 +35,7 @@ struct DeviceArray {
   size_t count = 0;
   // Grows (never shrinks); contents are not kept. `zero` clears new memory.
   void reserve(size_t n, bool zero = false) {
-    if (n <= count && ptr) return;
+    if (holds(n)) return;
     if (ptr) device_free(ptr, count * sizeof(T));
     ptr = nullptr;
     count = 0;
@@ -50,13 +50,15 @@ struct DeviceArray {
       REYES_CUDA_CHECK(
           cudaMemcpyAsync(ptr, v.data(), v.size() * sizeof(T), cudaMemcpyHostToDevice, s));
   }
+  // Whether it already has room for n elements (reserve(n) does nothing then).
+  bool holds(size_t n) const { return ptr && n <= count; }
   size_t bytes() const { return ptr ? count * sizeof(T) : 0; }
   // What reserve(n) leaves the array holding.
   size_t bytes_after_reserve(size_t n) const {
-    return (n <= count && ptr ? count : std::max<size_t>(n, 1)) * sizeof(T);
+    return holds(n) ? bytes() : std::max<size_t>(n, 1) * sizeof(T);
   }
   void release() {
-    if (ptr) device_free(ptr, count * sizeof(T));
+    if (ptr) device_free(ptr, bytes());
     ptr = nullptr;
     count = 0;
   }

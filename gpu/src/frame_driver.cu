@@ -30,10 +30,6 @@ uint32_t grow(uint32_t v) {
   return uint32_t(n);
 }
 
-int image_channels(const FrameParams& p) {
-  return pixel_channel_count(p.moments != 0);
-}
-
 // The scene's arrays and the host data they hold, as visit(array, data).
 template <typename Visit>
 void visit_scene_arrays(Context& c, const HostScene& hs, Visit&& visit) {
@@ -388,7 +384,7 @@ FrameResult run_frame(const FrameRequest& req) {
   set_device_memory_limit(req.gpu.max_device_memory);
   if (req.gpu.max_device_memory && device_bytes_held() > req.gpu.max_device_memory)
     release_arrays(c);
-  const int channels = image_channels(p);
+  const int channels = pixel_channel_count(p.moments != 0);
   start_capacities(c, hs, req.gpu);
   // Before anything is uploaded: a frame that cannot fit is refused with the device untouched.
   int band = band_rows_for(c, hs, p, req.gpu, W, H, spp);

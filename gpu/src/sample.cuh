@@ -71,8 +71,7 @@ __device__ inline void sample_moving_grid_by_placement(const DeviceFrame& f, con
       live = moving_region<K>(f.params.camera, P, x0, y0, x1, y1);
       if (!live) ++outside;
       // Nothing to place in a window the region misses.
-      if (live && (int64_t(floorf(y1)) < target.row0 || int64_t(floorf(y0)) >= window_end(target)))
-        live = false;
+      live = live && region_meets_window(target, y0, y1);
     }
     const int64_t rx0 = int64_t(floorf(x0)), rx1 = int64_t(floorf(x1));
     const int64_t ry0 = int64_t(floorf(y0)), ry1 = int64_t(floorf(y1));
@@ -124,7 +123,7 @@ __device__ inline void sample_moving_grid_by_placement(const DeviceFrame& f, con
               ++hits;
               atomicMin(f.keys + i, (unsigned long long)visibility_key(z, owner_id));
             };
-            cover_sample(target, oc, corner_bound(oc), sides_one, flip, sx, sy, visit);
+            cover_sample(target, oc, sides_one, flip, sx, sy, visit);
           }
         }
       }

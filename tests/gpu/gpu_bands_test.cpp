@@ -84,35 +84,37 @@ INSTANTIATE_TEST_SUITE_P(Strategies, GpuMovingBands,
                          ::testing::Values(TimeLensStrategy::kCoherent, TimeLensStrategy::kRandom,
                                            TimeLensStrategy::kRepetitive));
 
+// The teapot at 1280x720 x 16 samples (a 442 MB sample buffer and an 18 MB image) rendered
+// whole, and the settings that put it under a 384 MiB limit.
+struct TeapotOverTheLimit {
+  Scene scene = fixture("teapot.rib", "1280x720", 16);
+  RenderSettings settings = settings_with(Rasterizer::kBoundingBox, false);
+  FrameOutput whole = gpu_render(scene, settings, GpuSchedule::kMegakernel);
+  TeapotOverTheLimit() { settings.gpu.max_device_memory = uint64_t(384) << 20; }
+};
+
 TEST(GpuBands, ASampleBufferOverTheMemoryLimitIsSampledInBands) {
   REYES_REQUIRE_GPU();
-  // 1280x720 x 16 samples: a 442 MB sample buffer and an 18 MB image over a 384 MiB limit; the
-  // geometry pools at the default capacities (~250 MiB) leave bands of under 200 rows.
-  const Scene scene = fixture("teapot.rib", "1280x720", 16);
-  RenderSettings s = settings_with(Rasterizer::kBoundingBox, false);
-  const FrameOutput whole = gpu_render(scene, s, GpuSchedule::kMegakernel);
-  s.gpu.max_device_memory = uint64_t(384) << 20;
-  const FrameOutput banded = gpu_render(scene, s, GpuSchedule::kMegakernel);
+  // The geometry pools at the default capacities (~260 MiB) leave bands of under 200 rows.
+  TeapotOverTheLimit t;
+  const FrameOutput banded = gpu_render(t.scene, t.settings, GpuSchedule::kMegakernel);
   EXPECT_GT(banded.stats.counters.at("bands"), 1u);
-  expect_same_image(banded, whole, "384 MiB");
+  expect_same_image(banded, t.whole, "384 MiB");
   // Stage data keep every sample at once: the same limit refuses them.
-  s.keep_stage_data = true;
-  EXPECT_THROW(gpu_render(scene, s, GpuSchedule::kMegakernel), ResourceLimitExceeded);
+  t.settings.keep_stage_data = true;
+  EXPECT_THROW(gpu_render(t.scene, t.settings, GpuSchedule::kMegakernel), ResourceLimitExceeded);
 }
 
 TEST(GpuBands, PoolsThatGrowPastTheLimitStartTheirBandAgainInShorterBands) {
   REYES_REQUIRE_GPU();
   // Tiny starting capacities: the first band is sized for pools that then grow (x4 a rerun)
-  // past the 384 MiB limit; that band starts again in bands sized at the grown pools, and the
-  // image is still the whole frame's.
-  const Scene scene = fixture("teapot.rib", "1280x720", 16);
-  RenderSettings s = settings_with(Rasterizer::kBoundingBox, false);
-  const FrameOutput whole = gpu_render(scene, s, GpuSchedule::kMegakernel);
-  s.gpu.max_device_memory = uint64_t(384) << 20;
-  const FrameOutput banded = gpu_render(scene, s, GpuSchedule::kMegakernel, 1024);
+  // past the limit; that band starts again in bands sized at the grown pools, and the image is
+  // still the whole frame's.
+  TeapotOverTheLimit t;
+  const FrameOutput banded = gpu_render(t.scene, t.settings, GpuSchedule::kMegakernel, 1024);
   EXPECT_GT(banded.stats.counters.at("bands"), 1u);
   EXPECT_GT(banded.stats.counters.at("bands.restarted"), 0u);
-  expect_same_image(banded, whole, "384 MiB from 1024-item capacities");
+  expect_same_image(banded, t.whole, "384 MiB from 1024-item capacities");
 }
 
 }  // namespace

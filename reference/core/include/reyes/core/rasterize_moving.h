@@ -99,6 +99,12 @@ REYES_HDI bool moving_region(const CameraT<T>& cam, const Vec3<T> (&P)[4][K], T&
   return true;
 }
 
+// Whether a region's rows [y0, y1] (raster pixels) meet the window's (a bucket row, a GPU band).
+template <typename T>
+REYES_HDI bool region_meets_window(const RasterTarget& target, T y0, T y1) {
+  return int64_t(std::floor(y1)) >= target.row0 && int64_t(std::floor(y0)) < window_end(target);
+}
+
 // The fixed-point bound of a placed micropolygon's four corners; each of its triangles' own
 // bounds lies inside it.
 struct CornerBound {
@@ -253,8 +259,7 @@ REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, cons
   T x0, y0, x1, y1;
   if (!moving_region<K>(cam, P, x0, y0, x1, y1)) return 0;
   // Nothing to place in a window (a bucket row, a GPU band) the region misses.
-  if (int64_t(std::floor(y1)) < target.row0 || int64_t(std::floor(y0)) >= window_end(target))
-    return 0;
+  if (!region_meets_window(target, y0, y1)) return 0;
   const int spp = target.sampler.spp();
   const TimeLensStrategy strategy = target.sampler.time_lens;
   uint32_t tested = 0;
