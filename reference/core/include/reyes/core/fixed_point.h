@@ -92,11 +92,19 @@ REYES_HDI bool triangle_covers(const EdgeTriangle& t, int64_t px, int64_t py, in
   return e[0] - t.bias[0] >= 0 && e[1] - t.bias[1] >= 0 && e[2] - t.bias[2] >= 0;
 }
 
+// v[i] of three by selection, not by address: an index known only at run time (the winding)
+// would put a device caller's array in local memory.
+template <typename V>
+REYES_HDI V pick_of_three(const V v[3], int i) {
+  return i == 0 ? v[0] : i == 1 ? v[1] : v[2];
+}
+
 // Interpolates a per-vertex scalar (inputs in the caller's original vertex order).
 template <typename T>
 REYES_HDI T interpolate(const EdgeTriangle& t, const int64_t e[3], const T value[3]) {
-  return (mul_rn(T(e[0]), value[t.order[0]]) + mul_rn(T(e[1]), value[t.order[1]]) +
-          mul_rn(T(e[2]), value[t.order[2]])) /
+  return (mul_rn(T(e[0]), pick_of_three(value, t.order[0])) +
+          mul_rn(T(e[1]), pick_of_three(value, t.order[1])) +
+          mul_rn(T(e[2]), pick_of_three(value, t.order[2]))) /
          T(t.area);
 }
 

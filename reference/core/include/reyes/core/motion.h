@@ -38,11 +38,15 @@ REYES_HDI void motion_segment(const MotionKeys& m, float t, int& i, float& w) {
   w = span > 0.0f ? (t - m.time[i]) / span : 0.0f;
 }
 
-// Position at the segment found by motion_segment, from per-key positions.
-template <typename T>
-REYES_HDI Vec3<T> interpolate_keys(const Vec3<T>* keys, int i, float w) {
-  if (w == 0.0f) return keys[i];
-  const Vec3<T> a = keys[i], b = keys[i + 1];
+// Position at the segment found by motion_segment, from a corner's K per-key positions. The
+// segment's keys are picked by compile-time indices, so on the device the keys stay in
+// registers (an index known only at run time puts the array in local memory).
+template <int K, typename T>
+REYES_HDI Vec3<T> interpolate_keys(const Vec3<T> (&keys)[K], int i, float w) {
+  Vec3<T> a = keys[0], b = keys[K > 1 ? 1 : 0];
+  for (int k = 1; k + 1 < K; ++k)
+    if (k == i) a = keys[k], b = keys[k + 1];
+  if (w == 0.0f) return a;
   const T wt = T(w);
   return Vec3<T>(a.x + mul_rn(b.x - a.x, wt), a.y + mul_rn(b.y - a.y, wt),
                  a.z + mul_rn(b.z - a.z, wt));

@@ -129,6 +129,13 @@ struct RasterVertex {
   bool valid;  // inside the guard band
 };
 
+// corner[q] by selection, not by address: an index known only at run time (the winding's flip)
+// would put a device caller's corners in local memory.
+template <typename T>
+REYES_HDI RasterVertex<T> corner_at(const RasterVertex<T> corner[4], int q) {
+  return q == 0 ? corner[0] : q == 1 ? corner[1] : q == 2 ? corner[2] : corner[3];
+}
+
 // floor(v / d) for d > 0 (C++ division truncates toward zero: wrong left of and above the
 // screen's origin).
 REYES_HDI int64_t floor_div(int64_t v, int64_t d) {
@@ -154,9 +161,12 @@ REYES_HDI void triangle_corners(int tri, bool flip, int idx[3]) {
 // Weights over the micropolygon's four corners of a covered sample (e[] from triangle_covers).
 template <typename T>
 REYES_HDI void corner_weights(const EdgeTriangle& t, const int64_t e[3], const int idx[3], T w[4]) {
-  w[0] = w[1] = w[2] = w[3] = T(0);
   const T inv_area = T(1) / T(t.area);
-  for (int k = 0; k < 3; ++k) w[idx[t.order[k]]] = T(e[k]) * inv_area;
+  const T v[3] = {T(e[0]) * inv_area, T(e[1]) * inv_area, T(e[2]) * inv_area};
+  const int q0 = pick_of_three(idx, t.order[0]), q1 = pick_of_three(idx, t.order[1]),
+            q2 = pick_of_three(idx, t.order[2]);
+  // (selected, not stored through the index, to stay in registers on the device)
+  for (int q = 0; q < 4; ++q) w[q] = q == q0 ? v[0] : q == q1 ? v[1] : q == q2 ? v[2] : T(0);
 }
 
 // The nearest-neighbour rasterizer's footprint: the pixel the micropolygon's centre falls in
@@ -202,16 +212,17 @@ REYES_HD uint32_t rasterize_micropolygon(const RasterTarget& target,
   for (int tri = 0; tri < 2; ++tri) {
     int idx[3];
     triangle_corners(tri, flip, idx);
+    const RasterVertex<T> a = corner_at(corner, idx[0]), b = corner_at(corner, idx[1]),
+                          c = corner_at(corner, idx[2]);
     EdgeTriangle t;
-    if (!setup_triangle(corner[idx[0]].p, corner[idx[1]].p, corner[idx[2]].p, cull_backfacing, t))
-      continue;
+    if (!setup_triangle(a.p, b.p, c.p, cull_backfacing, t)) continue;
     int64_t px0 = floor_div_subpixel(t.min_x), px1 = floor_div_subpixel(t.max_x);
     int64_t py0 = floor_div_subpixel(t.min_y), py1 = floor_div_subpixel(t.max_y);
     px0 = px0 < 0 ? 0 : px0;
     py0 = py0 < row0 ? row0 : py0;
     px1 = px1 >= width ? width - 1 : px1;
     py1 = py1 >= row_end ? row_end - 1 : py1;
-    const T z3[3] = {corner[idx[0]].z, corner[idx[1]].z, corner[idx[2]].z};
+    const T z3[3] = {a.z, b.z, c.z};
     for (int64_t py = py0; py <= py1; ++py) {
       for (int64_t px = px0; px <= px1; ++px) {
         // (window_sample_index, from locals: the visitor's stores may alias the target)
@@ -260,14 +271,15 @@ REYES_HD int rasterize_micropolygon_sample(const RasterTarget& target,
   for (int tri = 0; tri < 2; ++tri) {
     int idx[3];
     triangle_corners(tri, flip, idx);
+    const RasterVertex<T> a = corner_at(corner, idx[0]), b = corner_at(corner, idx[1]),
+                          c = corner_at(corner, idx[2]);
     EdgeTriangle t;
-    if (!setup_triangle(corner[idx[0]].p, corner[idx[1]].p, corner[idx[2]].p, cull_backfacing, t))
-      continue;
+    if (!setup_triangle(a.p, b.p, c.p, cull_backfacing, t)) continue;
     // (A covered sample lies inside the triangle's bounding box, so the rasterizer's pixel
     // and bounding-box loops would have reached it.)
     int64_t e[3];
     if (!triangle_covers(t, sx, sy, e)) continue;
-    const T z3[3] = {corner[idx[0]].z, corner[idx[1]].z, corner[idx[2]].z};
+    const T z3[3] = {a.z, b.z, c.z};
     T z = interpolate(t, e, z3);
     if (z < T(target.near_clip) || z > T(target.far_clip)) continue;
     T w[4];

@@ -140,13 +140,14 @@ REYES_HDI int cover_sample(const RasterTarget& target, const RasterVertex<T> cor
   for (int tri = 0; tri < 2; ++tri) {
     int idx[3];
     triangle_corners(tri, flip, idx);
+    const RasterVertex<T> a = corner_at(corner, idx[0]), b = corner_at(corner, idx[1]),
+                          c = corner_at(corner, idx[2]);
     EdgeTriangle t;
-    if (!setup_triangle(corner[idx[0]].p, corner[idx[1]].p, corner[idx[2]].p, cull_backfacing, t))
-      continue;
+    if (!setup_triangle(a.p, b.p, c.p, cull_backfacing, t)) continue;
     if (sx < t.min_x || sx > t.max_x || sy < t.min_y || sy > t.max_y) continue;
     int64_t e[3];
     if (!triangle_covers(t, sx, sy, e)) continue;
-    const T z3[3] = {corner[idx[0]].z, corner[idx[1]].z, corner[idx[2]].z};
+    const T z3[3] = {a.z, b.z, c.z};
     const T z = interpolate(t, e, z3);
     if (z < T(target.near_clip) || z > T(target.far_clip)) continue;
     T w[4];
@@ -230,8 +231,8 @@ REYES_HDI void moving_slice_region(const CameraT<T>& cam, const MotionKeys& moti
   for (int q = 0; q < 4; ++q) {
     add(interpolate_keys(P[q], seg0, w0));
     add(interpolate_keys(P[q], seg1, w1));
-    for (int k = 1; k < motion.count; ++k)
-      if (motion.time[k] > t0 && motion.time[k] < t1) add(P[q][k]);
+    for (int k = 1; k < K; ++k)  // (bounded by K, not motion.count: registers, not memory)
+      if (k < motion.count && motion.time[k] > t0 && motion.time[k] < t1) add(P[q][k]);
   }
   T cx, cy;
   circle_of_confusion_raster(cam, zmin, zmax, cx, cy);
