@@ -33,6 +33,7 @@ struct QueueState {
   int outstanding;  // items pushed and not yet fully processed (all queues)
   unsigned int leaf_count, grid_count, vertex_count;
   unsigned int level_count[2];   // multipass: items in the current / next level
+  unsigned int split_levels;     // multipass: levels that had items
   unsigned int collision_count;  // resolve: pairs appended to DeviceFrame::collisions
 };
 

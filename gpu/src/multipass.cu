@@ -22,11 +22,17 @@ __global__ void seed_roots(DeviceFrame f) {
 }
 
 // One split level: a thread per item. The loop runs whole warps so the warp helpers see
-// every lane.
+// every lane. The level's size is read on the device (the previous level's count, or
+// `first_count` for the roots), so the host enqueues several levels per round trip; a level
+// after an overflow, or past the last, does nothing.
 template <int K>
 __global__ void __launch_bounds__(kThreads)
-    split_level(DeviceFrame f, const PatchItem<float, K>* in, unsigned in_count,
-                PatchItem<float, K>* out, unsigned* out_count) {
+    split_level(DeviceFrame f, const PatchItem<float, K>* in, const unsigned* in_count_at,
+                unsigned first_count, PatchItem<float, K>* out, unsigned* out_count) {
+  if (__shfl_sync(~0u, lane_id() == 0 && overflowed(f), 0)) return;
+  const unsigned in_count =
+      in_count_at ? min(load_relaxed(in_count_at), f.cap.split_items) : first_count;
+  if (in_count > 0 && blockIdx.x == 0 && threadIdx.x == 0) atomicAdd(&f.q->split_levels, 1u);
   const unsigned stride = gridDim.x * blockDim.x;
   for (unsigned base = blockIdx.x * blockDim.x; base < in_count; base += stride) {
     const unsigned idx = base + threadIdx.x;
@@ -67,22 +73,31 @@ __global__ void __launch_bounds__(kThreads)
   }
 }
 
-// Dice + Shade: a warp per leaf.
+// Dice + Shade: a warp per leaf. The kernels read their item counts on the device, so the host
+// launches them without waiting to read the counts back (each round trip idled the GPU).
 template <int K, bool Moving>
-__global__ void __launch_bounds__(kThreads) dice_all(DeviceFrame f, unsigned count) {
+__global__ void __launch_bounds__(kThreads) dice_all(DeviceFrame f) {
+  const unsigned count = min(load_relaxed(&f.q->tail[kDiceQueue]), f.cap.dice_items);
   const unsigned warps = gridDim.x * blockDim.x / 32;
   const auto* items = static_cast<const DiceItem<K>*>(f.dice_items);
   for (unsigned w = (blockIdx.x * blockDim.x + threadIdx.x) / 32; w < count; w += warps)
     dice_shade_grid<K, Moving>(f, items[w]);
 }
 
-// Sample: a warp per grid.
-template <int K, bool Moving>
-__global__ void __launch_bounds__(kThreads) sample_all(DeviceFrame f, unsigned count) {
+// Sample: a warp per grid, one kernel per sampling loop. Two blocks per SM (at most 128
+// registers): left to itself ptxas gives the moving loops 160-210 registers and one block, and
+// the coherent mbdof teapot's sample stage took 8.0 ms instead of 5.4 (H200, 1080p x 16).
+template <int K, bool Moving, bool ByPlacement>
+__global__ void __launch_bounds__(kThreads, 2) sample_all(DeviceFrame f) {
+  const unsigned count = min(load_relaxed(&f.q->grid_count), f.cap.grids);
   const unsigned warps = gridDim.x * blockDim.x / 32;
   for (unsigned w = (blockIdx.x * blockDim.x + threadIdx.x) / 32; w < count; w += warps) {
     const GridRecord g = f.grids[w];
-    if (!g.culled) sample_grid<K, Moving>(f, g);
+    if (g.culled) continue;
+    if constexpr (ByPlacement)
+      sample_moving_grid_placed<K>(f, g);
+    else
+      sample_grid_by_micropolygon<K, Moving>(f, g);
   }
 }
 
@@ -93,11 +108,15 @@ int blocks_for(const void* kernel, int device) {
   return per_sm * sms;
 }
 
-unsigned read_u32(const unsigned* p, cudaStream_t stream) {
-  unsigned v = 0;
-  REYES_CUDA_CHECK(cudaMemcpyAsync(&v, p, sizeof(v), cudaMemcpyDeviceToHost, stream));
-  REYES_CUDA_CHECK(cudaStreamSynchronize(stream));
-  return v;
+template <int K, bool Moving, bool ByPlacement>
+void launch_sample_all(const DeviceFrame& f, int device, cudaStream_t stream) {
+  if constexpr (ByPlacement && !Moving) {
+    return;  // a static frame has no placements
+  } else {
+    const auto kernel = sample_all<K, Moving, ByPlacement>;
+    kernel<<<blocks_for(reinterpret_cast<const void*>(kernel), device), kThreads, 0, stream>>>(f);
+    REYES_CUDA_CHECK(cudaGetLastError());
+  }
 }
 
 template <int K, bool Moving>
@@ -114,39 +133,43 @@ int run_multipass_keyed(const DeviceFrame& f, int device, cudaStream_t stream, f
   const int split_blocks = blocks_for(reinterpret_cast<const void*>(split_level<K>), device);
   auto* in = static_cast<PatchItem<float, K>*>(f.split_items);
   auto* out = static_cast<PatchItem<float, K>*>(f.split_items_next);
-  unsigned count = f.prim_count;
-  int levels = 0;
+  // Levels are enqueued kLevelsPerRoundTrip at a time; then one round trip reads the last one's
+  // size, the levels that had items and the overflow flags (each round trip idles the GPU).
+  constexpr int kLevelsPerRoundTrip = 4;
+  unsigned count = f.prim_count, levels = 0;
   unsigned long long overflow = 0;
-  while (count > 0) {
-    unsigned* next = &f.q->level_count[levels & 1];
-    REYES_CUDA_CHECK(cudaMemsetAsync(next, 0, sizeof(unsigned), stream));
-    unsigned want = (count + kThreads - 1) / kThreads;
-    unsigned blocks = want < unsigned(split_blocks) ? want : unsigned(split_blocks);
-    split_level<K><<<blocks, kThreads, 0, stream>>>(f, in, count, out, next);
-    REYES_CUDA_CHECK(cudaGetLastError());
-    ++levels;
-    count = read_u32(next, stream);
+  for (int level = 0; count > 0;) {
+    for (int k = 0; k < kLevelsPerRoundTrip; ++k, ++level) {
+      unsigned* next = &f.q->level_count[level & 1];
+      REYES_CUDA_CHECK(cudaMemsetAsync(next, 0, sizeof(unsigned), stream));
+      const unsigned* in_count = level == 0 ? nullptr : &f.q->level_count[(level - 1) & 1];
+      const unsigned want = (f.prim_count + kThreads - 1) / kThreads;
+      const unsigned blocks =
+          level == 0 && want < unsigned(split_blocks) ? want : unsigned(split_blocks);
+      split_level<K><<<blocks, kThreads, 0, stream>>>(f, in, in_count, f.prim_count, out, next);
+      REYES_CUDA_CHECK(cudaGetLastError());
+      std::swap(in, out);
+    }
+    REYES_CUDA_CHECK(cudaMemcpyAsync(&count, &f.q->level_count[(level - 1) & 1], sizeof(count),
+                                     cudaMemcpyDeviceToHost, stream));
+    REYES_CUDA_CHECK(cudaMemcpyAsync(&levels, &f.q->split_levels, sizeof(levels),
+                                     cudaMemcpyDeviceToHost, stream));
     REYES_CUDA_CHECK(cudaMemcpyAsync(&overflow, &f.counters[kOverflow], sizeof(overflow),
                                      cudaMemcpyDeviceToHost, stream));
     REYES_CUDA_CHECK(cudaStreamSynchronize(stream));
     if (overflow) break;
     if (count > f.cap.split_items) break;  // flagged already
-    std::swap(in, out);
   }
   REYES_CUDA_CHECK(cudaEventRecord(e1, stream));
   if (!overflow) {
-    unsigned dice_count = read_u32(&f.q->tail[kDiceQueue], stream);
-    if (dice_count > f.cap.dice_items) dice_count = f.cap.dice_items;
     const int dice_blocks = blocks_for(reinterpret_cast<const void*>(dice_all<K, Moving>), device);
-    if (dice_count) dice_all<K, Moving><<<dice_blocks, kThreads, 0, stream>>>(f, dice_count);
+    dice_all<K, Moving><<<dice_blocks, kThreads, 0, stream>>>(f);
     REYES_CUDA_CHECK(cudaGetLastError());
     REYES_CUDA_CHECK(cudaEventRecord(e2, stream));
-    unsigned grid_count = read_u32(&f.q->grid_count, stream);
-    if (grid_count > f.cap.grids) grid_count = f.cap.grids;
-    const int sample_blocks =
-        blocks_for(reinterpret_cast<const void*>(sample_all<K, Moving>), device);
-    if (grid_count) sample_all<K, Moving><<<sample_blocks, kThreads, 0, stream>>>(f, grid_count);
-    REYES_CUDA_CHECK(cudaGetLastError());
+    if (Moving && samples_by_placement(f.params))
+      launch_sample_all<K, Moving, true>(f, device, stream);
+    else
+      launch_sample_all<K, Moving, false>(f, device, stream);
   } else {
     REYES_CUDA_CHECK(cudaEventRecord(e2, stream));
   }
@@ -156,7 +179,7 @@ int run_multipass_keyed(const DeviceFrame& f, int device, cudaStream_t stream, f
   REYES_CUDA_CHECK(cudaEventElapsedTime(dice_ms, e1, e2));
   REYES_CUDA_CHECK(cudaEventElapsedTime(sample_ms, e2, e3));
   for (cudaEvent_t e : {e0, e1, e2, e3}) cudaEventDestroy(e);
-  return levels;
+  return int(levels);
 }
 
 }  // namespace

@@ -39,9 +39,8 @@ __device__ __forceinline__ void micropolygon_key_corners(const DeviceFrame& f, c
   }
 }
 
-__device__ __forceinline__ int64_t shfl_i64(int64_t v, int lane) {
-  return int64_t(__shfl_sync(~0u, (long long)v, lane));
-}
+// The placement loop below holds fixed-point corners in 32 bits.
+static_assert(kGuardBandPixels * kSubpixel + 1 < 2147483647.0, "fixed point must fit 32 bits");
 
 // Pass 1 of a moving frame under the coherent or repetitive strategy, balanced over the warp.
 // The shared rasterize_moving_micropolygon gives each lane a micropolygon and tests its
@@ -80,20 +79,28 @@ __device__ inline void sample_moving_grid_by_placement(const DeviceFrame& f, con
       for (int cx = 0; cx < k; ++cx) {
         const bool reached = live && cell_reached(cx, rx0, rx1, k) && cell_reached(cy, ry0, ry1, k);
         for (int s = 0; s < spp; ++s) {
-          // This lane's placement and how many pixels it tests.
-          RasterVertex<float> c[4] = {};
-          CellPixels r{0, 0, -1, -1, k};
+          // This lane's placement and how many pixels it tests, held in 32 bits (a valid
+          // corner lies inside the guard band, 2^20 pixels of 2^8 units; a pixel inside the
+          // window): the placement stays in registers through the tests below.
+          int32_t qx[4] = {}, qy[4] = {};
+          float qz[4] = {};
+          int32_t px0 = 0, py0 = 0, columns = 1;
+          unsigned n = 0;
           if (reached) {
+            RasterVertex<float> c[4];
             moving_corners<K>(f.params.camera, f.params.motion, P,
                               sample_time_lens(target, cx, cy, s), c);
-            if (c[0].valid && c[1].valid && c[2].valid && c[3].valid)
-              r = cell_pixels(target, corner_bound(c), cx, cy, k);
+            if (c[0].valid && c[1].valid && c[2].valid && c[3].valid) {
+              const CellPixels r = cell_pixels(target, corner_bound(c), cx, cy, k);
+              n = unsigned(r.count());
+              px0 = int32_t(r.px0), py0 = int32_t(r.py0), columns = int32_t(r.columns());
+              for (int q = 0; q < 4; ++q)
+                qx[q] = int32_t(c[q].p.x), qy[q] = int32_t(c[q].p.y), qz[q] = c[q].z;
+            }
           }
-          const unsigned n = unsigned(r.count());
           unsigned total = 0;
           const unsigned start = warp_exclusive_scan(n, total);
           const unsigned end = start + n;
-          const int columns = int(r.columns());
           // The tests, 32 at a time: test t belongs to the first lane whose placement ends past it.
           for (unsigned t0 = 0; t0 < total; t0 += 32) {
             const unsigned t = t0 + unsigned(lane);
@@ -103,14 +110,14 @@ __device__ inline void sample_moving_grid_by_placement(const DeviceFrame& f, con
             owner = owner < 31 ? owner : 31;
             RasterVertex<float> oc[4];
             for (int q = 0; q < 4; ++q) {
-              oc[q].p.x = shfl_i64(c[q].p.x, owner);
-              oc[q].p.y = shfl_i64(c[q].p.y, owner);
-              oc[q].z = __shfl_sync(~0u, c[q].z, owner);
+              oc[q].p.x = __shfl_sync(~0u, qx[q], owner);
+              oc[q].p.y = __shfl_sync(~0u, qy[q], owner);
+              oc[q].z = __shfl_sync(~0u, qz[q], owner);
               oc[q].valid = true;
             }
             const unsigned local = t - __shfl_sync(~0u, start, owner);
             const int owner_columns = __shfl_sync(~0u, columns, owner);
-            const int64_t opx0 = shfl_i64(r.px0, owner), opy0 = shfl_i64(r.py0, owner);
+            const int64_t opx0 = __shfl_sync(~0u, px0, owner), opy0 = __shfl_sync(~0u, py0, owner);
             const uint32_t owner_id = __shfl_sync(~0u, id, owner);
             if (t >= total) continue;
             const int64_t px = opx0 + int64_t(local % unsigned(owner_columns)) * k;
@@ -130,22 +137,24 @@ __device__ inline void sample_moving_grid_by_placement(const DeviceFrame& f, con
   }
 }
 
-// Pass 1 (visibility): 64-bit atomic minimum of the (depth, id) key. Every lane calls it.
+// Pass 1 of a moving frame under the coherent or repetitive strategy, with the counters.
+template <int K>
+__device__ inline void sample_moving_grid_placed(const DeviceFrame& f, const GridRecord& g) {
+  unsigned tested = 0, outside = 0, hits = 0;
+  sample_moving_grid_by_placement<K>(f, g, tested, hits, outside);
+  warp_count(f, kSamplesTested, tested);
+  warp_count(f, kSamplesHit, hits);
+  warp_count(f, kOutsideGuardBand, outside);
+}
+
+// Pass 1 (visibility), a lane per micropolygon through the shared rasterizers: static frames,
+// and moving frames under the random strategy. Every lane calls it.
 template <int K, bool Moving>
-__device__ inline void sample_grid(const DeviceFrame& f, const GridRecord& g) {
+__device__ inline void sample_grid_by_micropolygon(const DeviceFrame& f, const GridRecord& g) {
   const unsigned mps = grid_micropolygon_count(g.nu, g.nv);
   const bool sides_one = (g.flags & kGridSidesOne) != 0;
   const bool flip = (g.flags & kGridFlipNormal) != 0;
   unsigned tested = 0, outside = 0, hits = 0;
-  if constexpr (Moving) {
-    if (f.params.target.sampler.time_lens != TimeLensStrategy::kRandom) {
-      sample_moving_grid_by_placement<K>(f, g, tested, hits, outside);
-      warp_count(f, kSamplesTested, tested);
-      warp_count(f, kSamplesHit, hits);
-      warp_count(f, kOutsideGuardBand, outside);
-      return;
-    }
-  }
   for (unsigned m = unsigned(lane_id()); m < mps; m += 32) {
     const uint32_t id = micropolygon_id(g.leaf_hash, m);
     unsigned long long* keys = f.keys;
@@ -182,6 +191,26 @@ __device__ inline void sample_grid(const DeviceFrame& f, const GridRecord& g) {
   warp_count(f, kSamplesTested, tested);
   warp_count(f, kSamplesHit, hits);
   warp_count(f, kOutsideGuardBand, outside);
+}
+
+// Whether a frame's moving grids are sampled by placement (coherent, repetitive) rather than
+// a lane per micropolygon (random).
+__host__ __device__ inline bool samples_by_placement(const FrameParams& p) {
+  return p.moving && p.target.sampler.time_lens != TimeLensStrategy::kRandom;
+}
+
+// Pass 1 (visibility): 64-bit atomic minimum of the (depth, id) key, the loop chosen per frame
+// (the megakernel's one kernel holds both; multipass launches the one it needs, so neither
+// loop's registers weigh on the other). Every lane calls it.
+template <int K, bool Moving>
+__device__ inline void sample_grid(const DeviceFrame& f, const GridRecord& g) {
+  if constexpr (Moving) {
+    if (samples_by_placement(f.params)) {
+      sample_moving_grid_placed<K>(f, g);
+      return;
+    }
+  }
+  sample_grid_by_micropolygon<K, Moving>(f, g);
 }
 
 }  // namespace reyes::gpu::detail
