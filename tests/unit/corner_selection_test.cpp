@@ -14,8 +14,8 @@
 namespace reyes {
 namespace {
 
-// A convex quad around (cx, cy) in fixed point, corners counter-clockwise in raster space
-// (y down) or clockwise, each pushed outwards by a random amount.
+// A quad around (cx, cy) in fixed point with one corner in each quadrant, at a random distance
+// (so not always convex), in one winding or the other.
 void random_quad(std::mt19937& rng, bool clockwise, RasterVertex<double> c[4]) {
   std::uniform_int_distribution<int64_t> r(3 * kSubpixel, 9 * kSubpixel);
   std::uniform_real_distribution<double> z(1.0, 10.0);
