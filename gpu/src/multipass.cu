@@ -2,7 +2,6 @@
 // launch per split level, breadth first over a level array, with the level's size read back
 // by the host between launches; then one launch dicing and shading every leaf; then one
 // launch sampling every grid. Same procedures as the megakernel, so the same image.
-#include <algorithm>
 #include <utility>
 
 #include "dice_shade.cuh"
@@ -96,7 +95,7 @@ __global__ void __launch_bounds__(kThreads, 2) sample_all(DeviceFrame f) {
     const GridRecord g = f.grids[w];
     if (g.culled) continue;
     if constexpr (ByPlacement)
-      sample_moving_grid_by_placement<K>(f, g);
+      sample_moving_grid_placed<K>(f, g);
     else
       sample_grid_by_micropolygon<K, Moving>(f, g);
   }
@@ -111,9 +110,13 @@ int blocks_for(const void* kernel, int device) {
 
 template <int K, bool Moving, bool ByPlacement>
 void launch_sample_all(const DeviceFrame& f, int device, cudaStream_t stream) {
-  const auto kernel = sample_all<K, Moving, ByPlacement>;
-  kernel<<<blocks_for(reinterpret_cast<const void*>(kernel), device), kThreads, 0, stream>>>(f);
-  REYES_CUDA_CHECK(cudaGetLastError());
+  if constexpr (ByPlacement && !Moving) {
+    return;  // a static frame has no placements
+  } else {
+    const auto kernel = sample_all<K, Moving, ByPlacement>;
+    kernel<<<blocks_for(reinterpret_cast<const void*>(kernel), device), kThreads, 0, stream>>>(f);
+    REYES_CUDA_CHECK(cudaGetLastError());
+  }
 }
 
 template <int K, bool Moving>
@@ -135,14 +138,14 @@ int run_multipass_keyed(const DeviceFrame& f, int device, cudaStream_t stream, f
   constexpr int kLevelsPerRoundTrip = 4;
   unsigned count = f.prim_count, levels = 0;
   unsigned long long overflow = 0;
-  const unsigned root_blocks =
-      std::min((f.prim_count + kThreads - 1) / kThreads, unsigned(split_blocks));
   for (int level = 0; count > 0;) {
     for (int k = 0; k < kLevelsPerRoundTrip; ++k, ++level) {
       unsigned* next = &f.q->level_count[level & 1];
       REYES_CUDA_CHECK(cudaMemsetAsync(next, 0, sizeof(unsigned), stream));
       const unsigned* in_count = level == 0 ? nullptr : &f.q->level_count[(level - 1) & 1];
-      const unsigned blocks = level == 0 ? root_blocks : unsigned(split_blocks);
+      const unsigned want = (f.prim_count + kThreads - 1) / kThreads;
+      const unsigned blocks =
+          level == 0 && want < unsigned(split_blocks) ? want : unsigned(split_blocks);
       split_level<K><<<blocks, kThreads, 0, stream>>>(f, in, in_count, f.prim_count, out, next);
       REYES_CUDA_CHECK(cudaGetLastError());
       std::swap(in, out);
@@ -163,14 +166,10 @@ int run_multipass_keyed(const DeviceFrame& f, int device, cudaStream_t stream, f
     dice_all<K, Moving><<<dice_blocks, kThreads, 0, stream>>>(f);
     REYES_CUDA_CHECK(cudaGetLastError());
     REYES_CUDA_CHECK(cudaEventRecord(e2, stream));
-    if constexpr (Moving) {
-      if (samples_by_placement(f.params))
-        launch_sample_all<K, true, true>(f, device, stream);
-      else
-        launch_sample_all<K, true, false>(f, device, stream);
-    } else {
-      launch_sample_all<K, false, false>(f, device, stream);
-    }
+    if (Moving && samples_by_placement(f.params))
+      launch_sample_all<K, Moving, true>(f, device, stream);
+    else
+      launch_sample_all<K, Moving, false>(f, device, stream);
   } else {
     REYES_CUDA_CHECK(cudaEventRecord(e2, stream));
   }

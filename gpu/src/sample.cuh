@@ -50,8 +50,9 @@ static_assert(kGuardBandPixels * kSubpixel + 1 < 2147483647.0, "fixed point must
 // placements' (pixel) tests evenly: the same tests (the same cell_pixels), each by the shared
 // cover_sample, so the same keys and counts. Every lane calls it.
 template <int K>
-__device__ inline void sample_moving_grid_by_placement(const DeviceFrame& f, const GridRecord& g) {
-  unsigned tested = 0, outside = 0, hits = 0;
+__device__ inline void sample_moving_grid_by_placement(const DeviceFrame& f, const GridRecord& g,
+                                                       unsigned& tested, unsigned& hits,
+                                                       unsigned& outside) {
   const RasterTarget& target = f.params.target;
   const unsigned mps = grid_micropolygon_count(g.nu, g.nv);
   const bool sides_one = (g.flags & kGridSidesOne) != 0;
@@ -134,6 +135,13 @@ __device__ inline void sample_moving_grid_by_placement(const DeviceFrame& f, con
         }
       }
   }
+}
+
+// Pass 1 of a moving frame under the coherent or repetitive strategy, with the counters.
+template <int K>
+__device__ inline void sample_moving_grid_placed(const DeviceFrame& f, const GridRecord& g) {
+  unsigned tested = 0, outside = 0, hits = 0;
+  sample_moving_grid_by_placement<K>(f, g, tested, hits, outside);
   warp_count(f, kSamplesTested, tested);
   warp_count(f, kSamplesHit, hits);
   warp_count(f, kOutsideGuardBand, outside);
@@ -198,7 +206,7 @@ template <int K, bool Moving>
 __device__ inline void sample_grid(const DeviceFrame& f, const GridRecord& g) {
   if constexpr (Moving) {
     if (samples_by_placement(f.params)) {
-      sample_moving_grid_by_placement<K>(f, g);
+      sample_moving_grid_placed<K>(f, g);
       return;
     }
   }
