@@ -203,12 +203,18 @@ void random_micropolygon(std::mt19937& rng, Vec3<float> (&P)[4][K], double motio
   }
 }
 
-TEST(MotionSampling, EverySampleSeesTheMicropolygonInsideItsRegion) {
-  const CameraT<float> cam = perspective_camera(160, 120, 40, 0.4, 9.0).as<float>();
+// Four motion keys at uneven times: piecewise-linear motion.
+MotionKeys uneven_four_keys() {
   MotionKeys motion;
   motion.count = 4;
   const float times[4] = {0, 0.2f, 0.7f, 1};
   for (int k = 0; k < 4; ++k) motion.time[k] = times[k];
+  return motion;
+}
+
+TEST(MotionSampling, EverySampleSeesTheMicropolygonInsideItsRegion) {
+  const CameraT<float> cam = perspective_camera(160, 120, 40, 0.4, 9.0).as<float>();
+  const MotionKeys motion = uneven_four_keys();
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(0, 1);
   for (int i = 0; i < 300; ++i) {
@@ -229,6 +235,53 @@ TEST(MotionSampling, EverySampleSeesTheMicropolygonInsideItsRegion) {
         EXPECT_LE(double(v.p.y) / kSubpixel, y1);
       }
     }
+  }
+}
+
+// The random strategy's per-sample lens pre-reject is sound: every corner a sample places (at
+// its time in the slice, through its lens position) lies inside the reach it is tested against,
+// so no corner bound, and no triangle, can hold a sample the reach rejects. And it is worth its
+// test: with a circle of confusion much larger than the micropolygon, it rejects most of the
+// samples of the slice's region.
+TEST(MotionSampling, LensReachHoldsEveryCornerASamplePlaces) {
+  for (double lens_radius : {0.6, 6.0}) {  // a lens, and one with ten times its blur
+    SCOPED_TRACE(lens_radius);
+    const CameraT<float> cam = perspective_camera(160, 120, 40, lens_radius, 9.0).as<float>();
+    const MotionKeys motion = uneven_four_keys();
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<float> u(0, 1);
+    const int slices = 8;
+    size_t in_region = 0, rejected = 0;
+    for (int i = 0; i < 300; ++i) {
+      Vec3<float> P[4][4];
+      random_micropolygon<4>(rng, P, 20);
+      for (int j = 0; j < slices; ++j) {
+        const float t0 = float(j) / slices, t1 = float(j + 1) / slices;
+        const SliceBound<float> b = moving_slice_bound<4>(cam, motion, P, t0, t1);
+        const LensReach<float> reach = lens_reach(cam, b);
+        float x0, y0, x1, y1;
+        slice_region(cam, b, x0, y0, x1, y1);
+        for (int n = 0; n < 40; ++n) {
+          SampleTimeLens tl{std::min(t0 + u(rng) * (t1 - t0), std::nextafter(t1, 0.0f)), 0, 0};
+          concentric_disk(u(rng), u(rng), tl.lens_x, tl.lens_y);
+          RasterVertex<float> c[4];
+          moving_corners<4>(cam, motion, P, tl, c);
+          for (const RasterVertex<float>& v : c) {
+            ASSERT_TRUE(v.valid);
+            ASSERT_FALSE(outside_lens_reach(reach, tl, int32_t(v.p.x), int32_t(v.p.y)))
+                << "micropolygon " << i << " slice " << j << ": corner (" << v.p.x << ", " << v.p.y
+                << ") outside its lens reach";
+          }
+          // A sample anywhere in the slice's region, seen through this lens position.
+          const int32_t sx = int32_t(std::floor((x0 + u(rng) * (x1 - x0)) * kSubpixel));
+          const int32_t sy = int32_t(std::floor((y0 + u(rng) * (y1 - y0)) * kSubpixel));
+          ++in_region;
+          rejected += outside_lens_reach(reach, tl, sx, sy);
+        }
+      }
+    }
+    EXPECT_GT(double(rejected) / double(in_region), lens_radius > 1 ? 0.9 : 0.6)
+        << rejected << " of " << in_region << " region samples rejected";
   }
 }
 

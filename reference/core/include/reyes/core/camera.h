@@ -72,10 +72,15 @@ REYES_HDI T raster_scale_y(const CameraT<T>& cam) {
 // a point at depth z lands where the ray from L through it meets the plane of focus, whose
 // pinhole image is the point's own image shifted by L (1 / focal_distance - 1 / z) in screen
 // units per inv_tan_half_fov. Points at the focal distance do not move; the shift is the circle
-// of confusion's radius times (lx, ly). Returns the raster shift (dx, dy).
+// of confusion's radius times (lx, ly). Returns the raster shift (dx, dy); lens_factor is its
+// factor k(z), nondecreasing in z in floating point too (each of its operations is monotone).
+template <typename T>
+REYES_HDI T lens_factor(const CameraT<T>& cam, T z) {
+  return cam.lens_radius * cam.inv_tan_half_fov * (T(1) / cam.focal_distance - T(1) / z);
+}
 template <typename T>
 REYES_HDI void lens_shift_raster(const CameraT<T>& cam, T z, T lx, T ly, T& dx, T& dy) {
-  const T k = cam.lens_radius * cam.inv_tan_half_fov * (T(1) / cam.focal_distance - T(1) / z);
+  const T k = lens_factor(cam, z);
   dx = mul_rn(k * lx, raster_scale_x(cam));
   dy = mul_rn(-k * ly, raster_scale_y(cam));
 }

@@ -203,26 +203,31 @@ REYES_HDI CellPixels cell_pixels(const RasterTarget& target, const CornerBound& 
   return r;
 }
 
-// The region over the part [t0, t1] of the shutter: the bound of the corners at t0, at t1 and
-// at every key between (positions are piecewise linear in time), grown as in moving_region.
+// The raster bound of a micropolygon's corners over the part [t0, t1] of the shutter, without
+// the lens, and their depth range: the bound of the corners at t0, at t1 and at every key
+// between (positions are piecewise linear in time).
+template <typename T>
+struct SliceBound {
+  T x0, y0, x1, y1, zmin, zmax;
+};
+
 template <int K, typename T>
-REYES_HDI void moving_slice_region(const CameraT<T>& cam, const MotionKeys& motion,
-                                   const Vec3<T> (&P)[4][K], float t0, float t1, T& x0, T& y0,
-                                   T& x1, T& y1) {
+REYES_HDI SliceBound<T> moving_slice_bound(const CameraT<T>& cam, const MotionKeys& motion,
+                                           const Vec3<T> (&P)[4][K], float t0, float t1) {
+  SliceBound<T> b{};
   bool first = true;
-  T zmin = T(0), zmax = T(0);
   auto add = [&](const Vec3<T>& p) {
     const Vec3<T> r = project_to_raster(cam, p);
     if (first) {
-      x0 = x1 = r.x, y0 = y1 = r.y, zmin = zmax = p.z;
+      b.x0 = b.x1 = r.x, b.y0 = b.y1 = r.y, b.zmin = b.zmax = p.z;
       first = false;
     }
-    x0 = r.x < x0 ? r.x : x0;
-    x1 = r.x > x1 ? r.x : x1;
-    y0 = r.y < y0 ? r.y : y0;
-    y1 = r.y > y1 ? r.y : y1;
-    zmin = p.z < zmin ? p.z : zmin;
-    zmax = p.z > zmax ? p.z : zmax;
+    b.x0 = r.x < b.x0 ? r.x : b.x0;
+    b.x1 = r.x > b.x1 ? r.x : b.x1;
+    b.y0 = r.y < b.y0 ? r.y : b.y0;
+    b.y1 = r.y > b.y1 ? r.y : b.y1;
+    b.zmin = p.z < b.zmin ? p.z : b.zmin;
+    b.zmax = p.z > b.zmax ? p.z : b.zmax;
   };
   int seg0, seg1;
   float w0, w1;
@@ -234,11 +239,59 @@ REYES_HDI void moving_slice_region(const CameraT<T>& cam, const MotionKeys& moti
     for (int k = 1; k < K; ++k)  // (bounded by K, not motion.count: registers, not memory)
       if (k < motion.count && motion.time[k] > t0 && motion.time[k] < t1) add(P[q][k]);
   }
+  return b;
+}
+
+// The region over a slice of the shutter: the slice's bound grown as in moving_region.
+template <typename T>
+REYES_HDI void slice_region(const CameraT<T>& cam, const SliceBound<T>& b, T& x0, T& y0, T& x1,
+                            T& y1) {
   T cx, cy;
-  circle_of_confusion_raster(cam, zmin, zmax, cx, cy);
+  circle_of_confusion_raster(cam, b.zmin, b.zmax, cx, cy);
   const T snap = T(1) / T(kSubpixel);
-  x0 -= cx + snap, x1 += cx + snap;
-  y0 -= cy + snap, y1 += cy + snap;
+  x0 = b.x0 - (cx + snap), x1 = b.x1 + (cx + snap);
+  y0 = b.y0 - (cy + snap), y1 = b.y1 + (cy + snap);
+}
+
+// Where one sample can see a defocused micropolygon through its own lens position, for the
+// random strategy (whose region holds the whole circle of confusion, most of it empty for any
+// one lens position). A corner at depth z in the slice's range is shifted by lens_factor(z)
+// times the lens position; lens_factor and the shift's products are monotone in floating
+// point, so the shift lies between its values at the range's ends, and the corner, before
+// snapping, in the slice's bound (grown by the snapping margin) moved by that interval. The
+// test costs four products against moving_corners' four interpolations and projections.
+template <typename T>
+struct LensReach {
+  T x0, y0, x1, y1;  // the slice's bound without the lens, grown by the snapping margin
+  T k_near, k_far;   // lens_factor at the depth range's ends
+  T scale_x, scale_y;
+};
+
+template <typename T>
+REYES_HDI LensReach<T> lens_reach(const CameraT<T>& cam, const SliceBound<T>& b) {
+  const T snap = T(1) / T(kSubpixel);
+  return LensReach<T>{b.x0 - snap,
+                      b.y0 - snap,
+                      b.x1 + snap,
+                      b.y1 + snap,
+                      lens_factor(cam, b.zmin),
+                      lens_factor(cam, b.zmax),
+                      raster_scale_x(cam),
+                      raster_scale_y(cam)};
+}
+
+// Whether fixed-point sample (sx, sy) with lens position tl lies outside the bound of every
+// corner the reach allows, snapped as snap_to_fixed snaps (no corner bound can then hold it).
+template <typename T>
+REYES_HDI bool outside_lens_reach(const LensReach<T>& r, const SampleTimeLens& tl, int32_t sx,
+                                  int32_t sy) {
+  const T lx = T(tl.lens_x), ly = T(tl.lens_y);
+  const T ax = mul_rn(r.k_near * lx, r.scale_x), bx = mul_rn(r.k_far * lx, r.scale_x);
+  const T ay = mul_rn(-r.k_near * ly, r.scale_y), by = mul_rn(-r.k_far * ly, r.scale_y);
+  auto fixed = [](T v) { return std::floor(v * T(kSubpixel) + T(0.5)); };
+  const T x_lo = fixed(r.x0 + (ax < bx ? ax : bx)), x_hi = fixed(r.x1 + (ax < bx ? bx : ax));
+  const T y_lo = fixed(r.y0 + (ay < by ? ay : by)), y_hi = fixed(r.y1 + (ay < by ? by : ay));
+  return T(sx) < x_lo || T(sx) > x_hi || T(sy) < y_lo || T(sy) > y_hi;
 }
 
 // The 3D rasterizer. Which samples it tests depends on the strategy, never which it covers:
@@ -250,7 +303,8 @@ REYES_HDI void moving_slice_region(const CameraT<T>& cam, const MotionKeys& moti
 //   the shutter and the lens is searched; a moving frame goes through the shutter in spp slices,
 //   testing in each slice's region only the one sample per pixel whose time falls in it
 //   (target.time_stratum_sample): a fast micropolygon's region over the whole shutter is mostly
-//   empty at any one time.
+//   empty at any one time; and with a lens, a sample outside the slice's bound moved by the
+//   shift its own lens position allows is rejected before the corners are placed (LensReach).
 // Calls visit(sample_index, depth, weights[4]) for each covered sample; returns the number of
 // samples tested (covered / tested is the sample-test efficiency).
 template <int K, typename T, typename Visitor>
@@ -297,10 +351,16 @@ REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, cons
   }
   const bool sliced = motion.count > 1 && target.time_stratum_sample;
   const int slices = sliced ? spp : 1;
+  const bool lens = cam.has_lens();
+  LensReach<T> reach{};
+  if (lens && !sliced) reach = lens_reach(cam, moving_slice_bound<K>(cam, motion, P, 0.0f, 1.0f));
   for (int j = 0; j < slices; ++j) {
-    if (sliced)
-      moving_slice_region<K>(cam, motion, P, float(j) / float(spp), float(j + 1) / float(spp), x0,
-                             y0, x1, y1);
+    if (sliced) {
+      const float t0 = float(j) / float(spp), t1 = float(j + 1) / float(spp);
+      const SliceBound<T> b = moving_slice_bound<K>(cam, motion, P, t0, t1);
+      slice_region(cam, b, x0, y0, x1, y1);
+      if (lens) reach = lens_reach(cam, b);
+    }
     int64_t px0 = int64_t(std::floor(x0)), px1 = int64_t(std::floor(x1));
     int64_t py0 = int64_t(std::floor(y0)), py1 = int64_t(std::floor(y1));
     px0 = px0 < 0 ? 0 : px0;
@@ -319,8 +379,10 @@ REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, cons
           int32_t sx, sy;
           const uint32_t i = sample_xy(px, py, s, sx, sy);
           ++tested;
+          const SampleTimeLens tl = sample_time_lens(target, int(px), int(py), s);
+          if (lens && outside_lens_reach(reach, tl, sx, sy)) continue;
           RasterVertex<T> c[4];
-          moving_corners<K>(cam, motion, P, sample_time_lens(target, int(px), int(py), s), c);
+          moving_corners<K>(cam, motion, P, tl, c);
           auto at_sample = [&](T z, const T* w) { visit(i, z, w); };
           cover_sample(target, c, cull_backfacing, flip, sx, sy, at_sample);
         }
