@@ -20,12 +20,18 @@ struct FixedPoint2 {
   int64_t x, y;
 };
 
+// A raster coordinate rounded to the nearest fixed-point unit, as a float (monotone in v).
+template <typename T>
+REYES_HDI T snapped_units(T v) {
+  return std::floor(v * T(kSubpixel) + T(0.5));
+}
+
 // Round to nearest fixed-point unit; false when outside the guard band (or NaN).
 template <typename T>
 REYES_HDI bool snap_to_fixed(T x, T y, FixedPoint2& out) {
   if (!(std::fabs(x) < T(kGuardBandPixels) && std::fabs(y) < T(kGuardBandPixels))) return false;
-  out.x = int64_t(std::floor(x * T(kSubpixel) + T(0.5)));
-  out.y = int64_t(std::floor(y * T(kSubpixel) + T(0.5)));
+  out.x = int64_t(snapped_units(x));
+  out.y = int64_t(snapped_units(y));
   return true;
 }
 

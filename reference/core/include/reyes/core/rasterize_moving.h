@@ -281,16 +281,17 @@ REYES_HDI LensReach<T> lens_reach(const CameraT<T>& cam, const SliceBound<T>& b)
 }
 
 // Whether fixed-point sample (sx, sy) with lens position tl lies outside the bound of every
-// corner the reach allows, snapped as snap_to_fixed snaps (no corner bound can then hold it).
+// corner the reach allows, snapped by snap_to_fixed's rounding (no corner bound can then hold it).
 template <typename T>
 REYES_HDI bool outside_lens_reach(const LensReach<T>& r, const SampleTimeLens& tl, int32_t sx,
                                   int32_t sy) {
   const T lx = T(tl.lens_x), ly = T(tl.lens_y);
   const T ax = mul_rn(r.k_near * lx, r.scale_x), bx = mul_rn(r.k_far * lx, r.scale_x);
   const T ay = mul_rn(-r.k_near * ly, r.scale_y), by = mul_rn(-r.k_far * ly, r.scale_y);
-  auto fixed = [](T v) { return std::floor(v * T(kSubpixel) + T(0.5)); };
-  const T x_lo = fixed(r.x0 + (ax < bx ? ax : bx)), x_hi = fixed(r.x1 + (ax < bx ? bx : ax));
-  const T y_lo = fixed(r.y0 + (ay < by ? ay : by)), y_hi = fixed(r.y1 + (ay < by ? by : ay));
+  const T x_lo = snapped_units(r.x0 + (ax < bx ? ax : bx));
+  const T x_hi = snapped_units(r.x1 + (ax < bx ? bx : ax));
+  const T y_lo = snapped_units(r.y0 + (ay < by ? ay : by));
+  const T y_hi = snapped_units(r.y1 + (ay < by ? by : ay));
   return T(sx) < x_lo || T(sx) > x_hi || T(sy) < y_lo || T(sy) > y_hi;
 }
 
