@@ -45,11 +45,13 @@ __device__ __forceinline__ unsigned warp_max(unsigned v) {
   return __reduce_max_sync(~0u, v);
 }
 
-// Exclusive prefix sum over the warp; `total` gets the sum.
-__device__ __forceinline__ unsigned warp_exclusive_scan(unsigned v, unsigned& total) {
-  unsigned x = v;
+// Exclusive prefix sum over the warp; `total` gets the sum (unsigned, or unsigned long long
+// for sums of 32 counts that may pass 2^32).
+template <typename T>
+__device__ __forceinline__ T warp_exclusive_scan(T v, T& total) {
+  T x = v;
   for (int d = 1; d < 32; d <<= 1) {
-    unsigned y = __shfl_up_sync(~0u, x, d);
+    const T y = __shfl_up_sync(~0u, x, d);
     if (lane_id() >= d) x += y;
   }
   total = __shfl_sync(~0u, x, 31);

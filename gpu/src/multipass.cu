@@ -96,8 +96,10 @@ __global__ void __launch_bounds__(kThreads, 2) sample_all(DeviceFrame f) {
     if (g.culled) continue;
     if constexpr (ByPlacement)
       sample_moving_grid_placed<K>(f, g);
+    else if constexpr (Moving)
+      sample_moving_grid_random<K>(f, g);
     else
-      sample_grid_by_micropolygon<K, Moving>(f, g);
+      sample_static_grid(f, g);
   }
 }
 

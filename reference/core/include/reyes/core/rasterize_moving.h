@@ -295,6 +295,69 @@ REYES_HDI bool outside_lens_reach(const LensReach<T>& r, const SampleTimeLens& t
   return T(sx) < x_lo || T(sx) > x_hi || T(sy) < y_lo || T(sy) > y_hi;
 }
 
+// The random strategy's pieces, shared by rasterize_moving_micropolygon (a micropolygon's tests
+// in order, CPU) and the GPU's random loop (a warp's tests shared out over its lanes).
+
+// The window's pixels a region covers, every one (a CellPixels with k = 1; none when empty).
+template <typename T>
+REYES_HDI CellPixels region_pixels(const RasterTarget& target, T x0, T y0, T x1, T y1) {
+  CellPixels r;
+  r.k = 1;
+  r.px0 = int64_t(std::floor(x0)), r.px1 = int64_t(std::floor(x1));
+  r.py0 = int64_t(std::floor(y0)), r.py1 = int64_t(std::floor(y1));
+  r.px0 = r.px0 < 0 ? 0 : r.px0;
+  r.py0 = r.py0 < target.row0 ? target.row0 : r.py0;
+  r.px1 = r.px1 >= target.width ? target.width - 1 : r.px1;
+  r.py1 = r.py1 >= window_end(target) ? window_end(target) - 1 : r.py1;
+  return r;
+}
+
+// Slice j of the shutter's spp slices: its region and, with a lens, its reach.
+template <int K, typename T>
+REYES_HDI void random_slice(const CameraT<T>& cam, const MotionKeys& motion,
+                            const Vec3<T> (&P)[4][K], int j, int spp, bool lens, T& x0, T& y0,
+                            T& x1, T& y1, LensReach<T>& reach) {
+  const float t0 = float(j) / float(spp), t1 = float(j + 1) / float(spp);
+  const SliceBound<T> b = moving_slice_bound<K>(cam, motion, P, t0, t1);
+  slice_region(cam, b, x0, y0, x1, y1);
+  if (lens) reach = lens_reach(cam, b);
+}
+
+// The sample of pixel (px, py) whose time falls in shutter slice j (a sliced frame tests only
+// that one there).
+REYES_HDI int slice_sample(const RasterTarget& target, int64_t px, int64_t py, int j) {
+  return int(target.time_stratum_sample[window_time_lens_index(target, int(px), int(py), j)]);
+}
+
+// Sample s of pixel (px, py) as the random strategy tests it: where it lies in the window's
+// buffers, its fixed-point position, its time and lens position.
+struct RandomSample {
+  uint32_t index;
+  int32_t sx, sy;
+  SampleTimeLens tl;
+};
+
+REYES_HDI RandomSample random_sample(const RasterTarget& target, int64_t px, int64_t py, int s) {
+  RandomSample r;
+  r.index = window_sample_index(target, px, py, s);
+  window_sample_position(target, r.index, px, py, s, r.sx, r.sy);
+  r.tl = sample_time_lens(target, int(px), int(py), s);
+  return r;
+}
+
+// Places the micropolygon as sample r sees it and covers r: calls visit(r.index, depth,
+// weights[4]) for each triangle covering it.
+template <int K, typename T, typename Visitor>
+REYES_HDI void cover_random_sample(const RasterTarget& target, const CameraT<T>& cam,
+                                   const MotionKeys& motion, const Vec3<T> (&P)[4][K],
+                                   const RandomSample& r, bool cull_backfacing, bool flip,
+                                   Visitor& visit) {
+  RasterVertex<T> c[4];
+  moving_corners<K>(cam, motion, P, r.tl, c);
+  auto at_sample = [&](T z, const T* w) { visit(r.index, z, w); };
+  cover_sample(target, c, cull_backfacing, flip, r.sx, r.sy, at_sample);
+}
+
 // The 3D rasterizer. Which samples it tests depends on the strategy, never which it covers:
 // - coherent and repetitive: every pixel of a pattern cell (all pixels, or those a repeat_tile
 //   apart) gives sample s the same time and lens position, so the micropolygon is placed once per
@@ -356,36 +419,17 @@ REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, cons
   LensReach<T> reach{};
   if (lens && !sliced) reach = lens_reach(cam, moving_slice_bound<K>(cam, motion, P, 0.0f, 1.0f));
   for (int j = 0; j < slices; ++j) {
-    if (sliced) {
-      const float t0 = float(j) / float(spp), t1 = float(j + 1) / float(spp);
-      const SliceBound<T> b = moving_slice_bound<K>(cam, motion, P, t0, t1);
-      slice_region(cam, b, x0, y0, x1, y1);
-      if (lens) reach = lens_reach(cam, b);
-    }
-    int64_t px0 = int64_t(std::floor(x0)), px1 = int64_t(std::floor(x1));
-    int64_t py0 = int64_t(std::floor(y0)), py1 = int64_t(std::floor(y1));
-    px0 = px0 < 0 ? 0 : px0;
-    py0 = py0 < target.row0 ? target.row0 : py0;
-    px1 = px1 >= target.width ? target.width - 1 : px1;
-    py1 = py1 >= window_end(target) ? window_end(target) - 1 : py1;
-    for (int64_t py = py0; py <= py1; ++py) {
-      for (int64_t px = px0; px <= px1; ++px) {
-        const int s_begin =
-            sliced
-                ? int(target
-                          .time_stratum_sample[window_time_lens_index(target, int(px), int(py), j)])
-                : 0;
+    if (sliced) random_slice<K>(cam, motion, P, j, spp, lens, x0, y0, x1, y1, reach);
+    const CellPixels r = region_pixels(target, x0, y0, x1, y1);
+    for (int64_t py = r.py0; py <= r.py1; ++py) {
+      for (int64_t px = r.px0; px <= r.px1; ++px) {
+        const int s_begin = sliced ? slice_sample(target, px, py, j) : 0;
         const int s_end = sliced ? s_begin + 1 : spp;
         for (int s = s_begin; s < s_end; ++s) {
-          int32_t sx, sy;
-          const uint32_t i = sample_xy(px, py, s, sx, sy);
+          const RandomSample rs = random_sample(target, px, py, s);
           ++tested;
-          const SampleTimeLens tl = sample_time_lens(target, int(px), int(py), s);
-          if (lens && outside_lens_reach(reach, tl, sx, sy)) continue;
-          RasterVertex<T> c[4];
-          moving_corners<K>(cam, motion, P, tl, c);
-          auto at_sample = [&](T z, const T* w) { visit(i, z, w); };
-          cover_sample(target, c, cull_backfacing, flip, sx, sy, at_sample);
+          if (lens && outside_lens_reach(reach, rs.tl, rs.sx, rs.sy)) continue;
+          cover_random_sample<K>(target, cam, motion, P, rs, cull_backfacing, flip, visit);
         }
       }
     }
