@@ -35,6 +35,7 @@ struct QueueState {
   unsigned int level_count[2];   // multipass: items in the current / next level
   unsigned int split_levels;     // multipass: levels that had items
   unsigned int collision_count;  // resolve: pairs appended to DeviceFrame::collisions
+  unsigned int sample_next;      // multipass: the next grid a sample warp takes
 };
 
 enum OverflowBit : unsigned {

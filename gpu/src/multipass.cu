@@ -90,8 +90,15 @@ __global__ void __launch_bounds__(kThreads) dice_all(DeviceFrame f) {
 template <int K, bool Moving, bool ByPlacement>
 __global__ void __launch_bounds__(kThreads, 2) sample_all(DeviceFrame f) {
   const unsigned count = min(load_relaxed(&f.q->grid_count), f.cap.grids);
-  const unsigned warps = gridDim.x * blockDim.x / 32;
-  for (unsigned w = (blockIdx.x * blockDim.x + threadIdx.x) / 32; w < count; w += warps) {
+  // A warp takes the next grid when it is done with one, rather than every warps-th grid: the
+  // grids' costs differ by orders of magnitude (a defocused grid's search region under the
+  // random strategy), and with a fixed share the SMs idled a third of the kernel's time while
+  // the last warps finished (ncu, H100, the random mbdof teapot).
+  for (;;) {
+    unsigned w = 0;
+    if (lane_id() == 0) w = atomicAdd(&f.q->sample_next, 1u);
+    w = __shfl_sync(~0u, w, 0);
+    if (w >= count) break;
     const GridRecord g = f.grids[w];
     if (g.culled) continue;
     if constexpr (ByPlacement)
