@@ -58,6 +58,16 @@ __device__ __forceinline__ T warp_exclusive_scan(T v, T& total) {
   return x - v;
 }
 
+// Which lane's share holds item t of a warp's items shared out by warp_exclusive_scan: the first
+// lane whose `end` (its exclusive start plus its count) passes t; a binary search of 5 shuffles.
+template <typename T>
+__device__ __forceinline__ int warp_owner(T end, T t) {
+  int owner = 0;
+  for (int step = 16; step >= 1; step >>= 1)
+    if (__shfl_sync(~0u, end, owner + step - 1) <= t) owner += step;
+  return owner < 31 ? owner : 31;
+}
+
 // Copies a record word by word from memory another SM wrote (after an acquire on its flag).
 template <typename T>
 __device__ __forceinline__ T load_record(const T* p) {

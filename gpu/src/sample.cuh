@@ -111,10 +111,7 @@ __device__ inline void sample_moving_grid_placed(const DeviceFrame& f, const Gri
           // The tests, 32 at a time: test t belongs to the first lane whose placement ends past it.
           for (unsigned t0 = 0; t0 < total; t0 += 32) {
             const unsigned t = t0 + unsigned(lane);
-            int owner = 0;
-            for (int step = 16; step >= 1; step >>= 1)
-              if (__shfl_sync(~0u, end, owner + step - 1) <= t) owner += step;
-            owner = owner < 31 ? owner : 31;
+            const int owner = warp_owner(end, t);
             RasterVertex<float> oc[4];
             for (int q = 0; q < 4; ++q) {
               oc[q].p.x = __shfl_sync(~0u, qx[q], owner);
@@ -169,6 +166,9 @@ __device__ inline void sample_moving_grid_random(const DeviceFrame& f, const Gri
   const int lane = lane_id();
   unsigned tested = 0, outside = 0, hits = 0;
   const unsigned lanes_below = (1u << lane) - 1u;
+  // The camera's part of an owner's reach (its raster scales); the owner's bound comes by shuffle.
+  LensReach<float> no_reach{};
+  no_reach.scale_x = raster_scale_x(cam), no_reach.scale_y = raster_scale_y(cam);
   // The sample this lane holds for placement, and its micropolygon.
   bool holding = false;
   RandomSample held{};
@@ -222,20 +222,18 @@ __device__ inline void sample_moving_grid_random(const DeviceFrame& f, const Gri
       // The tests, 32 at a time: test t belongs to the first lane whose region ends past it.
       for (unsigned long long t0 = 0; t0 < total; t0 += 32) {
         const unsigned long long t = t0 + unsigned(lane);
-        int owner = 0;
-        for (int step = 16; step >= 1; step >>= 1)
-          if (__shfl_sync(~0u, end, owner + step - 1) <= t) owner += step;
-        owner = owner < 31 ? owner : 31;
+        const int owner = warp_owner(end, t);
         const unsigned long long local = t - __shfl_sync(~0u, start, owner);
         const int32_t owner_columns = __shfl_sync(~0u, columns, owner);
         const int64_t opx0 = __shfl_sync(~0u, px0, owner), opy0 = __shfl_sync(~0u, py0, owner);
         const unsigned owner_m = __shfl_sync(~0u, m, owner);
-        LensReach<float> oreach;
-        oreach.x0 = __shfl_sync(~0u, r.x0, owner), oreach.y0 = __shfl_sync(~0u, r.y0, owner);
-        oreach.x1 = __shfl_sync(~0u, r.x1, owner), oreach.y1 = __shfl_sync(~0u, r.y1, owner);
-        oreach.k_near = __shfl_sync(~0u, r.k_near, owner);
-        oreach.k_far = __shfl_sync(~0u, r.k_far, owner);
-        oreach.scale_x = raster_scale_x(cam), oreach.scale_y = raster_scale_y(cam);
+        LensReach<float> oreach = no_reach;
+        if (lens) {  // (uniform over the warp)
+          oreach.x0 = __shfl_sync(~0u, r.x0, owner), oreach.y0 = __shfl_sync(~0u, r.y0, owner);
+          oreach.x1 = __shfl_sync(~0u, r.x1, owner), oreach.y1 = __shfl_sync(~0u, r.y1, owner);
+          oreach.k_near = __shfl_sync(~0u, r.k_near, owner);
+          oreach.k_far = __shfl_sync(~0u, r.k_far, owner);
+        }
         bool keep = false;
         RandomSample rs{};
         if (t < total) {

@@ -382,11 +382,6 @@ REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, cons
   const int spp = target.sampler.spp();
   const TimeLensStrategy strategy = target.sampler.time_lens;
   uint32_t tested = 0;
-  auto sample_xy = [&](int64_t px, int64_t py, int s, int32_t& sx, int32_t& sy) {
-    const uint32_t i = window_sample_index(target, px, py, s);
-    window_sample_position(target, i, px, py, s, sx, sy);
-    return i;
-  };
   if (strategy != TimeLensStrategy::kRandom) {
     const int k = pattern_cell_size(target.sampler);
     // Pixels the micropolygon can reach at all (its region over the shutter and the lens).
@@ -404,7 +399,8 @@ REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, cons
           for (int64_t py = r.py0; py <= r.py1; py += k)
             for (int64_t px = r.px0; px <= r.px1; px += k) {
               int32_t sx, sy;
-              const uint32_t i = sample_xy(px, py, s, sx, sy);
+              const uint32_t i = window_sample_index(target, px, py, s);
+              window_sample_position(target, i, px, py, s, sx, sy);
               ++tested;
               auto at_sample = [&](T z, const T* w) { visit(i, z, w); };
               cover_sample(target, c, b, cull_backfacing, flip, sx, sy, at_sample);
