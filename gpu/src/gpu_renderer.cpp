@@ -131,6 +131,7 @@ void fill_counters(const detail::FrameResult& r, std::map<std::string, uint64_t>
 void fill_stage_data(const Scene& scene, const RenderSettings& settings, detail::FrameResult& r,
                      StageData& sd) {
   sd.info = frame_info_for(scene, settings);
+  sd.info.arithmetic = verification_build() ? "strict" : "contracted";
 
   const size_t nl = r.leaves.size();
   std::vector<uint32_t> order(nl);

@@ -24,12 +24,24 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+// How this build of the reference rounds (FrameInfo::arithmetic): the verification build turns
+// contraction off; otherwise a compiler targeting FMA may fuse a * b + c (GCC does by default
+// with -ffp-contract=fast, the CPU stand-in for the GPU's arithmetic).
+const char* host_arithmetic() {
+#if defined(REYES_HOST_STRICT_FP) || !defined(__FMA__)
+  return "strict";
+#else
+  return "contracted";
+#endif
+}
+
 template <typename T>
 void copy_stage_data(const Scene& scene, const RenderSettings& settings,
                      const std::vector<LeafRecord>& leaves, const detail::GridSet<T>& grids,
                      const detail::SampleBuffers& buffers, FrameOutput& out) {
   StageData& sd = out.stages;
   sd.info = frame_info_for(scene, settings);
+  sd.info.arithmetic = host_arithmetic();
   sd.leaves = leaves;
   sd.grids = grids.headers;
   const size_t nv = grids.P.size();

@@ -102,6 +102,7 @@ nlohmann::json info_json(const FrameInfo& i) {
   nlohmann::json j;
   j["backend"] = i.backend;
   j["precision"] = i.precision;
+  j["arithmetic"] = i.arithmetic;
   j["scene"] = i.scene;
   j["width"] = i.width;
   j["height"] = i.height;
@@ -153,6 +154,14 @@ FrameInfo info_from_json(const nlohmann::json& j) {
   FrameInfo i;
   i.backend = j.at("backend").get<std::string>();
   i.precision = j.at("precision").get<std::string>();
+  // Dumps written before the field have no "arithmetic".
+  const auto arithmetic = j.find("arithmetic");
+  if (arithmetic != j.end()) {
+    if (!arithmetic->is_string() ||
+        (*arithmetic != "strict" && *arithmetic != "contracted" && *arithmetic != "unknown"))
+      throw DumpError("\"arithmetic\" is not \"strict\" or \"contracted\": " + arithmetic->dump());
+    i.arithmetic = arithmetic->get<std::string>();
+  }
   i.scene = j.at("scene").get<std::string>();
   i.width = json_integer<int>(j, "width");
   i.height = json_integer<int>(j, "height");

@@ -35,6 +35,10 @@ struct SampleDumpRecord {
 struct FrameInfo {
   std::string backend = "cpu";      // "cpu" or "gpu"
   std::string precision = "float";  // scalar type of P and N: "float" or "double"
+  // How the renderer's build rounds: "strict" (every operation rounded on its own, as the
+  // verification build and x86-64 without FMA do) or "contracted" (a * b + c fused, as nvcc's
+  // default and -ffp-contract=fast with FMA do); "unknown" in dumps that predate the field.
+  std::string arithmetic = "unknown";
   std::string scene;
   int width = 0, height = 0;
   SamplerParams sampler;
