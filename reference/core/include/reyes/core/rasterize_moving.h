@@ -40,6 +40,22 @@ REYES_HDI SampleTimeLens time_lens_entry(const SamplerParams& p, int width, uint
   return e;
 }
 
+// One corner as a sample sees it, before snapping: its camera-space position `p` at the
+// sample's time, projected and shifted through the sample's lens position; z the camera depth.
+// (The error model's per-sample bounds place corners with it too.)
+template <typename T>
+REYES_HDI Vec3<T> lens_raster_position(const CameraT<T>& cam, const Vec3<T>& p,
+                                       const SampleTimeLens& tl) {
+  Vec3<T> r = project_to_raster(cam, p);
+  if (cam.has_lens() && p.z > T(0)) {
+    T dx, dy;
+    lens_shift_raster(cam, p.z, T(tl.lens_x), T(tl.lens_y), dx, dy);
+    r.x += dx;
+    r.y += dy;
+  }
+  return r;
+}
+
 // The micropolygon's four corners as the sample sees them: interpolated at its time, projected,
 // shifted through its lens position, snapped. A corner at or behind the eye is invalid.
 template <int K, typename T>
@@ -51,13 +67,7 @@ REYES_HDI void moving_corners(const CameraT<T>& cam, const MotionKeys& motion,
   motion_segment(motion, tl.time, seg, w);
   for (int q = 0; q < 4; ++q) {
     const Vec3<T> p = K == 1 ? P[q][0] : interpolate_keys(P[q], seg, w);
-    Vec3<T> r = project_to_raster(cam, p);
-    if (cam.has_lens() && p.z > T(0)) {
-      T dx, dy;
-      lens_shift_raster(cam, p.z, T(tl.lens_x), T(tl.lens_y), dx, dy);
-      r.x += dx;
-      r.y += dy;
-    }
+    const Vec3<T> r = lens_raster_position(cam, p, tl);
     out[q].z = p.z;
     out[q].valid = p.z > T(0) && snap_to_fixed(r.x, r.y, out[q].p);
     if (!out[q].valid) out[q].p.x = out[q].p.y = 0;
