@@ -1,5 +1,6 @@
 // `reyes dump-diff A B`: compares two dump directories stage by stage (docs/verification.md).
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -12,13 +13,14 @@
 #include "reyes/compare/exit_codes.h"
 #include "reyes/io/dump.h"
 #include "reyes/io/image_io.h"
+#include "reyes/scene/scene.h"
 
 namespace reyes {
 
 namespace {
 
 struct DumpDiffArgs {
-  std::string a, b, json, map;
+  std::string a, b, json, map, scene, model = "auto";
   DumpDiffOptions options;
   bool quiet = false;
 };
@@ -30,14 +32,43 @@ int run_dump_diff(const DumpDiffArgs& args) {
   StageData a, b;
   if (int rc = read_dump_or_report(args.a, "dump-diff", a)) return rc;
   if (int rc = read_dump_or_report(args.b, "dump-diff", b)) return rc;
-  const DumpDiffResult r = diff_dumps(a, b, args.options);
+  DumpDiffOptions options = args.options;
+  options.model = args.model == "ulps"    ? DiffModel::kUlps
+                  : args.model == "bound" ? DiffModel::kBound
+                                          : DiffModel::kAuto;
+  Scene scene;
+  if (resolve_diff_model(options, a.info, b.info) == DiffModel::kBound) {
+    // The error model's operands come from the scene: the one named, else the dump's own.
+    const std::string path = args.scene.empty() ? a.info.scene : args.scene;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+      std::cerr << "reyes dump-diff: " << a.info.arithmetic << " " << a.info.precision << " vs "
+                << b.info.arithmetic << " " << b.info.precision
+                << " arithmetic is compared under the error model, which needs the scene: '" << path
+                << "' (from " << (args.scene.empty() ? "info.json" : "--scene")
+                << ") is not a file; pass --scene FILE.rib (or --model ulps)\n";
+      return kExitNoInput;
+    }
+    RenderCliOptions ro;
+    ro.quiet = true;
+    if (int rc = load_scene_or_report(path, ro, "dump-diff", scene)) return rc;
+    options.scene = &scene;
+  }
+  DumpDiffResult r;
+  try {
+    r = diff_dumps(a, b, options);
+  } catch (const std::exception& e) {
+    return report_error("dump-diff", e);
+  }
   if (!args.quiet) std::cout << dump_diff_summary(r, args.a, args.b);
   try {
     if (!args.json.empty()) {
       nlohmann::json j = dump_diff_to_json(r);
       j["a"] = args.a;
       j["b"] = args.b;
-      j["options"] = {{"color_tolerance", args.options.color_tolerance},
+      j["options"] = {{"model", args.model},
+                      {"normal_threshold", args.options.normal_threshold},
+                      {"color_tolerance", args.options.color_tolerance},
                       {"max_ulps", args.options.max_ulps},
                       {"max_depth_ulps", args.options.max_depth_ulps},
                       {"threshold_relative", args.options.threshold_relative}};
@@ -65,14 +96,32 @@ Command add_dump_diff_command(CLI::App& parent) {
   CLI::App* app = parent.add_subcommand(
       "dump-diff",
       "Compare two dump directories stage by stage: leaves (by key, divergent subtrees by uv\n"
-      "area), grids (ULPs), shaded colours and samples (coverage and winners exact).\n"
-      "Exit status: 0 equal, 1 explained or in-tolerance differences only, 2 failure (or an\n"
-      "error code of the table in 'reyes --help').");
+      "area), grids, shaded colours and samples (coverage and winners exact).\n"
+      "Two strict-arithmetic dumps of one precision compare in ULPs and tolerances; any other\n"
+      "pair (FMA contraction, the GPU's production build, float against double) under the\n"
+      "forward error model: a difference within both sides' bounds is accounted for, beyond\n"
+      "them it fails; float against double, the float's bound must contain its measured error\n"
+      "(docs/verification.md section 7). The model reads the scene (--scene, or info.json's).\n"
+      "Exit status: 0 equal (or within the bounds), 1 explained differences only (divergent\n"
+      "splits, ill-conditioned vertices), 2 failure (or an error code of 'reyes --help').");
   app->add_option("a", a->a, "First dump directory")->required();
   app->add_option("b", a->b, "Second dump directory")->required();
   app->add_option("--json", a->json, "Write the comparison as JSON");
   app->add_option("--map", a->map,
                   "Write an EXR of where samples differ (count, failed, category)");
+  app->add_option("--model", a->model,
+                  "auto: ULPs for two strict dumps of one precision, else the error model; ulps; "
+                  "bound")
+      ->check(CLI::IsMember({"auto", "ulps", "bound"}))
+      ->capture_default_str();
+  app->add_option("--scene", a->scene,
+                  "The RIB both dumps were rendered from (the error model's operands; default: "
+                  "the scene info.json names)");
+  app->add_option("--normal-threshold", a->options.normal_threshold,
+                  "Error model: a normal whose angle bound exceeds this (radians) is "
+                  "ill-conditioned, its N and Ci counted, not gated")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app->add_option("--color-tolerance", a->options.color_tolerance,
                   "Absolute colour tolerance (Ci and samples)")
       ->capture_default_str();

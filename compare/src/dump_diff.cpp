@@ -7,11 +7,15 @@
 #include <cstring>
 #include <map>
 #include <numeric>
+#include <stdexcept>
 #include <tuple>
 
+#include "dump_diff_internal.h"
 #include "reyes/core/records.h"
 
 namespace reyes {
+
+using namespace dump_diff_detail;
 
 const char* dump_diff_status_name(DumpDiffStatus s) {
   switch (s) {
@@ -48,15 +52,6 @@ int64_t ulp_distance(double a, double b, bool as_float) {
 
 namespace {
 
-using LeafKey = std::tuple<uint32_t, float, float, float, float>;
-LeafKey key_of(const LeafRecord& l) {
-  return {l.prim_id, l.u0, l.u1, l.v0, l.v1};
-}
-
-DumpDiffStatus worst(DumpDiffStatus a, DumpDiffStatus b) {
-  return int(a) > int(b) ? a : b;
-}
-
 double area(const LeafRecord& l) {
   return double(l.u1 - l.u0) * double(l.v1 - l.v0);
 }
@@ -68,13 +63,6 @@ bool contains(const LeafRecord& outer, const LeafRecord& inner) {
          outer.v0 <= inner.v0 && inner.v1 <= outer.v1 &&
          (outer.u0 != inner.u0 || outer.u1 != inner.u1 || outer.v0 != inner.v0 ||
           outer.v1 != inner.v1);
-}
-
-std::string leaf_name(const LeafRecord& l) {
-  char b[160];
-  std::snprintf(b, sizeof b, "prim %u [%g,%g]x[%g,%g]", l.prim_id, double(l.u0), double(l.u1),
-                double(l.v0), double(l.v1));
-  return b;
 }
 
 const char* outcome_name(uint8_t o) {
@@ -278,10 +266,6 @@ void diff_leaves(const StageData& a, const StageData& b, const DumpDiffOptions& 
     s.status = DumpDiffStatus::kExplained;
 }
 
-void add_example(std::vector<std::string>& v, size_t max, const std::string& s) {
-  if (v.size() < max) v.push_back(s);
-}
-
 }  // namespace
 
 namespace {
@@ -293,6 +277,7 @@ void diff_info(const FrameInfo& ia, const FrameInfo& ib, DumpDiffResult& r) {
   };
   note(ia.backend != ib.backend, "backend " + ia.backend + " vs " + ib.backend);
   note(ia.precision != ib.precision, "precision " + ia.precision + " vs " + ib.precision);
+  note(ia.arithmetic != ib.arithmetic, "arithmetic " + ia.arithmetic + " vs " + ib.arithmetic);
   note(ia.width != ib.width || ia.height != ib.height, "resolution differs");
   note(ia.sampler.strata_x != ib.sampler.strata_x || ia.sampler.strata_y != ib.sampler.strata_y ||
            ia.sampler.seed != ib.sampler.seed || ia.sampler.jitter != ib.sampler.jitter ||
@@ -320,35 +305,15 @@ void diff_info(const FrameInfo& ia, const FrameInfo& ib, DumpDiffResult& r) {
        "camera differs (projection, field of view, screen window or clipping)");
 }
 
-// Which grid of each dump belongs to each matched leaf, and how it compares.
-struct GridMatch {
-  std::vector<char> differs_a, differs_b;  // 0 identical, 1 within tolerance, 2 beyond
-};
+}  // namespace
 
-// Component c of vertex v: which 0 is P, 1 is N, 2 + k is P at motion key k + 1.
-double vertex_value(const StageData& d, int which, size_t v, int c) {
-  if (which == 0) return d.P[v * 3 + size_t(c)];
-  if (which == 1) return d.N[v * 3 + size_t(c)];
-  const size_t vertices = d.P.size() / 3;
-  return d.P_later[(size_t(which - 2) * vertices + v) * 3 + size_t(c)];
-}
-
-// Grids of leaves present in both dumps: dice rates, P, N, u, v (ULPs) and Ci (tolerance).
-GridMatch diff_grids(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
-                     const std::map<LeafKey, size_t>& kb, DumpDiffResult& r) {
-  const FrameInfo &ia = a.info, &ib = b.info;
-  GridStageDiff& g = r.grids;
-  g.mixed_precision = ia.precision != ib.precision;
-  const bool as_float = ia.precision == "float";
+std::vector<std::pair<size_t, size_t>> dump_diff_detail::matched_grids(
+    const StageData& a, const StageData& b, const std::map<LeafKey, size_t>& kb,
+    const DumpDiffOptions& opt, GridStageDiff& g) {
   std::vector<int64_t> grid_of_leaf_a(a.leaves.size(), -1), grid_of_leaf_b(b.leaves.size(), -1);
   for (size_t i = 0; i < a.grids.size(); ++i) grid_of_leaf_a[a.grids[i].leaf_index] = int64_t(i);
   for (size_t i = 0; i < b.grids.size(); ++i) grid_of_leaf_b[b.grids[i].leaf_index] = int64_t(i);
-  GridMatch m;
-  std::vector<char>& grid_differs_a = m.differs_a;
-  std::vector<char>& grid_differs_b = m.differs_b;
-  grid_differs_a.assign(a.grids.size(), 0);
-  grid_differs_b.assign(b.grids.size(), 0);
-  std::vector<int64_t> grid_match_b(a.grids.size(), -1);  // A grid -> B grid of the same leaf
+  std::vector<std::pair<size_t, size_t>> out;
   for (size_t la = 0; la < a.leaves.size(); ++la) {
     auto it = kb.find(key_of(a.leaves[la]));
     if (it == kb.end()) continue;
@@ -361,22 +326,45 @@ GridMatch diff_grids(const StageData& a, const StageData& b, const DumpDiffOptio
       continue;
     }
     const GridHeader &ha = a.grids[size_t(ga)], &hb = b.grids[size_t(gb)];
-    grid_match_b[size_t(ga)] = gb;
     ++g.grids_compared;
     if (ha.flags != hb.flags) {
       ++g.flags_mismatch;
-      grid_differs_a[size_t(ga)] = grid_differs_b[size_t(gb)] = 2;
       add_example(g.examples, opt.max_examples,
                   leaf_name(a.leaves[la]) + ": grid flags (Sides 1, flipped normal) " +
                       std::to_string(ha.flags) + " vs " + std::to_string(hb.flags));
     }
     if (ha.nu != hb.nu || ha.nv != hb.nv) {
       ++g.dice_rate_mismatch;
-      grid_differs_a[size_t(ga)] = grid_differs_b[size_t(gb)] = 2;
       add_example(g.examples, opt.max_examples,
                   leaf_name(a.leaves[la]) + ": dice rate " + std::to_string(ha.nu) + "x" +
                       std::to_string(ha.nv) + " vs " + std::to_string(hb.nu) + "x" +
                       std::to_string(hb.nv));
+    }
+    out.emplace_back(size_t(ga), size_t(gb));
+  }
+  return out;
+}
+
+namespace {
+
+// Grids of leaves present in both dumps: dice rates, P, N, u, v (ULPs) and Ci (tolerance).
+GridMatch diff_grids(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
+                     const std::map<LeafKey, size_t>& kb, DumpDiffResult& r) {
+  const FrameInfo &ia = a.info, &ib = b.info;
+  GridStageDiff& g = r.grids;
+  g.mixed_precision = ia.precision != ib.precision;
+  const bool as_float = ia.precision == "float";
+  GridMatch m;
+  std::vector<char>& grid_differs_a = m.differs_a;
+  std::vector<char>& grid_differs_b = m.differs_b;
+  grid_differs_a.assign(a.grids.size(), 0);
+  grid_differs_b.assign(b.grids.size(), 0);
+  for (const auto& [ga, gb] : matched_grids(a, b, kb, opt, g)) {
+    const GridHeader &ha = a.grids[ga], &hb = b.grids[gb];
+    const size_t la = ha.leaf_index;
+    if (ha.flags != hb.flags) grid_differs_a[ga] = grid_differs_b[gb] = 2;
+    if (ha.nu != hb.nu || ha.nv != hb.nv) {
+      grid_differs_a[ga] = grid_differs_b[gb] = 2;
       continue;
     }
     const size_t nverts = size_t(ha.nu + 1) * size_t(ha.nv + 1);
@@ -473,15 +461,11 @@ GridMatch diff_grids(const StageData& a, const StageData& b, const DumpDiffOptio
   return m;
 }
 
-// Sample by sample: coverage, winner, depth (ULPs) and colour (tolerance), each difference
-// explained or not by what happened to the winners' grids and leaves.
-void diff_samples(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
-                  const GridMatch& m, const std::vector<int>& region_a,
-                  const std::vector<int>& region_b, DumpDiffResult& r) {
+}  // namespace
+
+bool dump_diff_detail::start_sample_stage(const StageData& a, const StageData& b,
+                                          const DumpDiffOptions& opt, DumpDiffResult& r) {
   const FrameInfo &ia = a.info, &ib = b.info;
-  const GridStageDiff& g = r.grids;
-  const std::vector<char>& grid_differs_a = m.differs_a;
-  const std::vector<char>& grid_differs_b = m.differs_b;
   SampleStageDiff& s = r.samples;
   if (ia.width != ib.width || ia.height != ib.height || ia.sampler.spp() != ib.sampler.spp() ||
       a.samples.size() != b.samples.size() || ia.sampler.seed != ib.sampler.seed ||
@@ -492,12 +476,51 @@ void diff_samples(const StageData& a, const StageData& b, const DumpDiffOptions&
     add_example(s.examples, opt.max_examples,
                 "sample buffers differ in size or sample positions (seed, jitter, strata): "
                 "not comparable sample by sample (use reyes diff --welch on the images)");
-  } else {
-    s.samples = a.samples.size();
-    const size_t pixels = size_t(r.width) * size_t(r.height);
-    r.map_count.assign(pixels, 0);
-    r.map_failed.assign(pixels, 0);
-    r.map_category.assign(pixels, 0);
+    return false;
+  }
+  s.samples = a.samples.size();
+  const size_t pixels = size_t(r.width) * size_t(r.height);
+  r.map_count.assign(pixels, 0);
+  r.map_failed.assign(pixels, 0);
+  r.map_category.assign(pixels, 0);
+  return true;
+}
+
+void dump_diff_detail::record_sample(DumpDiffResult& r, const DumpDiffOptions& opt, size_t i,
+                                     SampleDiffCategory cat, bool fail, bool tolerated) {
+  SampleStageDiff& s = r.samples;
+  if (tolerated)
+    ++s.within_tolerance;
+  else
+    (fail ? s.failed : s.explained)++;
+  const size_t p = i / size_t(r.spp);
+  if (r.map_count[p] < 65535) r.map_count[p]++;
+  if (fail && r.map_failed[p] < 65535) r.map_failed[p]++;
+  r.map_category[p] = std::max(r.map_category[p], uint8_t(cat));
+  if (s.examples.size() < opt.max_examples && (fail || s.examples.size() < opt.max_examples / 2)) {
+    static const char* names[] = {"equal", "colour", "depth", "winner", "coverage"};
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "pixel (%zu,%zu) sample %zu: %s differs%s", p % size_t(r.width),
+                  p / size_t(r.width), i % size_t(r.spp), names[int(cat)],
+                  fail        ? " (unexplained)"
+                  : tolerated ? " (within tolerance)"
+                              : " (explained)");
+    s.examples.push_back(buf);
+  }
+}
+
+namespace {
+
+// Sample by sample: coverage, winner, depth (ULPs) and colour (tolerance), each difference
+// explained or not by what happened to the winners' grids and leaves.
+void diff_samples(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
+                  const GridMatch& m, const std::vector<int>& region_a,
+                  const std::vector<int>& region_b, DumpDiffResult& r) {
+  const GridStageDiff& g = r.grids;
+  const std::vector<char>& grid_differs_a = m.differs_a;
+  const std::vector<char>& grid_differs_b = m.differs_b;
+  SampleStageDiff& s = r.samples;
+  if (start_sample_stage(a, b, opt, r)) {
     // Is a difference at a sample explained by what happened to the winners' grids?
     auto grid_state_a = [&](uint32_t gi) -> int {
       if (gi >= a.grids.size()) return 2;
@@ -576,23 +599,7 @@ void diff_samples(const StageData& a, const StageData& b, const DumpDiffOptions&
       // Same winner and depth, colour within tolerance: equal by the pass rule.
       const bool tolerated =
           !fail && cat == SampleDiffCategory::kColor && !g.mixed_precision && !beyond_limit;
-      if (tolerated)
-        ++s.within_tolerance;
-      else
-        (fail ? s.failed : s.explained)++;
-      const size_t p = i / size_t(r.spp);
-      if (r.map_count[p] < 65535) r.map_count[p]++;
-      if (fail && r.map_failed[p] < 65535) r.map_failed[p]++;
-      r.map_category[p] = std::max(r.map_category[p], uint8_t(cat));
-      if (s.examples.size() < opt.max_examples &&
-          (fail || s.examples.size() < opt.max_examples / 2)) {
-        static const char* names[] = {"equal", "colour", "depth", "winner", "coverage"};
-        char buf[200];
-        std::snprintf(buf, sizeof buf, "pixel (%zu,%zu) sample %zu: %s differs%s",
-                      p % size_t(r.width), p / size_t(r.width), i % size_t(r.spp), names[int(cat)],
-                      fail ? " (unexplained)" : " (explained)");
-        s.examples.push_back(buf);
-      }
+      record_sample(r, opt, i, cat, fail, tolerated);
     }
     if (s.failed)
       s.status = DumpDiffStatus::kFail;
@@ -603,6 +610,13 @@ void diff_samples(const StageData& a, const StageData& b, const DumpDiffOptions&
 
 }  // namespace
 
+DiffModel resolve_diff_model(const DumpDiffOptions& opt, const FrameInfo& a, const FrameInfo& b) {
+  if (opt.model != DiffModel::kAuto) return opt.model;
+  // Dumps that predate the field ("unknown") were compared in ULPs; they still are.
+  const bool contracted = a.arithmetic == "contracted" || b.arithmetic == "contracted";
+  return contracted || a.precision != b.precision ? DiffModel::kBound : DiffModel::kUlps;
+}
+
 DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiffOptions& opt) {
   DumpDiffResult r;
   diff_info(a.info, b.info, r);
@@ -612,14 +626,28 @@ DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiff
   std::map<LeafKey, size_t> ka, kb;
   std::vector<int> region_a, region_b;
   diff_leaves(a, b, opt, r, ka, kb, region_a, region_b);
-  const GridMatch m = diff_grids(a, b, opt, kb, r);
-  diff_samples(a, b, opt, m, region_a, region_b, r);
+  if (resolve_diff_model(opt, a.info, b.info) == DiffModel::kBound) {
+    if (!opt.scene)
+      throw std::invalid_argument(
+          "comparing " + a.info.arithmetic + " " + a.info.precision + " with " + b.info.arithmetic +
+          " " + b.info.precision +
+          " arithmetic needs the error model, and the model needs the scene both were rendered "
+          "from (dump-diff --scene FILE.rib)");
+    const DumpBounds ba = compute_bounds(a, *opt.scene, opt.normal_threshold);
+    const DumpBounds bb = compute_bounds(b, *opt.scene, opt.normal_threshold);
+    diff_grids_model(a, b, opt, kb, ba, bb, r);
+    diff_samples_model(a, b, opt, region_a, region_b, ba, bb, r);
+  } else {
+    const GridMatch m = diff_grids(a, b, opt, kb, r);
+    diff_samples(a, b, opt, m, region_a, region_b, r);
+  }
   r.status = worst(worst(r.leaves.status, r.grids.status), r.samples.status);
   if (r.status == DumpDiffStatus::kEqual && !r.info_differences.empty()) {
     // Same records from different backends/precisions are still "equal".
     bool only_labels = true;
     for (const std::string& d : r.info_differences)
-      only_labels = only_labels && (d.rfind("backend", 0) == 0 || d.rfind("precision", 0) == 0);
+      only_labels = only_labels && (d.rfind("backend", 0) == 0 || d.rfind("precision", 0) == 0 ||
+                                    d.rfind("arithmetic", 0) == 0);
     if (!only_labels) r.status = DumpDiffStatus::kExplained;
   }
   return r;

@@ -2,6 +2,8 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "reyes/compare/dump_diff.h"
 
@@ -22,6 +24,95 @@ Image dump_diff_map(const DumpDiffResult& r) {
       "2 depth, 3 winner, 4 coverage (worst in the pixel)";
   return img;
 }
+
+namespace {
+
+// name: differing / compared, largest and median |A - B| / (bound A + bound B), beyond.
+const std::vector<std::pair<const char*, const ModelQuantity ModelDiff::*>>& model_quantities() {
+  static const std::vector<std::pair<const char*, const ModelQuantity ModelDiff::*>> q = {
+      {"P", &ModelDiff::P},
+      {"P_later", &ModelDiff::P_later},
+      {"raster", &ModelDiff::raster},
+      {"N", &ModelDiff::N},
+      {"Ci", &ModelDiff::Ci},
+      {"depth", &ModelDiff::depth},
+      {"sample_color", &ModelDiff::sample_color}};
+  return q;
+}
+
+std::string model_summary(const ModelDiff& m) {
+  std::string o;
+  char b[400];
+  std::snprintf(
+      b, sizeof b,
+      "  model    %s: error/bound ratio per quantity (largest, median of the differing "
+      "values); %s\n",
+      m.mode.c_str(),
+      m.mode == "containment" ? "a ratio above 1 is a bug in the bound" : "beyond 1 is a failure");
+  o += b;
+  for (const auto& [name, member] : model_quantities()) {
+    const ModelQuantity& q = m.*member;
+    if (q.compared == 0) continue;
+    std::snprintf(
+        b, sizeof b, "    %-12s %llu of %llu differ, ratio max %.3g median %.3g, %llu beyond%s%s\n",
+        name, (unsigned long long)q.differ, (unsigned long long)q.compared, q.max_ratio,
+        q.median_ratio, (unsigned long long)q.beyond,
+        q.ill_conditioned
+            ? (", " + std::to_string(q.ill_conditioned) + " ill-conditioned not gated").c_str()
+            : "",
+        q.max_ratio > 0 ? (" (worst: " + q.worst + ")").c_str() : "");
+    o += b;
+  }
+  std::snprintf(b, sizeof b,
+                "    ill-conditioned vertices %llu of %llu (collapsed edge %llu, conditioning "
+                "%llu, grazing %llu, displaced fallback %llu)%s\n",
+                (unsigned long long)m.ill_conditioned_vertices, (unsigned long long)m.vertices,
+                (unsigned long long)m.ill_by_reason[0], (unsigned long long)m.ill_by_reason[1],
+                (unsigned long long)m.ill_by_reason[2], (unsigned long long)m.ill_by_reason[3],
+                m.parameters_differ
+                    ? ("; " + std::to_string(m.parameters_differ) + " at other parameters").c_str()
+                    : "");
+  o += b;
+  std::snprintf(b, sizeof b,
+                "    sample changes: winners by depth %llu, by coverage %llu; coverage by snap "
+                "%llu; unexplained %llu\n",
+                (unsigned long long)m.winner_by_depth, (unsigned long long)m.winner_by_coverage,
+                (unsigned long long)m.coverage_by_snap, (unsigned long long)m.unexplained);
+  o += b;
+  for (size_t i = 0; i < m.ill_examples.size() && i < 5; ++i)
+    o += "    ill-conditioned: " + m.ill_examples[i] + "\n";
+  return o;
+}
+
+nlohmann::json model_json(const ModelDiff& m) {
+  nlohmann::json q = nlohmann::json::object();
+  for (const auto& [name, member] : model_quantities()) {
+    const ModelQuantity& x = m.*member;
+    q[name] = {{"compared", x.compared},   {"differ", x.differ},
+               {"beyond_bound", x.beyond}, {"ill_conditioned", x.ill_conditioned},
+               {"max_ratio", x.max_ratio}, {"median_ratio", x.median_ratio},
+               {"max_abs", x.max_abs},     {"worst", x.worst}};
+  }
+  return {{"mode", m.mode},
+          {"normal_threshold", m.normal_threshold},
+          {"quantities", q},
+          {"vertices", m.vertices},
+          {"ill_conditioned",
+           {{"vertices", m.ill_conditioned_vertices},
+            {"collapsed_edge", m.ill_by_reason[0]},
+            {"poor_conditioning", m.ill_by_reason[1]},
+            {"grazing", m.ill_by_reason[2]},
+            {"displaced_fallback", m.ill_by_reason[3]},
+            {"examples", m.ill_examples}}},
+          {"parameters_differ", m.parameters_differ},
+          {"samples",
+           {{"winner_by_depth", m.winner_by_depth},
+            {"winner_by_coverage", m.winner_by_coverage},
+            {"coverage_by_snap", m.coverage_by_snap},
+            {"unexplained", m.unexplained}}}};
+}
+
+}  // namespace
 
 std::string dump_diff_summary(const DumpDiffResult& r, const std::string& na,
                               const std::string& nb) {
@@ -88,6 +179,7 @@ std::string dump_diff_summary(const DumpDiffResult& r, const std::string& na,
                   s.max_color_abs, (unsigned long long)s.color_over,
                   (unsigned long long)s.explained, (unsigned long long)s.failed);
   o += b;
+  if (r.model.active) o += model_summary(r.model);
   size_t shown = 0;
   for (const LeafRegion& reg : l.regions) {
     if (shown++ >= 10) break;
@@ -113,6 +205,7 @@ nlohmann::json dump_diff_to_json(const DumpDiffResult& r) {
   j["status"] = dump_diff_status_name(r.status);
   j["exit_status"] = r.exit_status();
   j["info_differences"] = r.info_differences;
+  if (r.model.active) j["model"] = model_json(r.model);
   const LeafStageDiff& l = r.leaves;
   nlohmann::json regions = nlohmann::json::array();
   for (const LeafRegion& reg : l.regions)

@@ -5,6 +5,11 @@
 // precision, absolute; relative when one dump is float and the other double), colours with a
 // tolerance. Samples: coverage and winner exact (winners compared as leaf key + micropolygon,
 // since grid indices are per dump), depth in ULPs, colour with a tolerance.
+//
+// Two implementations whose arithmetic differs (FMA contraction, float against double) are
+// compared under the forward error model instead (error_bounds.h; docs/verification.md
+// section 7): a difference within the sum of both sides' bounds is explained, beyond it a
+// failure; float against double, the bound must contain the measured error everywhere.
 #pragma once
 
 #include <cstdint>
@@ -17,11 +22,24 @@
 
 namespace reyes {
 
+struct Scene;
+
 // Exit statuses of `reyes dump-diff` (3: unreadable input).
 enum class DumpDiffStatus : int { kEqual = 0, kExplained = 1, kFail = 2 };
 const char* dump_diff_status_name(DumpDiffStatus s);
 
+// How grids and samples are compared: ULPs and tolerances (two strict-arithmetic builds, which
+// should agree bit for bit) or the forward error model (anything else). kAuto picks the model
+// when either dump was rendered with contracted arithmetic (info.json "arithmetic") or the
+// precisions differ, ULPs otherwise.
+enum class DiffModel { kAuto, kUlps, kBound };
+
 struct DumpDiffOptions {
+  DiffModel model = DiffModel::kAuto;
+  // The scene both dumps were rendered from: the model's operands (needed for kBound).
+  const Scene* scene = nullptr;
+  double normal_threshold = 3e-2;          // radians: a larger normal bound is ill-conditioned
+                                           // (kIllConditionedAngle, error_bounds.h)
   double color_tolerance = 1e-4;           // absolute, per channel (Ci and sample colours)
   int64_t max_ulps = 4;                    // grid P and N, in the dumps' precision
   int64_t max_depth_ulps = 4;              // sample depth (always float)
@@ -93,8 +111,37 @@ struct SampleStageDiff {
   DumpDiffStatus status = DumpDiffStatus::kEqual;
 };
 
+// One quantity under the error model: values compared, those that differ and those beyond the
+// sum of both sides' bounds; the ratio |A - B| / (bound A + bound B) over the differing values
+// (its largest, where, and its median: how tight the bound is).
+struct ModelQuantity {
+  uint64_t compared = 0, differ = 0, beyond = 0;
+  uint64_t ill_conditioned = 0;  // not gated: a corner or the vertex is ill-conditioned
+  double max_ratio = 0, median_ratio = 0, max_abs = 0;
+  std::string worst;          // where the largest ratio is
+  std::vector<float> ratios;  // (working storage for the median)
+};
+
+struct ModelDiff {
+  bool active = false;
+  // "bound": two float implementations, beyond the summed bounds is a failure; "containment":
+  // float against double, a measured error beyond the float's bound is a bug in the bound.
+  std::string mode;
+  double normal_threshold = 0;
+  ModelQuantity P, P_later, N, Ci, raster, depth, sample_color;
+  uint64_t vertices = 0, ill_conditioned_vertices = 0;
+  uint64_t ill_by_reason[4] = {0, 0, 0, 0};  // collapsed edge, conditioning, grazing, fallback
+  std::vector<std::string> ill_examples;     // where: leaf, vertex, raster position, reason
+  uint64_t parameters_differ = 0;            // containment: vertices at other (u, v), skipped
+  uint64_t winner_by_depth = 0;     // winners differ, depths within their bounds of each other
+  uint64_t winner_by_coverage = 0;  // the nearer winner's coverage may change (a corner's snap)
+  uint64_t coverage_by_snap = 0;    // covered on one side only, the coverage may change
+  uint64_t unexplained = 0;         // sample changes the model does not explain
+};
+
 struct DumpDiffResult {
   std::vector<std::string> info_differences;  // FrameInfo fields that differ
+  ModelDiff model;                            // when the error model compared grids and samples
   bool incomparable = false;                  // sizes differ: sample stage not compared
   LeafStageDiff leaves;
   GridStageDiff grids;
@@ -109,6 +156,10 @@ struct DumpDiffResult {
 
 DumpDiffResult diff_dumps(const StageData& a, const StageData& b,
                           const DumpDiffOptions& options = {});
+
+// The comparison `options.model` resolves to for these two dumps (never kAuto).
+DiffModel resolve_diff_model(const DumpDiffOptions& options, const FrameInfo& a,
+                             const FrameInfo& b);
 
 // ULP distance between two values in the given precision (float when `as_float`).
 int64_t ulp_distance(double a, double b, bool as_float);
