@@ -252,7 +252,9 @@ ReportCheck dump_diff_check(const VerifyRun& run) {
   ReportCheck c;
   c.name = "dump-diff (cpu vs gpu)";
   c.kind = "dump_diff";
-  const DumpDiffResult d = diff_dumps(run.frames.at("cpu").stages, run.frames.at("gpu").stages);
+  DumpDiffOptions o;
+  o.scene = &run.scene;  // the error model's operands, when the builds' arithmetic differs
+  const DumpDiffResult d = diff_dumps(run.frames.at("cpu").stages, run.frames.at("gpu").stages, o);
   c.verdict = d.status == DumpDiffStatus::kEqual       ? Verdict::kPass
               : d.status == DumpDiffStatus::kExplained ? Verdict::kWarn
                                                        : Verdict::kFail;
@@ -262,7 +264,42 @@ ReportCheck dump_diff_check(const VerifyRun& run) {
   c.details = dump_diff_summary(d, "cpu", "gpu");
   c.json = dump_diff_to_json(d);
   c.commands.push_back("reyes dump-diff " + (run.dir / "cpu").string() + " " +
-                       (run.dir / "gpu").string() + " --map samples_diff.exr");
+                       (run.dir / "gpu").string() + " --scene " + run.opt.scene_path +
+                       " --map samples_diff.exr");
+  return c;
+}
+
+// The error model against the double reference (docs/verification.md section 7): every bound of
+// a float backend's dump must contain its measured error against the double render's. A ratio
+// above 1 is a bug in the bound (fail).
+ReportCheck containment_check(const VerifyRun& run, const std::string& backend,
+                              const FrameOutput& dbl, const fs::path& double_dir) {
+  ReportCheck c;
+  c.name = "error model vs double (" + backend + ")";
+  c.kind = "containment";
+  DumpDiffOptions o;
+  o.scene = &run.scene;
+  o.model = DiffModel::kBound;
+  const DumpDiffResult d = diff_dumps(run.frames.at(backend).stages, dbl.stages, o);
+  const ModelDiff& m = d.model;
+  const bool contained = m.P.beyond + m.P_later.beyond + m.raster.beyond + m.N.beyond +
+                             m.Ci.beyond + m.depth.beyond + m.sample_color.beyond ==
+                         0;
+  // Ill-conditioned vertices and split decisions that flip between float and double are facts
+  // of the scene, reported; lost geometry (an unexplained leaf region) is a failure.
+  c.verdict = contained && m.unexplained == 0 && d.leaves.status != DumpDiffStatus::kFail
+                  ? Verdict::kPass
+                  : Verdict::kFail;
+  c.summary = std::string(contained ? "every bound contains its measured error"
+                                    : "a bound does not contain its measured error") +
+              "; largest ratio P " + num(m.P.max_ratio) + ", N " + num(m.N.max_ratio) + ", Ci " +
+              num(m.Ci.max_ratio) + ", depth " + num(m.depth.max_ratio) + "; " +
+              std::to_string(m.ill_conditioned_vertices) + " ill-conditioned vertices";
+  c.details = dump_diff_summary(d, backend, "double");
+  c.json = dump_diff_to_json(d);
+  c.commands.push_back("reyes dump-diff " + (run.dir / backend).string() + " " +
+                       double_dir.string() + " --scene " + run.opt.scene_path +
+                       " --json model.json");
   return c;
 }
 
@@ -389,14 +426,15 @@ ReportCheck expectations_check(const std::string& b, const FrameOutput& f, const
   return c;
 }
 
-ReportCheck drift_check(const VerifyRun& run) {
+std::vector<ReportCheck> drift_checks(const VerifyRun& run) {
+  std::vector<ReportCheck> out;
   ReportCheck c;
   c.name = "float vs double drift (cpu)";
   c.kind = "drift";
   run.log("rendering the double-precision reference");
   RenderSettings s = run.settings.at("cpu");
   s.precision = Precision::kDouble;
-  s.keep_stage_data = false;
+  s.keep_stage_data = true;  // the error model's containment check reads its stages
   const FrameOutput& single = run.frames.at("cpu");
   try {
     const FrameOutput dbl = run.render(run.scene, s);
@@ -416,11 +454,19 @@ ReportCheck drift_check(const VerifyRun& run) {
     c.commands.push_back("reyes render " + run.opt.scene_path + run.overrides +
                          " --precision double -o double.exr && reyes diff " +
                          (run.dir / "cpu.exr").string() + " double.exr");
+    const fs::path double_dir = run.dir / "double";
+    write_dump(double_dir.string(), dbl.stages, 8);
+    out.push_back(c);
+    for (const auto& [b, f] : run.frames)
+      if (!f.stages.samples.empty() && f.stages.info.precision == "float")
+        out.push_back(containment_check(run, b, dbl, double_dir));
+    return out;
   } catch (const std::exception& e) {
     c.verdict = Verdict::kFail;
     c.summary = std::string("double render failed: ") + e.what();
   }
-  return c;
+  out.push_back(c);
+  return out;
 }
 
 }  // namespace
@@ -480,7 +526,7 @@ Report run_verify(const Scene& scene, const VerifyOptions& opt, const VerifyRend
   for (const auto& [b, f] : run.frames)
     run.rep.checks.push_back(image_check(run, b, f, ref_exr, ref_json));
   if (opt.drift && run.frames.count("cpu") && run.settings.at("cpu").precision == Precision::kFloat)
-    run.rep.checks.push_back(drift_check(run));
+    for (ReportCheck& c : drift_checks(run)) run.rep.checks.push_back(std::move(c));
   write_report(run.dir.string(), run.rep);
   return run.rep;
 }
