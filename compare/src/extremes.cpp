@@ -33,13 +33,16 @@ struct SceneParts {
 };
 
 // A gently domed bicubic patch over [-1,1]^2 (z bulging by `bulge` toward the camera).
-std::string dome_patch(double bulge = 0.3) {
+// A domed bicubic patch over [-1, 1]^2; its first row (v = 0) scaled to `edge_width` of its
+// width around x = 0 (0: the edge collapses to a point, a pole).
+std::string dome_patch(double bulge = 0.3, double edge_width = 1) {
   std::ostringstream o;
   o << "Patch \"bicubic\" \"P\" [";
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j) {
       const bool inner = (i == 1 || i == 2) && (j == 1 || j == 2);
-      o << " " << g(-1 + 2.0 * j / 3) << " " << g(-1 + 2.0 * i / 3) << " " << g(inner ? -bulge : 0);
+      const double x = (-1 + 2.0 * j / 3) * (i == 0 ? edge_width : 1.0);
+      o << " " << g(x) << " " << g(-1 + 2.0 * i / 3) << " " << g(inner ? -bulge : 0);
     }
   o << " ]\n";
   return o.str();
@@ -136,6 +139,18 @@ const std::vector<ExtremeFamily>& extreme_families() {
          p.patch = dome_patch(0.0);
          return scene_text(p);
        }},
+      {"collapsed_edge",
+       "length of the patch's first edge (fraction of its width)",
+       "one edge of the patch shrunk to a point (a pole, as a sphere's or the teapot lid's): its "
+       "normals there are ill-conditioned, then taken from near the edge",
+       {1, 1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 0},
+       [](double w) {
+         SceneParts p;
+         p.camera = "Translate 0 0 3\n";
+         p.object = "    Rotate -30 1 0 0\n";
+         p.patch = dome_patch(0.3, w);
+         return scene_text(p);
+       }},
       {"near_plane", "height of the eye above the surface (scene units)",
        "a floor from behind the eye to far in front of it (crossing the eye and near planes), "
        "the eye ever closer to it; near clip 1e-3",
@@ -211,6 +226,28 @@ double covered_mean_abs(const Image& a, const Image& b) {
 
 }  // namespace
 
+// Per stage, the float error against double and the error model's bound side by side: the
+// largest measured error, the largest and median ratio to the bound (docs/verification.md
+// section 7), and how many values lie beyond it.
+nlohmann::json extreme_model_json(const ModelDiff& m) {
+  nlohmann::json q = nlohmann::json::object();
+  const std::pair<const char*, const ModelQuantity*> quantities[] = {
+      {"P", &m.P},   {"raster", &m.raster}, {"N", &m.N},
+      {"Ci", &m.Ci}, {"depth", &m.depth},   {"sample_color", &m.sample_color}};
+  for (const auto& [name, x] : quantities) {
+    if (x->compared == 0) continue;
+    q[name] = {{"max_error", x->max_abs},
+               {"max_ratio", x->max_ratio},
+               {"median_ratio", x->median_ratio},
+               {"beyond_bound", x->beyond},
+               {"compared", x->compared}};
+  }
+  return {{"quantities", q},
+          {"ill_conditioned_vertices", m.ill_conditioned_vertices},
+          {"vertices", m.vertices},
+          {"unexplained_sample_changes", m.unexplained}};
+}
+
 nlohmann::json measure_extreme(const ExtremeFamily& family, double value, int threads,
                                const ExtremeRenderer& render) {
   nlohmann::json j;
@@ -248,7 +285,9 @@ nlohmann::json measure_extreme(const ExtremeFamily& family, double value, int th
   e["rmse"] = diff.rmse;
   e["max_abs_error"] = diff.max_abs_error;
   e["covered_mean_abs_error"] = covered_mean_abs(f.frame.image, d.frame.image);
-  const DumpDiffResult dd = diff_dumps(f.frame.stages, d.frame.stages);
+  DumpDiffOptions model;
+  model.scene = &scene;
+  const DumpDiffResult dd = diff_dumps(f.frame.stages, d.frame.stages, model);
   e["leaves_only_float"] = dd.leaves.only_a;
   e["leaves_only_double"] = dd.leaves.only_b;
   e["leaf_outcome_mismatch"] = dd.leaves.outcome_mismatch;
@@ -258,6 +297,7 @@ nlohmann::json measure_extreme(const ExtremeFamily& family, double value, int th
   e["samples_covered_double_only"] = dd.samples.coverage_b_only;
   e["samples_winner_differ"] = dd.samples.winner_differ;
   j["error"] = e;
+  j["model"] = extreme_model_json(dd.model);
   const bool acceptable = diff.mean_abs_error <= kExtremeAcceptableMeanAbs;
   j["acceptable"] = acceptable;
   j["verdict"] = acceptable ? "ok" : "float_inaccurate";

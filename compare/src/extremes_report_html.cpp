@@ -22,15 +22,25 @@ constexpr double kErrorFloor = 1e-8;  // errors below (exact agreement) are draw
 
 std::string family_plot(const nlohmann::json& f, double bound) {
   const int W = 460, H = 280, L = 60, R = 14, T = 26, B = 42;
+  // A value of 0 (a collapsed edge) is drawn one decade left of the smallest positive one.
   double x0 = 1e300, x1 = -1e300;
+  bool zero = false;
   for (const auto& p : f["points"]) {
     const double v = p["value"].get<double>();
+    if (!(v > 0)) {
+      zero = true;
+      continue;
+    }
     x0 = std::min(x0, v), x1 = std::max(x1, v);
   }
-  double lx0 = std::floor(std::log10(x0)), lx1 = std::ceil(std::log10(x1));
+  if (!(x0 <= x1)) x0 = x1 = 1;
+  double lx0 = std::floor(std::log10(x0)) - (zero ? 1 : 0), lx1 = std::ceil(std::log10(x1));
   if (lx1 <= lx0) lx1 = lx0 + 1;
   const double ly0 = std::log10(kErrorFloor), ly1 = 0;  // 1e-8 .. 1
-  const auto sx = [&](double v) { return L + (std::log10(v) - lx0) / (lx1 - lx0) * (W - L - R); };
+  const auto sx = [&](double v) {
+    const double l = v > 0 ? std::log10(v) : lx0;
+    return L + (l - lx0) / (lx1 - lx0) * (W - L - R);
+  };
   const auto sy = [&](double e) {
     const double l = std::log10(std::max(e, kErrorFloor));
     return H - B - (std::min(l, ly1) - ly0) / (ly1 - ly0) * (H - T - B);
@@ -43,8 +53,8 @@ std::string family_plot(const nlohmann::json& f, double bound) {
   for (double d = lx0; d <= lx1 + 1e-9; d += 1) {
     const double x = sx(std::pow(10, d));
     s << "<line class=\"grid\" x1=\"" << x << "\" x2=\"" << x << "\" y1=\"" << T << "\" y2=\""
-      << H - B << "\"/><text x=\"" << x << "\" y=\"" << H - B + 14 << "\" text-anchor=\"middle\">1e"
-      << int(d) << "</text>";
+      << H - B << "\"/><text x=\"" << x << "\" y=\"" << H - B + 14 << "\" text-anchor=\"middle\">"
+      << (zero && d == lx0 ? std::string("0") : "1e" + std::to_string(int(d))) << "</text>";
   }
   for (double d = ly0; d <= ly1 + 1e-9; d += 2) {
     const double y = sy(std::pow(10, d));
