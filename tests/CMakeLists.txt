@@ -4,6 +4,30 @@ include(GoogleTest)
 
 set(REYES_FIXTURES_DIR ${PROJECT_SOURCE_DIR}/fixtures)
 
+# The CPU stand-in for the GPU production build's arithmetic (docs/verification.md section 7):
+# this tree's `reyes` built again with FMA contraction (-march=x86-64-v3 -ffp-contract=fast),
+# into build/fma-standin. The error-model tests compare it with this build and with double.
+# It runs on x86-64 machines with AVX2 and FMA; the tests skip, saying so, elsewhere.
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag("-march=x86-64-v3 -ffp-contract=fast" REYES_HAVE_FMA_FLAGS)
+option(REYES_FMA_STANDIN "Build the FMA-contraction stand-in of reyes for the error-model tests"
+       ${REYES_HAVE_FMA_FLAGS})
+set(REYES_FMA_BIN "")
+if(REYES_FMA_STANDIN AND NOT REYES_VERIFICATION_BUILD)
+  include(ExternalProject)
+  set(REYES_FMA_DIR ${CMAKE_BINARY_DIR}/fma-standin)
+  ExternalProject_Add(reyes_fma_standin
+    SOURCE_DIR ${PROJECT_SOURCE_DIR}
+    BINARY_DIR ${REYES_FMA_DIR}
+    CMAKE_ARGS -DCMAKE_BUILD_TYPE=Release -DREYES_ENABLE_CUDA=OFF -DBUILD_TESTING=OFF
+               -DREYES_WERROR=${REYES_WERROR} "-DCMAKE_CXX_FLAGS=-march=x86-64-v3 -ffp-contract=fast"
+    BUILD_COMMAND ${CMAKE_COMMAND} --build ${REYES_FMA_DIR} --target reyes
+    INSTALL_COMMAND ""
+    BUILD_ALWAYS ON
+    USES_TERMINAL_BUILD ON)
+  set(REYES_FMA_BIN ${REYES_FMA_DIR}/bin/reyes)
+endif()
+
 # What the fuzzers drive; the unit suite replays the kept findings through it.
 add_library(reyes_fuzz_targets STATIC fuzz/fuzz_targets.cpp)
 target_include_directories(reyes_fuzz_targets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
@@ -31,8 +55,13 @@ foreach(label unit oracle regression gpu slow)
   target_compile_definitions(${target} PRIVATE REYES_FIXTURES_DIR="${REYES_FIXTURES_DIR}"
                              REYES_BINARY_DIR="${CMAKE_BINARY_DIR}"
                              REYES_FUZZ_REGRESSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions"
-                             REYES_BIN="$<TARGET_FILE:reyes>")
+                             REYES_BIN="$<TARGET_FILE:reyes>"
+                             REYES_FMA_BIN="${REYES_FMA_BIN}"
+                             REYES_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
   add_dependencies(${target} reyes)
+  if(TARGET reyes_fma_standin)
+    add_dependencies(${target} reyes_fma_standin)
+  endif()
   reyes_host_flags(${target})
   set(timeout 600)
   if(label STREQUAL "slow")
