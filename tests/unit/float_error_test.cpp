@@ -212,5 +212,46 @@ TEST(FloatError, ShadingBoundContainsShadingOfPerturbedInputs) {
   EXPECT_GT(checked, 50000);
 }
 
+// On the specular terminator (N.L within its bound of 0) a light's whole specular term may be
+// skipped on one side and not on the other: a wide lobe (roughness 0.5) seen from the front,
+// normals turned across N.L = 0 within their bound.
+TEST(FloatError, ShadingBoundHoldsAcrossTheSpecularTerminator) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> uni(-1, 1);
+  Light light;
+  light.type = LightType::kDistant;
+  light.direction[0] = -1, light.direction[1] = 0, light.direction[2] = 0;  // L = +x
+  Material m;
+  m.surface = SurfaceType::kPlastic;
+  m.roughness = 0.5f;
+  const Vec3d P(0, 0, 4);  // V = -z
+  const double normal = 3e-3;
+  double largest_jump = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const double a = 0.8 * uni(rng), eps = 1e-3 * uni(rng);
+    const Vec3d N = Vec3d(eps, std::sin(a), -std::cos(a));
+    fe::ShadingErrorInput in;
+    in.material = &m;
+    in.lights = &light;
+    in.light_count = 1;
+    in.P = P, in.N = N, in.position = 0, in.normal = normal;
+    in.u = fe::kDoubleU;
+    const fe::ShadingError e = fe::shading_error(in);
+    ASSERT_FALSE(e.grazing);
+    const ShadingPoint sp{0, 0, 0, 0};
+    const Vec3d c0 = shade_vertex<double>(m, &light, 1, P, N, sp);
+    for (const double turn : {-normal, normal}) {  // about y: moves N.L across 0
+      const Vec3d N2(N.x * std::cos(turn) + N.z * std::sin(turn), N.y,
+                     -N.x * std::sin(turn) + N.z * std::cos(turn));
+      const Vec3d c1 = shade_vertex<double>(m, &light, 1, P, N2, sp);
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_LE(std::fabs(c1[c] - c0[c]), e.bound[c]) << "trial " << trial;
+        largest_jump = std::max(largest_jump, std::fabs(c1[c] - c0[c]));
+      }
+    }
+  }
+  EXPECT_GT(largest_jump, 0.05);  // the terminator was crossed with a lobe worth the name
+}
+
 }  // namespace
 }  // namespace reyes
