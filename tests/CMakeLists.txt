@@ -59,8 +59,8 @@ foreach(label unit oracle regression gpu slow)
                              REYES_FMA_BIN="${REYES_FMA_BIN}"
                              REYES_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
   add_dependencies(${target} reyes)
-  if(TARGET reyes_fma_standin)
-    add_dependencies(${target} reyes_fma_standin)
+  if(TARGET reyes_fma_standin AND label STREQUAL "regression")
+    add_dependencies(${target} reyes_fma_standin)  # StandIn runs it
   endif()
   reyes_host_flags(${target})
   set(timeout 600)
