@@ -70,6 +70,8 @@ TEST(ModelPower, ControlPointMovedTenBoundsFailsAndATenthPasses) {
   for (const double factor : {10.0, 0.1}) {
     const Rendered moved = render_teapot(2 * bound * factor);  // both sides' bounds: 2 x bound
     const DumpDiffResult d = model_diff(a.frame.stages, moved.frame.stages, a.scene);
+    RecordProperty(factor > 1 ? "ratio_at_10" : "ratio_at_0_1",
+                   std::to_string(d.model.P.max_ratio));
     if (factor > 1) {
       EXPECT_EQ(d.grids.status, DumpDiffStatus::kFail);
       EXPECT_GE(d.model.P.beyond, 1u);
@@ -94,6 +96,7 @@ TEST(ModelPower, NormalTurnedTenBoundsFails) {
   const Vec3d turned = n * std::cos(angle) + cross(axis, n) * std::sin(angle);
   for (int k = 0; k < 3; ++k) c.N[v * 3 + k] = turned[k];
   const DumpDiffResult d = model_diff(a.frame.stages, c, a.scene);
+  RecordProperty("ratio", std::to_string(d.model.N.max_ratio));
   EXPECT_EQ(d.grids.status, DumpDiffStatus::kFail);
   EXPECT_EQ(d.model.N.beyond, 1u);
   EXPECT_NEAR(d.model.N.max_ratio, 10.0, 0.1);
@@ -115,6 +118,7 @@ TEST(ModelPower, VertexColourOffByAnEightBitStepFails) {
   StageData c = a.frame.stages;
   c.Ci[v * 3] += 1.0f / 255;
   const DumpDiffResult d = model_diff(a.frame.stages, c, a.scene);
+  RecordProperty("ratio", std::to_string(d.model.Ci.max_ratio));
   EXPECT_EQ(d.grids.status, DumpDiffStatus::kFail);
   EXPECT_EQ(d.model.Ci.beyond, 1u);
 }
@@ -134,6 +138,8 @@ TEST(ModelPower, SampleDepthPastItsBoundFailsAndWithinItPasses) {
     const float moved = float(depth + factor * bound);
     c.samples[i].key = visibility_key(moved, uint32_t(c.samples[i].key));
     const DumpDiffResult d = model_diff(s, c, a.scene);
+    RecordProperty(factor > 1 ? "ratio_at_1_5" : "ratio_at_0_5",
+                   std::to_string(d.model.depth.max_ratio));
     if (factor > 1) {
       EXPECT_EQ(d.samples.status, DumpDiffStatus::kFail);
       EXPECT_EQ(d.model.depth.beyond, 1u);
