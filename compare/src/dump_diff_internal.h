@@ -63,9 +63,9 @@ void record_sample(DumpDiffResult& r, const DumpDiffOptions& opt, size_t sample,
 
 // The error-model comparison of grids and samples (dump_diff_model.cpp). `region_a/b`: the
 // divergent leaf region of each leaf (-1: matched).
-GridMatch diff_grids_model(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
-                           const std::map<LeafKey, size_t>& kb, const DumpBounds& ba,
-                           const DumpBounds& bb, DumpDiffResult& r);
+void diff_grids_model(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
+                      const std::map<LeafKey, size_t>& kb, const DumpBounds& ba,
+                      const DumpBounds& bb, DumpDiffResult& r);
 void diff_samples_model(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
                         const std::vector<int>& region_a, const std::vector<int>& region_b,
                         const DumpBounds& ba, const DumpBounds& bb, DumpDiffResult& r);

@@ -79,111 +79,138 @@ void count_ill(ModelDiff& m, uint8_t ill, const std::string& where, const DumpBo
 
 }  // namespace
 
-GridMatch diff_grids_model(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
-                           const std::map<LeafKey, size_t>& kb, const DumpBounds& ba,
-                           const DumpBounds& bb, DumpDiffResult& r) {
+namespace {
+
+// One pair of dumps being compared vertex by vertex under the model.
+struct VertexPair {
+  const StageData &a, &b;
+  const DumpBounds &ba, &bb;
+  const DumpDiffOptions& opt;
+  DumpDiffResult& r;
+  bool as_float, static_frame;
+  int keys;
+  size_t vertices_a, vertices_b;
+  uint64_t ill_differ = 0;  // ill-conditioned vertices whose N or Ci differ (not gated)
+};
+
+// P at every key (and the raster position on static frames): whether any differs, and whether
+// any lies beyond its bound.
+template <typename Where>
+void compare_positions(VertexPair& x, size_t va, size_t vb, const Where& where, bool& differ,
+                       bool& beyond) {
+  GridStageDiff& g = x.r.grids;
+  ModelDiff& m = x.r.model;
+  const VertexBound &ea = x.ba.vertex[va], &eb = x.bb.vertex[vb];
+  for (int c = 0; c < 3; ++c) {
+    const double p = x.a.P[va * 3 + size_t(c)], q = x.b.P[vb * 3 + size_t(c)];
+    differ = differ || p != q;
+    beyond = note(m.P, std::fabs(p - q), double(ea.P[c]) + double(eb.P[c]), where) || beyond;
+    if (!g.mixed_precision && p != q)
+      g.max_p_ulps = std::max(g.max_p_ulps, ulp_distance(p, q, x.as_float));
+    g.max_p_abs = std::max(g.max_p_abs, std::fabs(p - q));
+    for (int key = 1; key < x.keys; ++key) {
+      const double pk = x.a.P_later[(size_t(key - 1) * x.vertices_a + va) * 3 + size_t(c)];
+      const double qk = x.b.P_later[(size_t(key - 1) * x.vertices_b + vb) * 3 + size_t(c)];
+      differ = differ || pk != qk;
+      const double bound =
+          double(x.ba.later(size_t(key), va, c)) + double(x.bb.later(size_t(key), vb, c));
+      beyond = note(m.P_later, std::fabs(pk - qk), bound, where) || beyond;
+    }
+  }
+  if (x.static_frame) {
+    const double bound = double(ea.raster) + double(eb.raster);
+    note(m.raster, std::fabs(x.ba.raster_x[va] - x.bb.raster_x[vb]), bound, where);
+    note(m.raster, std::fabs(x.ba.raster_y[va] - x.bb.raster_y[vb]), bound, where);
+  }
+}
+
+// One vertex of two matched grids: its parameters exactly, P (every key), N and Ci under the
+// model (N and Ci counted, not gated, where a side is ill-conditioned), Oi with the tolerance.
+void compare_vertex(VertexPair& x, const GridHeader& ha, const GridHeader& hb, size_t k) {
+  GridStageDiff& g = x.r.grids;
+  ModelDiff& m = x.r.model;
+  const size_t va = ha.vertex_offset + k, vb = hb.vertex_offset + k;
+  ++g.vertices_compared;
+  ++m.vertices;
+  auto where = [&] { return vertex_name(x.a, ha, k); };
+  if (x.a.u[va] != x.b.u[vb] || x.a.v[va] != x.b.v[vb]) {
+    // Float against double a crack-free edge may be cut at another level (its metric near a
+    // threshold): the vertex lies at other parameters and is not comparable.
+    if (g.mixed_precision)
+      ++m.parameters_differ;
+    else
+      ++g.uv_differ, add_example(g.examples, x.opt.max_examples, where() + ": u/v differ");
+    return;
+  }
+  const VertexBound &ea = x.ba.vertex[va], &eb = x.bb.vertex[vb];
+  const uint8_t ill = ea.ill | eb.ill;
+  if (ill) count_ill(m, ill, where(), x.ba, va, x.opt.max_examples);
+  bool pd = false, pov = false;
+  compare_positions(x, va, vb, where, pd, pov);
+  const Vec3d na = vec_at(x.a.N, va), nb = vec_at(x.b.N, vb);
+  const bool nd = !(na == nb);
+  bool nov = false, cd = false, cov = false;
+  if (ill)
+    m.N.ill_conditioned += nd;
+  else
+    nov = note(m.N, angle_between(na, nb), double(ea.normal) + double(eb.normal), where);
+  for (int c = 0; c < 3; ++c) {
+    const double p = x.a.Ci[va * 3 + size_t(c)], q = x.b.Ci[vb * 3 + size_t(c)];
+    cd = cd || p != q;
+    g.max_color_abs = std::max(g.max_color_abs, std::fabs(p - q));
+    if (ill)
+      m.Ci.ill_conditioned += p != q;
+    else
+      cov = note(m.Ci, std::fabs(p - q), double(ea.Ci[c]) + double(eb.Ci[c]), where) || cov;
+    const double oe =
+        std::fabs(double(x.a.Oi[va * 3 + size_t(c)]) - double(x.b.Oi[vb * 3 + size_t(c)]));
+    if (oe > 0 || std::isnan(oe)) {
+      ++g.opacity_differ;
+      g.opacity_over += !(oe <= x.opt.color_tolerance);
+    }
+  }
+  if (ill && (nd || cd)) ++x.ill_differ;
+  g.p_differ += pd;
+  g.p_over += pov;
+  g.n_differ += nd;
+  g.n_over += nov;
+  g.color_differ += cd;
+  g.color_over += cov;
+  if (pov || nov || cov)
+    add_example(g.examples, x.opt.max_examples,
+                where() +
+                    (pov   ? ": P"
+                     : nov ? ": N"
+                           : ": Ci") +
+                    " beyond its bound");
+}
+
+}  // namespace
+
+void diff_grids_model(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
+                      const std::map<LeafKey, size_t>& kb, const DumpBounds& ba,
+                      const DumpBounds& bb, DumpDiffResult& r) {
   GridStageDiff& g = r.grids;
   ModelDiff& m = r.model;
   g.mixed_precision = a.info.precision != b.info.precision;
   m.active = true;
   m.mode = g.mixed_precision ? "containment" : "bound";
   m.normal_threshold = opt.normal_threshold;
-  const bool as_float = a.info.precision == "float";
-  const bool static_frame = a.info.motion.count == 1 && !a.info.camera.has_lens();
-  const int keys = std::min(a.info.motion_slots(), b.info.motion_slots());
-  const size_t vertices_a = a.P.size() / 3, vertices_b = b.P.size() / 3;
-  uint64_t ill_differ = 0;  // ill-conditioned vertices whose N or Ci differ (not gated)
-  GridMatch gm;
-  gm.differs_a.assign(a.grids.size(), 0);
-  gm.differs_b.assign(b.grids.size(), 0);
+  VertexPair x{a,
+               b,
+               ba,
+               bb,
+               opt,
+               r,
+               a.info.precision == "float",
+               a.info.motion.count == 1 && !a.info.camera.has_lens(),
+               std::min(a.info.motion_slots(), b.info.motion_slots()),
+               a.P.size() / 3,
+               b.P.size() / 3};
   for (const auto& [ga, gb] : matched_grids(a, b, kb, opt, g)) {
     const GridHeader &ha = a.grids[ga], &hb = b.grids[gb];
     if (ha.nu != hb.nu || ha.nv != hb.nv) continue;
-    const size_t nverts = grid_vertex_count(ha.nu, ha.nv);
-    for (size_t k = 0; k < nverts; ++k) {
-      const size_t va = ha.vertex_offset + k, vb = hb.vertex_offset + k;
-      ++g.vertices_compared;
-      ++m.vertices;
-      auto where = [&] { return vertex_name(a, ha, k); };
-      if (a.u[va] != b.u[vb] || a.v[va] != b.v[vb]) {
-        // Float against double a crack-free edge may be cut at another level (its metric near
-        // a threshold): the vertex lies at other parameters and is not comparable.
-        if (g.mixed_precision)
-          ++m.parameters_differ;
-        else
-          ++g.uv_differ, add_example(g.examples, opt.max_examples, where() + ": u/v differ");
-        continue;
-      }
-      const VertexBound &xa = ba.vertex[va], &xb = bb.vertex[vb];
-      const uint8_t ill = xa.ill | xb.ill;
-      if (ill) count_ill(m, ill, where(), ba, va, opt.max_examples);
-      bool pd = false, pov = false;
-      for (int c = 0; c < 3; ++c) {
-        const double x = a.P[va * 3 + size_t(c)], y = b.P[vb * 3 + size_t(c)];
-        pd = pd || x != y;
-        pov = note(m.P, std::fabs(x - y), double(xa.P[c]) + double(xb.P[c]), where) || pov;
-        if (!g.mixed_precision && x != y)
-          g.max_p_ulps = std::max(g.max_p_ulps, ulp_distance(x, y, as_float));
-        g.max_p_abs = std::max(g.max_p_abs, std::fabs(x - y));
-        for (int key = 1; key < keys; ++key) {
-          const double xk = a.P_later[(size_t(key - 1) * vertices_a + va) * 3 + size_t(c)];
-          const double yk = b.P_later[(size_t(key - 1) * vertices_b + vb) * 3 + size_t(c)];
-          pd = pd || xk != yk;
-          pov = note(m.P_later, std::fabs(xk - yk),
-                     double(ba.later(size_t(key), va, c)) + double(bb.later(size_t(key), vb, c)),
-                     where) ||
-                pov;
-        }
-      }
-      if (static_frame) {
-        note(m.raster, std::fabs(ba.raster_x[va] - bb.raster_x[vb]),
-             double(xa.raster) + double(xb.raster), where);
-        note(m.raster, std::fabs(ba.raster_y[va] - bb.raster_y[vb]),
-             double(xa.raster) + double(xb.raster), where);
-      }
-      const Vec3d na = vec_at(a.N, va), nb = vec_at(b.N, vb);
-      const bool nd = !(na == nb);
-      bool nov = false, cd = false, cov = false;
-      if (ill) {
-        m.N.ill_conditioned += nd;
-      } else {
-        nov = note(m.N, angle_between(na, nb), double(xa.normal) + double(xb.normal), where);
-      }
-      for (int c = 0; c < 3; ++c) {
-        const double x = a.Ci[va * 3 + size_t(c)], y = b.Ci[vb * 3 + size_t(c)];
-        cd = cd || x != y;
-        g.max_color_abs = std::max(g.max_color_abs, std::fabs(x - y));
-        if (ill)
-          m.Ci.ill_conditioned += x != y;
-        else
-          cov = note(m.Ci, std::fabs(x - y), double(xa.Ci[c]) + double(xb.Ci[c]), where) || cov;
-        const double oe =
-            std::fabs(double(a.Oi[va * 3 + size_t(c)]) - double(b.Oi[vb * 3 + size_t(c)]));
-        if (oe > 0 || std::isnan(oe)) {
-          ++g.opacity_differ;
-          g.opacity_over += !(oe <= opt.color_tolerance);
-        }
-      }
-      if (ill && (nd || cd)) ++ill_differ;
-      g.p_differ += pd;
-      g.p_over += pov;
-      g.n_differ += nd;
-      g.n_over += nov;
-      g.color_differ += cd;
-      g.color_over += cov;
-      if (pov || nov || cov) {
-        gm.differs_a[ga] = gm.differs_b[gb] = 2;
-        add_example(g.examples, opt.max_examples,
-                    where() +
-                        (pov   ? ": P"
-                         : nov ? ": N"
-                               : ": Ci") +
-                        " beyond its bound");
-      } else if (pd || nd || cd) {
-        gm.differs_a[ga] = std::max(gm.differs_a[ga], char(1));
-        gm.differs_b[gb] = std::max(gm.differs_b[gb], char(1));
-      }
-    }
+    for (size_t k = 0; k < grid_vertex_count(ha.nu, ha.nv); ++k) compare_vertex(x, ha, hb, k);
   }
   for (ModelQuantity* q : {&m.P, &m.P_later, &m.N, &m.Ci, &m.raster}) finish(*q);
   // Float against double a dice rate may flip where a split metric is within float error of
@@ -192,10 +219,56 @@ GridMatch diff_grids_model(const StageData& a, const StageData& b, const DumpDif
   if (g.missing_grids || rates_fail || g.flags_mismatch || g.p_over || g.n_over || g.uv_differ ||
       g.color_over || g.opacity_over)
     g.status = DumpDiffStatus::kFail;
-  else if (ill_differ || g.dice_rate_mismatch)
+  else if (x.ill_differ || g.dice_rate_mismatch)
     g.status = DumpDiffStatus::kExplained;
-  return gm;
 }
+
+namespace {
+
+// What one sample's comparison found: its category, whether it fails, and whether only an
+// ill-conditioned corner's colour differs.
+struct SampleVerdict {
+  SampleDiffCategory cat = SampleDiffCategory::kEqual;
+  bool fail = false, ill_colour = false;
+};
+
+// The same winner on both sides: depth and colour within the summed bounds.
+template <typename Where>
+SampleVerdict same_winner_sample(const SampleDumpRecord& x, const SampleDumpRecord& y,
+                                 const SampleBound& ea, const SampleBound& eb, const Where& where,
+                                 DumpDiffResult& r) {
+  SampleStageDiff& s = r.samples;
+  ModelDiff& m = r.model;
+  SampleVerdict v;
+  const double da = key_depth(x.key), db = key_depth(y.key);
+  if (da != db) {
+    v.cat = SampleDiffCategory::kDepth;
+    ++s.depth_differ;
+    s.max_depth_ulps = std::max(s.max_depth_ulps, ulp_distance(da, db, true));
+    if (note(m.depth, std::fabs(da - db), ea.depth + eb.depth, where))
+      ++s.depth_over, v.fail = true;
+  }
+  bool color_differs = false, color_beyond = false;
+  for (int c = 0; c < 3; ++c) {
+    const double e = std::fabs(double(x.color[c]) - double(y.color[c]));
+    color_differs = color_differs || e != 0;
+    s.max_color_abs = std::max(s.max_color_abs, e);
+    if (ea.color_ill || eb.color_ill)
+      m.sample_color.ill_conditioned += e != 0;
+    else
+      color_beyond = note(m.sample_color, e, ea.color[c] + eb.color[c], where) || color_beyond;
+  }
+  if (color_differs) {
+    ++s.color_differ;
+    if (v.cat == SampleDiffCategory::kEqual) v.cat = SampleDiffCategory::kColor;
+    v.ill_colour = ea.color_ill || eb.color_ill;
+  }
+  s.color_over += color_beyond;
+  v.fail = v.fail || color_beyond;
+  return v;
+}
+
+}  // namespace
 
 void diff_samples_model(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
                         const std::vector<int>& region_a, const std::vector<int>& region_b,
@@ -229,23 +302,22 @@ void diff_samples_model(const StageData& a, const StageData& b, const DumpDiffOp
                     p / size_t(r.width), i % size_t(r.spp));
       return std::string(buf);
     };
-    SampleDiffCategory cat = SampleDiffCategory::kEqual;
-    bool fail = false;
+    SampleVerdict v;
     if (state >= 0 && (hx != hy || !same_winner || x.key != y.key)) {
       // A winner from a divergent region: the region's own verdict decides.
-      cat = hx != hy ? SampleDiffCategory::kCoverage : SampleDiffCategory::kWinner;
+      v.cat = hx != hy ? SampleDiffCategory::kCoverage : SampleDiffCategory::kWinner;
       (hx != hy ? (hx ? s.coverage_a_only : s.coverage_b_only) : s.winner_differ)++;
-      fail = state == 0;
+      v.fail = state == 0;
     } else if (hx != hy) {
-      cat = SampleDiffCategory::kCoverage;
+      // Covered on one side only: explained when the covering winner's coverage may change.
+      v.cat = SampleDiffCategory::kCoverage;
       (hx ? s.coverage_a_only : s.coverage_b_only)++;
-      const SampleBound cover = hx ? sa.bound(i) : sb.bound(i);
-      if (cover.coverage_unstable)
-        ++m.coverage_by_snap;
-      else
-        fail = true;
+      v.fail = !(hx ? sa.bound(i) : sb.bound(i)).coverage_unstable;
+      m.coverage_by_snap += !v.fail;
     } else if (!same_winner) {
-      cat = SampleDiffCategory::kWinner;
+      // Explained when the depths lie within their bounds of each other, or the nearer
+      // winner's coverage may change.
+      v.cat = SampleDiffCategory::kWinner;
       ++s.winner_differ;
       const SampleBound ea = sa.bound(i), eb = sb.bound(i);
       const double da = key_depth(x.key), db = key_depth(y.key);
@@ -254,43 +326,19 @@ void diff_samples_model(const StageData& a, const StageData& b, const DumpDiffOp
       else if ((da < db ? ea : eb).coverage_unstable)
         ++m.winner_by_coverage;
       else
-        fail = true;
+        v.fail = true;
     } else if (uint32_t(x.key) != uint32_t(y.key)) {
-      cat = SampleDiffCategory::kWinner;
+      v.cat = SampleDiffCategory::kWinner;
       ++s.id_differ;
-      fail = true;
+      v.fail = true;
     } else {
-      const SampleBound ea = sa.bound(i), eb = sb.bound(i);
-      const double da = key_depth(x.key), db = key_depth(y.key);
-      if (da != db) {
-        cat = SampleDiffCategory::kDepth;
-        ++s.depth_differ;
-        s.max_depth_ulps = std::max(s.max_depth_ulps, ulp_distance(da, db, true));
-        if (note(m.depth, std::fabs(da - db), ea.depth + eb.depth, where))
-          ++s.depth_over, fail = true;
-      }
-      bool color_differs = false;
-      for (int c = 0; c < 3; ++c) {
-        const double e = std::fabs(double(x.color[c]) - double(y.color[c]));
-        color_differs = color_differs || e != 0;
-        s.max_color_abs = std::max(s.max_color_abs, e);
-        if (ea.color_ill || eb.color_ill) {
-          m.sample_color.ill_conditioned += e != 0;
-          continue;
-        }
-        if (note(m.sample_color, e, ea.color[c] + eb.color[c], where)) fail = true;
-      }
-      if (color_differs) {
-        ++s.color_differ;
-        if (cat == SampleDiffCategory::kEqual) cat = SampleDiffCategory::kColor;
-        if (ea.color_ill || eb.color_ill) ++ill_differ;
-      }
-      if (fail && cat == SampleDiffCategory::kColor) ++s.color_over;
+      v = same_winner_sample(x, y, sa.bound(i), sb.bound(i), where, r);
     }
-    if (cat == SampleDiffCategory::kEqual) continue;
-    if (fail) ++m.unexplained;
+    ill_differ += v.ill_colour;
+    if (v.cat == SampleDiffCategory::kEqual) continue;
+    if (v.fail) ++m.unexplained;
     // Within the model's bounds a difference is accounted for: counted, not a finding.
-    record_sample(r, opt, i, cat, fail, !fail && state < 0);
+    record_sample(r, opt, i, v.cat, v.fail, !v.fail && state < 0);
   }
   for (ModelQuantity* q : {&m.depth, &m.sample_color}) finish(*q);
   if (s.failed)

@@ -109,8 +109,12 @@ TEST_P(StandIn, ContractedBuildAgreesWithinTheModelAndEachContainsItsErrorAgains
   EXPECT_LE(rc, 1) << "strict vs contracted: " << sf["model"].dump();
   EXPECT_EQ(sf["model"]["mode"], "bound");
   expect_within_the_model(sf, "strict vs contracted");
-  // The comparison is not vacuous: the builds do differ.
-  EXPECT_GT(sf["model"]["quantities"]["P"]["differ"].get<uint64_t>(), 0u);
+  // The comparison is not vacuous: the builds do differ (somewhere: a grid of one-pixel
+  // patches diced at their corners has exact positions, and only its normals and colours move).
+  uint64_t differing = 0;
+  for (const char* q : kQuantities)
+    differing += sf["model"]["quantities"][q]["differ"].get<uint64_t>();
+  EXPECT_GT(differing, 0u);
   for (const auto& [name, dump] :
        {std::pair<const char*, std::string>{"strict", strict}, {"contracted", contracted}}) {
     const nlohmann::json c =
