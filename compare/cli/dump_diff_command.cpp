@@ -21,6 +21,7 @@ namespace {
 
 struct DumpDiffArgs {
   std::string a, b, json, map, scene, model = "auto";
+  std::vector<std::string> images;  // the two renders' EXRs (optional)
   DumpDiffOptions options;
   bool quiet = false;
 };
@@ -53,6 +54,17 @@ int run_dump_diff(const DumpDiffArgs& args) {
     ro.quiet = true;
     if (int rc = load_scene_or_report(path, ro, "dump-diff", scene)) return rc;
     options.scene = &scene;
+  }
+  Image image_a, image_b;
+  if (args.images.size() == 2) {
+    try {
+      image_a = read_exr(args.images[0]);
+      image_b = read_exr(args.images[1]);
+    } catch (const std::exception& e) {
+      return report_error("dump-diff", e);
+    }
+    options.image_a = &image_a;
+    options.image_b = &image_b;
   }
   DumpDiffResult r;
   try {
@@ -117,6 +129,10 @@ Command add_dump_diff_command(CLI::App& parent) {
   app->add_option("--scene", a->scene,
                   "The RIB both dumps were rendered from (the error model's operands; default: "
                   "the scene info.json names)");
+  app->add_option("--images", a->images,
+                  "A.exr B.exr: the two renders' images; under the error model their pixels are "
+                  "compared with what the filter makes of the samples' differences")
+      ->expected(2);
   app->add_option("--normal-threshold", a->options.normal_threshold,
                   "Error model: a normal whose angle bound exceeds this (radians) is "
                   "ill-conditioned, its N and Ci counted, not gated")

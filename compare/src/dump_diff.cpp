@@ -637,11 +637,13 @@ DumpDiffResult diff_dumps(const StageData& a, const StageData& b, const DumpDiff
     const DumpBounds bb = compute_bounds(b, *opt.scene, opt.normal_threshold);
     diff_grids_model(a, b, opt, kb, ba, bb, r);
     diff_samples_model(a, b, opt, region_a, region_b, ba, bb, r);
+    if (opt.image_a && opt.image_b)
+      diff_pixels_model(a, b, *opt.image_a, *opt.image_b, *opt.scene, r);
   } else {
     const GridMatch m = diff_grids(a, b, opt, kb, r);
     diff_samples(a, b, opt, m, region_a, region_b, r);
   }
-  r.status = worst(worst(r.leaves.status, r.grids.status), r.samples.status);
+  r.status = worst(r.status, worst(worst(r.leaves.status, r.grids.status), r.samples.status));
   if (r.status == DumpDiffStatus::kEqual && !r.info_differences.empty()) {
     // Same records from different backends/precisions are still "equal".
     bool only_labels = true;

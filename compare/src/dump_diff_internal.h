@@ -2,6 +2,8 @@
 // comparison (dump_diff_model.cpp); not a public interface.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -47,6 +49,35 @@ inline double vertex_value(const StageData& d, int which, size_t v, int c) {
   return d.P_later[(size_t(which - 2) * vertices + v) * 3 + size_t(c)];
 }
 
+// Counts one compared value; `where` is only called for a new largest ratio.
+template <typename Where>
+inline bool note(ModelQuantity& q, double diff, double bound, Where&& where) {
+  ++q.compared;
+  if (diff == 0) return false;
+  ++q.differ;
+  if (std::isnan(diff)) diff = INFINITY;
+  q.max_abs = std::max(q.max_abs, diff);
+  const double ratio = bound > 0 ? diff / bound : INFINITY;
+  q.ratios.push_back(float(ratio));
+  if (ratio > q.max_ratio) {
+    q.max_ratio = ratio;
+    q.worst = where();
+  }
+  const bool beyond = !(diff <= bound);
+  q.beyond += beyond;
+  return beyond;
+}
+
+inline void finish(ModelQuantity& q) {
+  if (!q.ratios.empty()) {
+    auto mid = q.ratios.begin() + std::ptrdiff_t(q.ratios.size() / 2);
+    std::nth_element(q.ratios.begin(), mid, q.ratios.end());
+    q.median_ratio = *mid;
+  }
+  q.ratios.clear();
+  q.ratios.shrink_to_fit();
+}
+
 // The grids of the leaves both dumps have, as (grid in A, grid in B) pairs; a diced leaf with a
 // grid on one side only is counted and named in `g`.
 std::vector<std::pair<size_t, size_t>> matched_grids(const StageData& a, const StageData& b,
@@ -69,5 +100,9 @@ void diff_grids_model(const StageData& a, const StageData& b, const DumpDiffOpti
 void diff_samples_model(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
                         const std::vector<int>& region_a, const std::vector<int>& region_b,
                         const DumpBounds& ba, const DumpBounds& bb, DumpDiffResult& r);
+// The filter stage: each image's pixels within what the filter makes of the sample buffers'
+// differences (pixel_bounds.cpp).
+void diff_pixels_model(const StageData& a, const StageData& b, const Image& ia, const Image& ib,
+                       const Scene& scene, DumpDiffResult& r);
 
 }  // namespace reyes::dump_diff_detail

@@ -15,35 +15,6 @@ namespace reyes::dump_diff_detail {
 
 namespace {
 
-// Counts one compared value; `where` is only called for a new largest ratio.
-template <typename Where>
-bool note(ModelQuantity& q, double diff, double bound, Where&& where) {
-  ++q.compared;
-  if (diff == 0) return false;
-  ++q.differ;
-  if (std::isnan(diff)) diff = INFINITY;
-  q.max_abs = std::max(q.max_abs, diff);
-  const double ratio = bound > 0 ? diff / bound : INFINITY;
-  q.ratios.push_back(float(ratio));
-  if (ratio > q.max_ratio) {
-    q.max_ratio = ratio;
-    q.worst = where();
-  }
-  const bool beyond = !(diff <= bound);
-  q.beyond += beyond;
-  return beyond;
-}
-
-void finish(ModelQuantity& q) {
-  if (!q.ratios.empty()) {
-    auto mid = q.ratios.begin() + std::ptrdiff_t(q.ratios.size() / 2);
-    std::nth_element(q.ratios.begin(), mid, q.ratios.end());
-    q.median_ratio = *mid;
-  }
-  q.ratios.clear();
-  q.ratios.shrink_to_fit();
-}
-
 double angle_between(const Vec3d& a, const Vec3d& b) {
   const double la = length(a), lb = length(b);
   if (!(la > 0) || !(lb > 0)) return la == lb ? 0.0 : 3.141592653589793;

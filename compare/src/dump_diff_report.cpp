@@ -36,7 +36,8 @@ const std::vector<std::pair<const char*, const ModelQuantity ModelDiff::*>>& mod
       {"N", &ModelDiff::N},
       {"Ci", &ModelDiff::Ci},
       {"depth", &ModelDiff::depth},
-      {"sample_color", &ModelDiff::sample_color}};
+      {"sample_color", &ModelDiff::sample_color},
+      {"pixel", &ModelDiff::pixel}};
   return q;
 }
 
@@ -94,6 +95,7 @@ nlohmann::json model_json(const ModelDiff& m) {
                {"max_abs", x.max_abs},     {"worst", x.worst}};
   }
   return {{"mode", m.mode},
+          {"pixel_note", m.pixel_note},
           {"normal_threshold", m.normal_threshold},
           {"quantities", q},
           {"vertices", m.vertices},

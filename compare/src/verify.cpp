@@ -254,6 +254,8 @@ ReportCheck dump_diff_check(const VerifyRun& run) {
   c.kind = "dump_diff";
   DumpDiffOptions o;
   o.scene = &run.scene;  // the error model's operands, when the builds' arithmetic differs
+  o.image_a = &run.frames.at("cpu").image;
+  o.image_b = &run.frames.at("gpu").image;
   const DumpDiffResult d = diff_dumps(run.frames.at("cpu").stages, run.frames.at("gpu").stages, o);
   c.verdict = d.status == DumpDiffStatus::kEqual       ? Verdict::kPass
               : d.status == DumpDiffStatus::kExplained ? Verdict::kWarn
@@ -280,10 +282,13 @@ ReportCheck containment_check(const VerifyRun& run, const std::string& backend,
   DumpDiffOptions o;
   o.scene = &run.scene;
   o.model = DiffModel::kBound;
+  o.image_a = &run.frames.at(backend).image;
+  o.image_b = &dbl.image;
   const DumpDiffResult d = diff_dumps(run.frames.at(backend).stages, dbl.stages, o);
   const ModelDiff& m = d.model;
   const bool contained = m.P.beyond + m.P_later.beyond + m.raster.beyond + m.N.beyond +
-                             m.Ci.beyond + m.depth.beyond + m.sample_color.beyond ==
+                             m.Ci.beyond + m.depth.beyond + m.sample_color.beyond +
+                             m.pixel.beyond ==
                          0;
   // Ill-conditioned vertices and split decisions that flip between float and double are facts
   // of the scene, reported; lost geometry (an unexplained leaf region) is a failure.

@@ -90,11 +90,16 @@ TEST_P(GpuErrorModel, GpuWithinTheModelOfTheReferenceAndOfDouble) {
     SCOPED_TRACE(schedule_label(schedule));
     const FrameOutput g = gpu_render(scene, s, schedule);
     EXPECT_EQ(g.stages.info.arithmetic, gpu_verification_build() ? "strict" : "contracted");
-    const DumpDiffResult d = diff_dumps(ref.stages, g.stages, o);
+    DumpDiffOptions oi = o;
+    oi.image_a = &ref.image;
+    oi.image_b = &g.image;
+    const DumpDiffResult d = diff_dumps(ref.stages, g.stages, oi);
     EXPECT_EQ(d.model.active, !gpu_verification_build());
     expect_within(d, "cpu vs gpu");
     DumpDiffOptions c = o;
     c.model = DiffModel::kBound;
+    c.image_a = &g.image;
+    c.image_b = &dbl.image;
     const DumpDiffResult gd = diff_dumps(g.stages, dbl.stages, c);
     expect_within(gd, "gpu vs double");
     std::printf(

@@ -19,7 +19,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const char* const kQuantities[] = {"P", "P_later", "raster", "N", "Ci", "depth", "sample_color"};
+const char* const kQuantities[] = {"P",  "P_later", "raster",       "N",
+                                   "Ci", "depth",   "sample_color", "pixel"};
 
 std::vector<std::string> fixture_scenes() {
   std::vector<std::string> out;
@@ -55,10 +56,12 @@ std::string case_name(const ::testing::TestParamInfo<StandInCase>& info) {
 
 class StandIn : public ::testing::TestWithParam<StandInCase> {};
 
+// dump-diff of two dumps whose images lie beside them (DUMP.exr).
 nlohmann::json dump_diff(const std::string& a, const std::string& b, const std::string& scene,
                          const std::string& json, int& rc) {
   rc = test::run_command(std::string(REYES_BIN) + " dump-diff " + a + " " + b + " --scene " +
-                         scene + " --json " + json + " -q > /dev/null 2>&1");
+                         scene + " --images " + a + ".exr " + b + ".exr --json " + json +
+                         " -q > /dev/null 2>&1");
   return nlohmann::json::parse(test::read_text(json));
 }
 

@@ -34,10 +34,13 @@ Rendered render_teapot(double move_x = 0, size_t prim = 0) {
   return r;
 }
 
-DumpDiffResult model_diff(const StageData& a, const StageData& b, const Scene& scene) {
+DumpDiffResult model_diff(const StageData& a, const StageData& b, const Scene& scene,
+                          const Image* ia = nullptr, const Image* ib = nullptr) {
   DumpDiffOptions o;
   o.model = DiffModel::kBound;
   o.scene = &scene;
+  o.image_a = ia;
+  o.image_b = ib;
   return diff_dumps(a, b, o);
 }
 
@@ -148,6 +151,23 @@ TEST(ModelPower, SampleDepthPastItsBoundFailsAndWithinItPasses) {
       EXPECT_EQ(d.samples.failed, 0u);
     }
   }
+}
+
+// The filter stage: one pixel of the image off by an 8-bit step while its samples are the
+// same fails; the unchanged image passes with every pixel equal.
+TEST(ModelPower, PixelOffByAnEightBitStepFails) {
+  const Rendered a = render_teapot();
+  const DumpDiffResult same =
+      model_diff(a.frame.stages, a.frame.stages, a.scene, &a.frame.image, &a.frame.image);
+  EXPECT_EQ(same.model.pixel.compared, 4u * 128 * 128);
+  EXPECT_EQ(same.model.pixel.differ, 0u);
+  Image changed = a.frame.image;
+  changed.at(64, 64, changed.channel_index("G")) += 1.0f / 255;
+  const DumpDiffResult d =
+      model_diff(a.frame.stages, a.frame.stages, a.scene, &a.frame.image, &changed);
+  RecordProperty("ratio", std::to_string(d.model.pixel.max_ratio));
+  EXPECT_EQ(d.model.pixel.beyond, 1u);
+  EXPECT_EQ(d.status, DumpDiffStatus::kFail);
 }
 
 }  // namespace

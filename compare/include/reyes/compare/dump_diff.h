@@ -38,6 +38,10 @@ struct DumpDiffOptions {
   DiffModel model = DiffModel::kAuto;
   // The scene both dumps were rendered from: the model's operands (needed for kBound).
   const Scene* scene = nullptr;
+  // The two renders' images (optional): under the model, their pixels are compared with what
+  // the filter makes of the sample buffers' differences.
+  const Image* image_a = nullptr;
+  const Image* image_b = nullptr;
   double normal_threshold = 3e-2;          // radians: a larger normal bound is ill-conditioned
                                            // (kIllConditionedAngle, error_bounds.h)
   double color_tolerance = 1e-4;           // absolute, per channel (Ci and sample colours)
@@ -129,6 +133,8 @@ struct ModelDiff {
   std::string mode;
   double normal_threshold = 0;
   ModelQuantity P, P_later, N, Ci, raster, depth, sample_color;
+  ModelQuantity pixel;     // filtered image channels R G B A, when both images were given
+  std::string pixel_note;  // why the pixels were not compared, if they were given and not
   uint64_t vertices = 0, ill_conditioned_vertices = 0;
   uint64_t ill_by_reason[4] = {0, 0, 0, 0};  // collapsed edge, conditioning, grazing, fallback
   std::vector<std::string> ill_examples;     // where: leaf, vertex, raster position, reason
