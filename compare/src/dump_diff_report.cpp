@@ -85,7 +85,9 @@ std::string model_summary(const ModelDiff& m) {
   return o;
 }
 
-nlohmann::json model_json(const ModelDiff& m) {
+}  // namespace
+
+nlohmann::json dump_diff_model_json(const ModelDiff& m) {
   nlohmann::json q = nlohmann::json::object();
   for (const auto& [name, member] : model_quantities()) {
     const ModelQuantity& x = m.*member;
@@ -113,8 +115,6 @@ nlohmann::json model_json(const ModelDiff& m) {
             {"coverage_by_snap", m.coverage_by_snap},
             {"unexplained", m.unexplained}}}};
 }
-
-}  // namespace
 
 std::string dump_diff_summary(const DumpDiffResult& r, const std::string& na,
                               const std::string& nb) {
@@ -207,7 +207,7 @@ nlohmann::json dump_diff_to_json(const DumpDiffResult& r) {
   j["status"] = dump_diff_status_name(r.status);
   j["exit_status"] = r.exit_status();
   j["info_differences"] = r.info_differences;
-  if (r.model.active) j["model"] = model_json(r.model);
+  if (r.model.active) j["model"] = dump_diff_model_json(r.model);
   const LeafStageDiff& l = r.leaves;
   nlohmann::json regions = nlohmann::json::array();
   for (const LeafRegion& reg : l.regions)

@@ -176,12 +176,8 @@ struct FrameContext {
 
 // Raster error (the larger of x and y) of a camera-space point with error e.
 double raster_error_of(const CameraT<double>& cam, const Vec3d& P, const double e[3], double u) {
-  const bool persp = cam.projection == Projection::kPerspective;
-  const double sx = raster_scale_x(cam), sy = raster_scale_y(cam);
-  const double ex =
-      fe::raster_error(persp, P.x, P.z, e[0], e[2], cam.inv_tan_half_fov, cam.screen_left, sx, u);
-  const double ey =
-      fe::raster_error(persp, P.y, P.z, e[1], e[2], cam.inv_tan_half_fov, cam.screen_top, sy, u);
+  double ex, ey;
+  fe::raster_position_error(cam, P.x, P.y, P.z, e, u, ex, ey);
   return std::max(ex, ey);
 }
 
@@ -212,6 +208,14 @@ void vertex_positions(const FrameContext& f, const GridHeader& h, size_t k, Dump
   const size_t vi = h.vertex_offset + k, vertices = d.P.size() / 3;
   const double up = d.u[vi], vp = d.v[vi], u = f.u;
   VertexBound& vb = out.vertex[vi];
+  // The displacement and its error depend on (u, v) alone: the same at every key.
+  double m = 0, me = 0;
+  if (disp) {
+    const float amount =
+        displacement_amount(DisplacementRef{disp, f.scene.texels.data()}, float(up), float(vp));
+    m = double(amount) * double(disp->to_camera);
+    me = moved_error(*disp, f.scene, float(up), float(vp), m, u);
+  }
   for (int key = 0; key < d.info.motion_slots(); ++key) {
     const NormalBound nb =
         analytic_normal_bound(o.keys[size_t(key)], o, leaf, up, vp, u, f.threshold);
@@ -220,10 +224,6 @@ void vertex_positions(const FrameContext& f, const GridHeader& h, size_t k, Dump
       e[c] = fe::position_error(o.magnitude[c], leaf.depth, std::fabs(nb.dPds[c]),
                                 std::fabs(nb.dPdt[c]), u);
     if (disp) {
-      const float amount =
-          displacement_amount(DisplacementRef{disp, f.scene.texels.data()}, float(up), float(vp));
-      const double m = double(amount) * double(disp->to_camera);
-      const double me = moved_error(*disp, f.scene, float(up), float(vp), m, u);
       const double* P = key == 0 ? &d.P[vi * 3] : &d.P_later[(size_t(key - 1) * vertices + vi) * 3];
       const Vec3d nc = cross(nb.dPds, nb.dPdt);
       const double len = length(nc);

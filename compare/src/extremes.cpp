@@ -226,28 +226,6 @@ double covered_mean_abs(const Image& a, const Image& b) {
 
 }  // namespace
 
-// Per stage, the float error against double and the error model's bound side by side: the
-// largest measured error, the largest and median ratio to the bound (docs/verification.md
-// section 7), and how many values lie beyond it.
-nlohmann::json extreme_model_json(const ModelDiff& m) {
-  nlohmann::json q = nlohmann::json::object();
-  const std::pair<const char*, const ModelQuantity*> quantities[] = {
-      {"P", &m.P},   {"raster", &m.raster}, {"N", &m.N},
-      {"Ci", &m.Ci}, {"depth", &m.depth},   {"sample_color", &m.sample_color}};
-  for (const auto& [name, x] : quantities) {
-    if (x->compared == 0) continue;
-    q[name] = {{"max_error", x->max_abs},
-               {"max_ratio", x->max_ratio},
-               {"median_ratio", x->median_ratio},
-               {"beyond_bound", x->beyond},
-               {"compared", x->compared}};
-  }
-  return {{"quantities", q},
-          {"ill_conditioned_vertices", m.ill_conditioned_vertices},
-          {"vertices", m.vertices},
-          {"unexplained_sample_changes", m.unexplained}};
-}
-
 nlohmann::json measure_extreme(const ExtremeFamily& family, double value, int threads,
                                const ExtremeRenderer& render) {
   nlohmann::json j;
@@ -297,7 +275,8 @@ nlohmann::json measure_extreme(const ExtremeFamily& family, double value, int th
   e["samples_covered_double_only"] = dd.samples.coverage_b_only;
   e["samples_winner_differ"] = dd.samples.winner_differ;
   j["error"] = e;
-  j["model"] = extreme_model_json(dd.model);
+  // Per stage, the float error against double beside the error model's bound.
+  j["model"] = dump_diff_model_json(dd.model);
   const bool acceptable = diff.mean_abs_error <= kExtremeAcceptableMeanAbs;
   j["acceptable"] = acceptable;
   j["verdict"] = acceptable ? "ok" : "float_inaccurate";

@@ -107,11 +107,8 @@ struct SampleBounder::Impl {
                                                  bb[q], b.u);
       c.ez = e[2];
       const Vec3d pd(double(p.x), double(p.y), double(p.z));
-      const bool persp = cam.projection == Projection::kPerspective;
-      double ex = fe::raster_error(persp, pd.x, pd.z, e[0], e[2], cam.inv_tan_half_fov,
-                                   cam.screen_left, raster_scale_x(cam), b.u);
-      double ey = fe::raster_error(persp, pd.y, pd.z, e[1], e[2], cam.inv_tan_half_fov,
-                                   cam.screen_top, raster_scale_y(cam), b.u);
+      double ex, ey;
+      fe::raster_position_error(cam, pd.x, pd.y, pd.z, e, b.u, ex, ey);
       if (cam.has_lens()) {
         ex += fe::lens_shift_error(pd.z, e[2], cam.lens_radius, cam.inv_tan_half_fov,
                                    cam.focal_distance, tl.lens_x, raster_scale_x(cam), b.u) +
@@ -192,9 +189,7 @@ struct SampleBounder::Impl {
 
 SampleBounder::SampleBounder(const StageData& d, const DumpBounds& b, double other_u)
     : impl_(new Impl(d, b, other_u)) {}
-SampleBounder::~SampleBounder() {
-  delete impl_;
-}
+SampleBounder::~SampleBounder() = default;
 SampleBound SampleBounder::bound(size_t i) const {
   return impl_->bound(i);
 }

@@ -17,12 +17,11 @@
 #include <string>
 #include <vector>
 
+#include "reyes/compare/error_bounds.h"
 #include "reyes/frame/image.h"
 #include "reyes/frame/stage_data.h"
 
 namespace reyes {
-
-struct Scene;
 
 // Exit statuses of `reyes dump-diff` (3: unreadable input).
 enum class DumpDiffStatus : int { kEqual = 0, kExplained = 1, kFail = 2 };
@@ -42,12 +41,11 @@ struct DumpDiffOptions {
   // the filter makes of the sample buffers' differences.
   const Image* image_a = nullptr;
   const Image* image_b = nullptr;
-  double normal_threshold = 3e-2;          // radians: a larger normal bound is ill-conditioned
-                                           // (kIllConditionedAngle, error_bounds.h)
-  double color_tolerance = 1e-4;           // absolute, per channel (Ci and sample colours)
-  int64_t max_ulps = 4;                    // grid P and N, in the dumps' precision
-  int64_t max_depth_ulps = 4;              // sample depth (always float)
-  double threshold_relative = 1e-5;        // "within float error" of a split threshold
+  double normal_threshold = kIllConditionedAngle;  // a larger normal bound is ill-conditioned
+  double color_tolerance = 1e-4;                   // absolute, per channel (Ci and sample colours)
+  int64_t max_ulps = 4;                            // grid P and N, in the dumps' precision
+  int64_t max_depth_ulps = 4;                      // sample depth (always float)
+  double threshold_relative = 1e-5;                // "within float error" of a split threshold
   double mixed_precision_relative = 1e-3;  // float vs double: largest relative P/N error allowed
   size_t max_examples = 20;
 };
@@ -175,5 +173,7 @@ Image dump_diff_map(const DumpDiffResult& r);
 std::string dump_diff_summary(const DumpDiffResult& r, const std::string& name_a = "A",
                               const std::string& name_b = "B");
 nlohmann::json dump_diff_to_json(const DumpDiffResult& r);
+// The "model" object of dump_diff_to_json (the JSON names of docs/verification.md 7.3).
+nlohmann::json dump_diff_model_json(const ModelDiff& m);
 
 }  // namespace reyes

@@ -14,6 +14,7 @@
 
 #include <cmath>
 
+#include "reyes/core/camera.h"
 #include "reyes/core/hd.h"
 #include "reyes/core/vec.h"
 
@@ -196,6 +197,16 @@ REYES_HDI double raster_error(bool perspective, double x, double z, double ex, d
   const double sx = perspective ? ax * c / az : ax;
   const double rounding = gamma(5, u) * scale * (sx + std::fabs(left)) + gamma(3, u) * sx * scale;
   return moved + rounding;
+}
+
+// Both raster coordinates of camera-space point (x, y, z) whose coordinates are within e[].
+REYES_HDI void raster_position_error(const CameraT<double>& cam, double x, double y, double z,
+                                     const double e[3], double u, double& ex, double& ey) {
+  const bool persp = cam.projection == Projection::kPerspective;
+  ex = raster_error(persp, x, z, e[0], e[2], cam.inv_tan_half_fov, cam.screen_left,
+                    raster_scale_x(cam), u);
+  ey = raster_error(persp, y, z, e[1], e[2], cam.inv_tan_half_fov, cam.screen_top,
+                    raster_scale_y(cam), u);
 }
 
 // The thin-lens shift (lens_shift_raster): k(z) = R c (1/F - 1/z) times the lens coordinate and
