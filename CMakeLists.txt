@@ -46,6 +46,13 @@ find_package(TBB REQUIRED)
 find_package(OpenEXR 3 REQUIRED)
 find_package(Imath 3 REQUIRED)
 find_package(embree 3 REQUIRED)
+# OpenSubdiv (Debian libosd-dev): its CMake package names static libraries that Debian does not
+# ship, so find_package(OpenSubdiv) fails; the shared CPU library and headers are found directly.
+find_path(OSD_INCLUDE_DIR opensubdiv/bfr/surface.h REQUIRED)
+find_library(OSD_CPU_LIBRARY osdCPU REQUIRED)
+add_library(OpenSubdiv::osdCPU UNKNOWN IMPORTED)
+set_target_properties(OpenSubdiv::osdCPU PROPERTIES IMPORTED_LOCATION "${OSD_CPU_LIBRARY}"
+                      INTERFACE_INCLUDE_DIRECTORIES "${OSD_INCLUDE_DIR}")
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)

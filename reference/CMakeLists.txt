@@ -20,7 +20,7 @@ target_link_libraries(reyes_scene INTERFACE reyes_core)
 # RIB parser: text -> reyes::Scene (host only; uses GLM for transforms).
 file(GLOB REYES_RIB_SOURCES CONFIGURE_DEPENDS scene/rib/*.cpp)
 add_library(reyes_rib STATIC ${REYES_RIB_SOURCES})
-target_link_libraries(reyes_rib PUBLIC reyes_scene)
+target_link_libraries(reyes_rib PUBLIC reyes_scene PRIVATE OpenSubdiv::osdCPU)
 target_include_directories(reyes_rib PRIVATE ${GLM_INCLUDE_DIR})
 reyes_host_flags(reyes_rib)
 

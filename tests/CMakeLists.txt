@@ -49,7 +49,7 @@ foreach(label unit oracle regression gpu slow)
   add_executable(${target} ${sources})
   target_link_libraries(${target} PRIVATE reyes_cli reyes_backend reyes_compare reyes_rib
                         reyes_cpu reyes_io reyes_fuzz_targets GTest::gtest_main TBB::tbb
-                        OpenEXR::OpenEXR)
+                        OpenEXR::OpenEXR OpenSubdiv::osdCPU embree)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                              ${CMAKE_CURRENT_SOURCE_DIR}/support ${GLM_INCLUDE_DIR})
   target_compile_definitions(${target} PRIVATE REYES_FIXTURES_DIR="${REYES_FIXTURES_DIR}"

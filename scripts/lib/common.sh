@@ -3,7 +3,7 @@
 
 REYES_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 REYES_PACKAGES=(cmake ninja-build g++ pkg-config libembree-dev libopenexr-dev libimath-dev
-  libtbb-dev libglm-dev libgtest-dev libcli11-dev nlohmann-json3-dev libstb-dev)
+  libtbb-dev libglm-dev libgtest-dev libcli11-dev nlohmann-json3-dev libstb-dev libosd-dev)
 # The fuzzers and sanitizer builds: clang with libFuzzer and the sanitizer runtimes.
 REYES_CLANG_PACKAGES=(clang-14 libclang-rt-14-dev)
 # One instrumented build serves the ASan+UBSan suite and the fuzzers (scripts/sanitize, fuzz).

@@ -11,11 +11,11 @@
 #include <sstream>
 #include <string>
 
-#include "reyes/core/fixed_point.h"
 #include "reyes/core/records.h"
 #include "reyes/core/sampler.h"
 #include "reyes/cpu/cpu_renderer.h"
 #include "reyes/scene/rib_parser.h"
+#include "sample_coverage.h"
 
 namespace reyes {
 namespace {
@@ -271,48 +271,13 @@ TEST_P(Quadric, CoverageAndDepthMatchARayQuadricIntersectionPerSample) {
   const FrameOutput f = render(c, &scene);
   const StageData& d = f.stages;
   const Camera& cam = scene.options.camera;
-  const int spp = d.info.sampler.strata_x * d.info.sampler.strata_y;
-  const double px = 1.0 / kSubpixel;
-  size_t covered = 0, interior_mismatch = 0, depth_mismatch = 0, samples = 0;
-  double worst_depth = 0;
-  for (int y = 0; y < d.info.height; ++y)
-    for (int x = 0; x < d.info.width; ++x)
-      for (int s = 0; s < spp; ++s) {
-        int32_t sx, sy;
-        sample_position(d.info.sampler, x, y, s, sx, sy);
-        const double rx = sx * px, ry = sy * px;
-        const SampleDumpRecord& r = d.samples[size_t((y * d.info.width + x) * spp + s)];
-        const bool hit = r.key != kEmptyKey;
-        const double depth = ray_depth(c, cam, rx, ry);
-        ++samples;
-        covered += hit;
-        // Within half a pixel of a silhouette, a sweep's edge or a fold (where the visible
-        // layer changes) the micropolygons' chords may differ from the curve: a sample counts
-        // as an edge sample when a ray half a pixel away disagrees about the hit or its depth.
-        bool edge = false;
-        for (double o : {-0.5, 0.5})
-          for (const double n : {ray_depth(c, cam, rx + o, ry), ray_depth(c, cam, rx, ry + o)})
-            edge = edge || (n > 0) != (depth > 0) ||
-                   (depth > 0 && std::fabs(n - depth) > 0.02 * depth);
-        if (hit != (depth > 0)) {
-          if (!edge) ++interior_mismatch;
-          continue;
-        }
-        if (!hit || edge) continue;
-        // A flat micropolygon sags below the curved surface by side^2 / (8 R), about 1e-4 of
-        // the depth here (sides of a pixel, 0.023 units 5 away at 160 px; R >= 0.3), and a ray
-        // meets it that much divided by the cosine of its incidence further on: 1e-3 of the
-        // depth over the cosine, the cosine floored at 0.1 (grazing samples are edge samples).
-        const double cosine = incidence_cosine(c, cam, rx, ry, depth);
-        if (cosine < 0.1) continue;
-        const double err = std::fabs(key_depth(r.key) - depth) / depth;
-        worst_depth = std::max(worst_depth, err * cosine);
-        depth_mismatch += err * cosine > 1e-3;
-      }
-  EXPECT_GT(covered, size_t(samples / 50)) << c.name << " is too small to test";
-  EXPECT_EQ(interior_mismatch, 0u) << c.name;
-  EXPECT_EQ(depth_mismatch, 0u) << c.name << " worst relative depth error " << worst_depth;
-  RecordProperty("worst_relative_depth_error", std::to_string(worst_depth));
+  const oracle_test::CoverageComparison r = oracle_test::compare_coverage(
+      d, [&](double rx, double ry) { return ray_depth(c, cam, rx, ry); },
+      [&](double rx, double ry, double depth) { return incidence_cosine(c, cam, rx, ry, depth); });
+  EXPECT_GT(r.covered, r.samples / 50) << c.name << " is too small to test";
+  EXPECT_EQ(r.interior_mismatch, 0u) << c.name;
+  EXPECT_EQ(r.depth_mismatch, 0u) << c.name << " worst relative depth error " << r.worst_depth;
+  RecordProperty("worst_relative_depth_error", std::to_string(r.worst_depth));
 }
 
 INSTANTIATE_TEST_SUITE_P(Kinds, Quadric, ::testing::ValuesIn(kCases),

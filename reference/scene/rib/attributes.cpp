@@ -238,11 +238,38 @@ void illuminate(Parser& p, const Request& r) {
               "Illuminate is ignored: every light of the world lights every surface");
 }
 
+// Attribute "subdivision" "level" [n]: SubdivisionMesh's uniform refinement level (0 to 8), or
+// -1 for the smallest level whose fitted patches meet "tolerance" [t] (of the mesh's size,
+// subdivision_patches.h).
+void subdivision_attribute(Parser& p, const Request& r, const std::vector<Param>& params) {
+  p.check_params(r, params, {"level", "tolerance"});
+  for (const Param& prm : params) {
+    if (prm.name == "tolerance") {
+      const double t = param_number(r, prm);
+      if (!(t > 0) || !std::isfinite(t))
+        fail_at(r, prm.value,
+                "\"subdivision\" \"tolerance\" must be a positive fraction of the "
+                "mesh's size, got " +
+                    std::to_string(t));
+      p.attributes.subdivision_tolerance = t;
+    }
+    if (prm.name != "level") continue;
+    const double level = param_number(r, prm);
+    if (level != std::floor(level) || level < -1 || level > 8)
+      fail_at(r, prm.value,
+              "\"subdivision\" \"level\" must be an integer from -1 (automatic) to 8, "
+              "got " +
+                  std::to_string(level));
+    p.attributes.subdivision_level = int(level);
+  }
+}
+
 void attribute(Parser& p, const Request& r) {
   ArgReader a(r);
   std::string name = a.string("attribute name");
   const std::vector<Param> params = a.params();
   if (name == "displacementbound") return displacement_bound_attribute(p, r, params);
+  if (name == "subdivision") return subdivision_attribute(p, r, params);
   p.warn_once(r, "attribute " + name, "unsupported Attribute \"" + name + "\" ignored");
 }
 

@@ -9,9 +9,9 @@
 namespace reyes::rib {
 
 bool moving_geometry(const std::string& request) {
-  for (const char* name :
-       {"Patch", "PatchMesh", "Sphere", "Cylinder", "Cone", "Disk", "Paraboloid", "Hyperboloid",
-        "Torus", "Polygon", "GeneralPolygon", "PointsPolygons", "PointsGeneralPolygons", "NuPatch"})
+  for (const char* name : {"Patch", "PatchMesh", "Sphere", "Cylinder", "Cone", "Disk", "Paraboloid",
+                           "Hyperboloid", "Torus", "Polygon", "GeneralPolygon", "PointsPolygons",
+                           "PointsGeneralPolygons", "NuPatch", "SubdivisionMesh"})
     if (request == name) return true;
   return false;
 }
@@ -87,6 +87,7 @@ void Parser::begin_motion(const Request& r, std::vector<double> times) {
   m.geometry.patches.resize(m.times.size());
   m.geometry.uv.resize(m.times.size());
   motion_ = std::move(m);
+  motion_subdivision_level = -1;
 }
 
 void Parser::end_motion(const Request& r) {

@@ -139,6 +139,7 @@ Parser::Parser(Scene& s, const RibParseOptions& o) : scene(s), options(o) {
   add_quadric_handlers(handlers_);
   add_polygon_handlers(handlers_);
   add_nurbs_handlers(handlers_);
+  add_subdivision_handlers(handlers_);
   add_motion_handlers(handlers_);
   add_displacement_handlers(handlers_);
 }

@@ -18,6 +18,7 @@
 #include "motion.h"
 #include "request.h"
 #include "reyes/scene/rib_parser.h"
+#include "subdivision_patches.h"
 #include "tokenizer.h"
 
 namespace reyes::rib {
@@ -34,6 +35,9 @@ struct Attributes {
   int ustep = 3, vstep = 3;
   DisplacementShader displacement;
   double displacement_bound = 0;  // displacementbound "sphere", in bound_space units
+  // Attribute "subdivision": "level" (kAutoLevel: by the fit's "tolerance"), subdivision_patches.h
+  int subdivision_level = kAutoLevel;
+  double subdivision_tolerance = kSubdivisionTolerance;
   std::string bound_space = "object";
   double bound_space_scale = 1;  // bound_space -> camera (not "object": that is per primitive)
 };
@@ -65,6 +69,7 @@ void add_geometry_handlers(HandlerTable& table);      // geometry.cpp
 void add_quadric_handlers(HandlerTable& table);       // quadrics.cpp
 void add_polygon_handlers(HandlerTable& table);       // polygons.cpp
 void add_nurbs_handlers(HandlerTable& table);         // nurbs.cpp
+void add_subdivision_handlers(HandlerTable& table);   // subdivision.cpp
 void add_motion_handlers(HandlerTable& table);        // motion_requests.cpp
 void add_displacement_handlers(HandlerTable& table);  // displacement_requests.cpp
 // Requests that may stand inside MotionBegin/MotionEnd: transforms and moving geometry (one
@@ -135,7 +140,9 @@ class Parser {
   bool in_world = false;                                   // between WorldBegin and WorldEnd
   bool world_done = false;    // a WorldEnd was seen: later worlds are ignored
   bool ignore_world = false;  // inside a second world
-  MovingMatrix camera_;       // world -> camera, fixed at WorldBegin
+  // The uniform refinement level the motion block's first SubdivisionMesh chose (-1: none yet).
+  int motion_subdivision_level = -1;
+  MovingMatrix camera_;  // world -> camera, fixed at WorldBegin
 
  private:
   bool read_request(Request& r);

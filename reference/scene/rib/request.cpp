@@ -84,6 +84,17 @@ std::string ArgReader::string(const char* what) {
   return v.strings[0];
 }
 
+std::vector<std::string> ArgReader::strings(const char* what) {
+  if (at_end())
+    fail_at(r_, std::string("missing argument: expected an array of strings (") + what + ")");
+  const Value& v = r_.args[i_];
+  const bool empty = v.is_array && v.is_numeric() && v.numbers.empty();
+  if (!v.is_array || (v.kind != Value::kString && !empty))
+    fail_at(r_, v, std::string("expected an array of strings (") + what + "), got " + v.describe());
+  ++i_;
+  return v.strings;
+}
+
 std::string ArgReader::handle(const char* what) {
   if (at_end()) fail_at(r_, std::string("missing argument: expected ") + what);
   const Value& v = r_.args[i_];

@@ -58,6 +58,8 @@ class ArgReader {
   double number(const char* what);
   int integer(const char* what);  // a number with an integral value
   std::string string(const char* what);
+  // An array of strings (`[]` passes as an empty one).
+  std::vector<std::string> strings(const char* what);
   // `n` numbers: n bare numbers, or one array of n.
   std::vector<double> numbers(size_t n, const char* what);
   // Either a string or a number (light handles), as a string.

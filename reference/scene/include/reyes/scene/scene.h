@@ -106,6 +106,14 @@ struct HeightMap {
   uint32_t offset = 0;
 };
 
+// What the scene's SubdivisionMeshes became (the RIB reader's conversion to patches).
+struct SubdivisionSummary {
+  uint64_t meshes = 0, patches = 0;
+  uint64_t exact = 0, fitted = 0;  // regular B-spline patches / fitted near irregularities
+  int max_level = 0;               // the deepest uniform refinement
+  double worst_fit_relative = 0;   // largest fit error, relative to its mesh's size
+};
+
 struct Scene {
   RenderOptions options;
   std::vector<Material> materials;  // materials[0] always exists (the default surface)
@@ -124,6 +132,7 @@ struct Scene {
   // What the scene asked for and is not rendered, by request: primitives ("Sphere", "Patch"
   // outside the world) and lights ("LightSource" of an unknown shader). Verify warns on any.
   std::map<std::string, uint64_t> skipped;
+  SubdivisionSummary subdivision;
 };
 
 // Primitive i's displacement, or null when it is not displaced (or displacement is off).
