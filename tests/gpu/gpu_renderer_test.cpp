@@ -142,7 +142,10 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"quadrics.rib", "", Rasterizer::kBoundingBox},
                       Case{"nurbs_torus.rib", "", Rasterizer::kBoundingBox},
                       Case{"polygon_mesh.rib", "", Rasterizer::kBoundingBox},
-                      Case{"primitives.rib", "", Rasterizer::kBoundingBox}),
+                      Case{"primitives.rib", "", Rasterizer::kBoundingBox},
+                      // SubdivisionMesh (docs/subdivision.md).
+                      Case{"subdiv_cube.rib", "", Rasterizer::kBoundingBox},
+                      Case{"subdiv_shapes.rib", "", Rasterizer::kBoundingBox}),
     [](const ::testing::TestParamInfo<Case>& info) {
       std::string n = info.param.fixture;
       n = n.substr(0, n.find('.'));

@@ -36,7 +36,8 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, OracleFixture,
                                            "bspline_mesh", "teapot", "displaced_sphere",
                                            "heightmap_plane", "displaced_teapot", "torus",
                                            "quadric_sphere", "quadrics", "nurbs_torus",
-                                           "polygon_mesh", "primitives", "mb_primitives"));
+                                           "polygon_mesh", "primitives", "mb_primitives",
+                                           "subdiv_cube", "subdiv_shapes"));
 
 TEST(OracleDouble, TeapotDoublePrecisionDump) {
   const FrameOutput f = test::render_fixture("teapot", "128x128", 4, 0, "double");

@@ -64,7 +64,7 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, VerifyFixture,
                                            "displaced_sphere", "heightmap_plane",
                                            "displaced_teapot", "torus", "quadric_sphere",
                                            "quadrics", "nurbs_torus", "polygon_mesh", "primitives",
-                                           "mb_primitives"));
+                                           "mb_primitives", "subdiv_cube", "subdiv_shapes"));
 
 // A reference that is another scene's image (recorded with these settings): the image check
 // fails; remade with --write-reference, verify passes again.
