@@ -219,6 +219,19 @@ TEST(SubdivisionBezier, TheLevelIsTheSmallestThatMeetsTheTolerance) {
   EXPECT_EQ(r.patches.size(), size_t(6) << (2 * r.level));
 }
 
+TEST(SubdivisionBezier, ALevelOverThePatchLimitIsLowered) {
+  // The cube at level 3 would be 384 patches; under a limit of 100, level 2 (96) is the most.
+  const SubdivisionResult r = reyes::rib::subdivision_patches(subdiv_test::cube(), 3, 5e-4, 100);
+  EXPECT_EQ(r.level, 2);
+  EXPECT_EQ(r.patches.size(), 96u);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("would make 384 patches"), std::string::npos) << r.warnings[0];
+  // The automatic choice stops below the limit too (the cube's tolerance needs level 2).
+  EXPECT_EQ(
+      reyes::rib::subdivision_patches(subdiv_test::cube(), reyes::rib::kAutoLevel, 1e-6, 30).level,
+      1);
+}
+
 TEST(SubdivisionBezier, RefusedTopologyIsAnError) {
   SubdivisionMeshInput m;
   m.points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}};

@@ -190,7 +190,7 @@ int refinement_level(Parser& p) {
 
 void report(Parser& p, const Request& r, const SubdivisionResult& s) {
   for (const std::string& w : s.warnings)
-    p.warn_once(r, "SubdivisionMesh osd " + w, "SubdivisionMesh: OpenSubdiv: " + w);
+    p.warn_once(r, "SubdivisionMesh " + w, "SubdivisionMesh: " + w);
   if (!s.met_tolerance && refinement_level(p) == kAutoLevel) {
     char msg[240];
     std::snprintf(msg, sizeof msg,

@@ -34,7 +34,7 @@ void on_osd_error(Far::ErrorType, const char* message) {
   if (t_osd_errors) t_osd_errors->push_back(message);
 }
 void on_osd_warning(const char* message) {
-  if (t_osd_warnings) t_osd_warnings->push_back(message);
+  if (t_osd_warnings) t_osd_warnings->push_back(std::string("OpenSubdiv: ") + message);
 }
 
 // A point PrimvarRefiner can interpolate.
@@ -423,7 +423,8 @@ BezierPatch<double> bspline_to_bezier(const Vec3<double> cv[16]) {
   return patch;
 }
 
-SubdivisionResult subdivision_patches(const SubdivisionMeshInput& m, int level, double tolerance) {
+SubdivisionResult subdivision_patches(const SubdivisionMeshInput& m, int level, double tolerance,
+                                      size_t max_patches) {
   check_input(m);
   std::lock_guard<std::mutex> lock(g_osd_lock);
   std::vector<std::string> errors, warnings;
@@ -442,8 +443,23 @@ SubdivisionResult subdivision_patches(const SubdivisionMeshInput& m, int level, 
   const bool all_quads =
       std::all_of(m.face_sizes.begin(), m.face_sizes.end(), [](int n) { return n == 4; });
   const double diagonal = bounding_diagonal(m.points);
-  const int first = level == kAutoLevel ? (all_quads ? 0 : 1) : std::max(level, all_quads ? 0 : 1);
-  const int last = level == kAutoLevel ? kMaxSubdivisionLevel : first;
+  int first = level == kAutoLevel ? (all_quads ? 0 : 1) : std::max(level, all_quads ? 0 : 1);
+  int last = level == kAutoLevel ? kMaxSubdivisionLevel : first;
+  // Ptex faces (a quad is one, an n-gon n): level 1 makes that many quads, each level 4 times
+  // more (a mesh of quads only: that many at level 0).
+  size_t ptex = 0;
+  for (int n : m.face_sizes) ptex += n == 4 ? 1 : size_t(n);
+  const auto patches_at = [&](int l) { return ptex << (2 * (all_quads ? l : l - 1)); };
+  while (last > first && patches_at(last) > max_patches) --last;
+  if (patches_at(first) > max_patches) {
+    int lowered = all_quads ? 0 : 1;
+    while (lowered < first && patches_at(lowered + 1) <= max_patches) ++lowered;
+    warnings.push_back("level " + std::to_string(first) + " would make " +
+                       std::to_string(patches_at(first)) + " patches (at most " +
+                       std::to_string(max_patches) + " per mesh): refined " +
+                       std::to_string(lowered) + " times instead");
+    first = last = lowered;
+  }
   SubdivisionResult out;
   for (int l = first; l <= last; ++l) {
     out = convert_level(m, *base, l);

@@ -37,6 +37,9 @@ namespace reyes::rib {
 constexpr int kAutoLevel = -1;
 constexpr int kMaxSubdivisionLevel = 5;
 constexpr double kSubdivisionTolerance = 5e-4;  // of the bounding-box diagonal
+// At most this many patches per mesh: a level that would make more is not used (the automatic
+// choice stops below it; an explicit level is lowered to it, with a warning in the result).
+constexpr size_t kMaxSubdivisionPatches = size_t(1) << 22;
 
 // How the boundary is interpolated (RenderMan's "interpolateboundary" tag).
 enum class BoundaryInterpolation {
@@ -84,12 +87,14 @@ struct SubdivisionResult {
   double diagonal = 0;   // of the control points' bounding box
   double tolerance = kSubdivisionTolerance;  // relative to the diagonal
   bool met_tolerance = true;                 // fit_error <= tolerance * diagonal
-  std::vector<std::string> warnings;         // OpenSubdiv's topology warnings (non-manifold, ...)
+  // OpenSubdiv's topology warnings (non-manifold, ...), and a level lowered to the patch limit.
+  std::vector<std::string> warnings;
 };
 
 // Fails (std::runtime_error with OpenSubdiv's message) on topology OpenSubdiv refuses.
 SubdivisionResult subdivision_patches(const SubdivisionMeshInput& mesh, int level = kAutoLevel,
-                                      double tolerance = kSubdivisionTolerance);
+                                      double tolerance = kSubdivisionTolerance,
+                                      size_t max_patches = kMaxSubdivisionPatches);
 
 // The Bezier form of the uniform bicubic B-spline patch with control points `cv` (row-major
 // 4 x 4, row t, column s; Bfr's order for a regular patch).
