@@ -98,7 +98,9 @@ class LimitReference {
   const Face& face_of(int base_face) const {
     auto [it, fresh] = faces_.try_emplace(base_face);
     Face& face = it->second;
-    if (fresh) {
+    // A face the mesh does not have (a wrong Ptex place) has no surface, rather than one read
+    // past the mesh's arrays.
+    if (fresh && base_face >= 0 && base_face < refiner_->GetLevel(0).GetNumFaces()) {
       face.has_limit = factory_->InitVertexSurface(base_face, &face.surface);
       if (face.has_limit) {
         face.patch_points.resize(size_t(face.surface.GetNumPatchPoints()) * 3);
