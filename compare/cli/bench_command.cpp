@@ -139,6 +139,18 @@ int run_bench(const BenchArgs& a) {
               device.c_str());
   if (bandwidth_gbs > 0)
     std::printf("device-to-device copy bandwidth (read+write): %.1f GB/s\n", bandwidth_gbs);
+  j["patches"] = scene.primitives.size();
+  if (const SubdivisionSummary& sd = scene.subdivision; sd.meshes > 0) {
+    std::printf(
+        "patches %zu; subdivision: %llu meshes -> %llu patches (%llu exact, %llu fitted), "
+        "levels up to %d, largest fit error %.3g of a mesh's size\n",
+        scene.primitives.size(), (unsigned long long)sd.meshes, (unsigned long long)sd.patches,
+        (unsigned long long)sd.exact, (unsigned long long)sd.fitted, sd.max_level,
+        sd.worst_fit_relative);
+    j["subdivision"] = {{"meshes", sd.meshes},       {"patches", sd.patches},
+                        {"exact", sd.exact},         {"fitted", sd.fitted},
+                        {"max_level", sd.max_level}, {"worst_fit_relative", sd.worst_fit_relative}};
+  }
   std::printf("%-16s %6s %10s %10s %10s %12s %12s %10s %8s\n", "backend", "frames", "median ms",
               "min ms", "max ms", "Mmicropoly/s", "Gsamples/s", "floor ms", "x floor");
   double cpu_ms = 0, mk_ms = 0, mp_ms = 0;

@@ -34,7 +34,11 @@ void write_file(const fs::path& path, const char* data, size_t size) {
 void parse_rib_bytes(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    parse_rib_string(text, "fuzz.rib", {}, "/nonexistent-reyes-fuzz-dir");
+    // A SubdivisionMesh of a few dozen faces at level 8 is millions of patches by design: the
+    // fuzzer looks for crashes, not for the memory that costs.
+    RibParseOptions options;
+    options.max_subdivision_patches = size_t(1) << 16;
+    parse_rib_string(text, "fuzz.rib", options, "/nonexistent-reyes-fuzz-dir");
   } catch (const RibError&) {
   }
 }

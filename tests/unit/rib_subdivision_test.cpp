@@ -65,6 +65,15 @@ TEST(RibSubdivision, TagsWithTwoOrThreeCountsEach) {
                two.primitives.back().patch.at(3, 3) == smooth.primitives.back().patch.at(3, 3));
 }
 
+TEST(RibSubdivision, ALevelBeyondThePatchLimitIsLoweredWithAWarning) {
+  RibParseOptions options;
+  options.max_subdivision_patches = 100;
+  const Scene s = parse(cube("", "Attribute \"subdivision\" \"level\" [3]\n"), options);
+  EXPECT_EQ(s.primitives.size(), 96u);
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_TRUE(contains(s.warnings[0], "level 3 would make 384 patches")) << s.warnings[0];
+}
+
 TEST(RibSubdivision, HolesRemoveTheirFaces) {
   const Scene s =
       parse(cube("[\"hole\"] [1 0] [2] []", "Attribute \"subdivision\" \"level\" [1]\n"));

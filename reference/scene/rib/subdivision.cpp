@@ -249,7 +249,8 @@ void subdivision_mesh(Parser& p, const Request& r) {
   if (!p.in_world_or_warn(r)) return;
   SubdivisionResult s;
   try {
-    s = subdivision_patches(m, refinement_level(p), p.attributes.subdivision_tolerance);
+    s = subdivision_patches(m, refinement_level(p), p.attributes.subdivision_tolerance,
+                            p.options.max_subdivision_patches);
   } catch (const std::exception& e) {
     fail_at(r, std::string("SubdivisionMesh: ") + e.what());
   }

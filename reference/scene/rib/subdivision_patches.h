@@ -37,8 +37,9 @@ namespace reyes::rib {
 constexpr int kAutoLevel = -1;
 constexpr int kMaxSubdivisionLevel = 5;
 constexpr double kSubdivisionTolerance = 5e-4;  // of the bounding-box diagonal
-// At most this many patches per mesh: a level that would make more is not used (the automatic
-// choice stops below it; an explicit level is lowered to it, with a warning in the result).
+// At most this many patches per mesh by default (RibParseOptions::max_subdivision_patches): a
+// level that would make more is not used (the automatic choice stops below it; an explicit level
+// is lowered to it, with a warning in the result).
 constexpr size_t kMaxSubdivisionPatches = size_t(1) << 22;
 
 // How the boundary is interpolated (RenderMan's "interpolateboundary" tag).

@@ -1,6 +1,7 @@
 // Reads the documented RIB subset (docs/rib-subset.md) into a reyes::Scene.
 #pragma once
 
+#include <cstddef>
 #include <ostream>
 #include <stdexcept>
 #include <string>
@@ -20,6 +21,8 @@ struct RibError : std::runtime_error {
 struct RibParseOptions {
   std::ostream* warnings = nullptr;  // where warnings are printed as they arise (may be null)
   int max_nesting = 64;              // Attribute/Transform/archive nesting limit
+  // Patches one SubdivisionMesh may become (its level is lowered to fit, with a warning).
+  size_t max_subdivision_patches = size_t(1) << 22;
 };
 
 Scene parse_rib_file(const std::string& path, const RibParseOptions& options = {});
