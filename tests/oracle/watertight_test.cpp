@@ -87,7 +87,8 @@ INSTANTIATE_TEST_SUITE_P(Displaced, Watertight,
                                            Case{"displaced_sphere", "512x512", 0.5f},
                                            Case{"displaced_teapot", "512x512", 1.0f},
                                            Case{"displaced_teapot", "384x384", 4.0f},
-                                           Case{"heightmap_plane", "256x256", 1.0f}));
+                                           Case{"heightmap_plane", "256x256", 1.0f},
+                                           Case{"displaced_subdiv", "300x300", 1.0f}));
 
 TEST(WatertightFault, PerLeafDicingCracksAndTheCheckFindsIt) {
   // The planted fault: per-side dice rates on shared edges. Every one of these cracks.
