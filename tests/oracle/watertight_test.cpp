@@ -76,7 +76,8 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"quadric_sphere", "300x300", 4.0f}, Case{"quadrics", "256x256", 0.5f},
                       Case{"polygon_mesh", "200x200", 1.0f}, Case{"polygon_mesh", "333x250", 4.0f},
                       Case{"nurbs_torus", "256x256", 1.0f}, Case{"primitives", "300x300", 1.0f},
-                      Case{"subdiv_cube", "256x256", 1.0f}, Case{"subdiv_shapes", "300x300", 1.0f}));
+                      Case{"subdiv_cube", "256x256", 1.0f},
+                      Case{"subdiv_shapes", "300x300", 1.0f}));
 
 // Displaced surfaces (docs/displacement.md): the true surface is the displaced one, and the
 // displaced grids still meet on every shared edge (split seams: both sides displace the
