@@ -232,6 +232,25 @@ TEST(SubdivisionBezier, ALevelOverThePatchLimitIsLowered) {
       1);
 }
 
+// OpenSubdiv 3.5's Bfr corrupts memory building the surface next to an interior vertex of
+// valence 2 on an infinitely sharp edge (valgrind: an invalid write in
+// PatchBuilder::gatherIrregularSourcePoints); those faces are skipped and reported.
+TEST(SubdivisionBezier, FacesBfrCannotEvaluateAreSkippedWithAWarning) {
+  SubdivisionMeshInput m;
+  m.points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}};
+  m.face_sizes = {3, 3};
+  m.face_vertices = {0, 1, 2, 0, 2, 1};  // a pillow: every vertex has valence 2
+  m.crease_edges = {0, 1, 1, 2};
+  m.crease_sharpness = {10, 10};
+  const SubdivisionResult r = reyes::rib::subdivision_patches(m, 1);
+  EXPECT_EQ(r.faces_skipped, 6u);
+  EXPECT_TRUE(r.patches.empty());
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("valence 2"), std::string::npos) << r.warnings[0];
+  m.crease_sharpness = {2, 2};  // semi-sharp: evaluated
+  EXPECT_EQ(reyes::rib::subdivision_patches(m, 1).faces_skipped, 0u);
+}
+
 TEST(SubdivisionBezier, RefusedTopologyIsAnError) {
   SubdivisionMeshInput m;
   m.points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}};

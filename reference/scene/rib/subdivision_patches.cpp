@@ -302,6 +302,22 @@ struct SharedBoundaries {
   }
 };
 
+// The faces around an interior vertex of valence 2 with an infinitely sharp edge (a "pillow" of
+// two faces with a sharp crease): OpenSubdiv 3.5's Bfr writes past an array building their
+// irregular surface (valgrind: PatchBuilder::gatherIrregularSourcePoints), so they are skipped.
+std::vector<bool> faces_bfr_mishandles(const Far::TopologyLevel& l) {
+  std::vector<bool> unsafe(size_t(l.GetNumFaces()), false);
+  for (int v = 0; v < l.GetNumVertices(); ++v) {
+    const Far::ConstIndexArray faces = l.GetVertexFaces(v), edges = l.GetVertexEdges(v);
+    if (faces.size() != 2 || l.IsVertexBoundary(v)) continue;
+    bool sharp = false;
+    for (int e = 0; e < edges.size(); ++e) sharp = sharp || l.IsEdgeInfSharp(edges[e]);
+    if (sharp)
+      for (int f = 0; f < faces.size(); ++f) unsafe[size_t(faces[f])] = true;
+  }
+  return unsafe;
+}
+
 SubdivisionResult convert_level(const SubdivisionMeshInput& m, Refiner& base, int level) {
   // The refined points and the refined mesh as a base of its own (Bfr reads a base level).
   base.Unrefine();
@@ -336,11 +352,16 @@ SubdivisionResult convert_level(const SubdivisionMeshInput& m, Refiner& base, in
 
   SubdivisionResult out;
   out.level = level;
+  const std::vector<bool> unsafe = faces_bfr_mishandles(surface_mesh.GetLevel(0));
   const Surface::PointDescriptor desc(3);
   std::vector<double> pp;
   Surface surface;
   SharedBoundaries shared;
   for (int f = 0; f < top.GetNumFaces(); ++f) {
+    if (unsafe[size_t(f)]) {
+      ++out.faces_skipped;
+      continue;
+    }
     if (!factory.InitVertexSurface(f, &surface)) {
       ++out.faces_without_limit;
       continue;
@@ -469,6 +490,10 @@ SubdivisionResult subdivision_patches(const SubdivisionMeshInput& m, int level, 
     if (out.met_tolerance) break;
   }
   if (!errors.empty()) throw std::runtime_error("OpenSubdiv: " + errors[0]);
+  if (out.faces_skipped > 0)
+    warnings.push_back("skipped " + std::to_string(out.faces_skipped) +
+                       " refined faces around a vertex of valence 2 on an infinitely sharp edge "
+                       "(OpenSubdiv 3.5 cannot evaluate them)");
   out.warnings = warnings;
   return out;
 }

@@ -83,9 +83,10 @@ struct SubdivisionResult {
   int level = 0;                 // uniform refinements
   size_t exact = 0, fitted = 0;  // patches of each kind
   size_t faces_without_limit =
-      0;                 // refined faces that are holes or lie on an uninterpolated boundary
-  double fit_error = 0;  // largest measured distance of a fitted patch to the limit surface
-  double diagonal = 0;   // of the control points' bounding box
+      0;                     // refined faces that are holes or lie on an uninterpolated boundary
+  size_t faces_skipped = 0;  // around a valence-2 vertex on a sharp edge (Bfr cannot evaluate them)
+  double fit_error = 0;      // largest measured distance of a fitted patch to the limit surface
+  double diagonal = 0;       // of the control points' bounding box
   double tolerance = kSubdivisionTolerance;  // relative to the diagonal
   bool met_tolerance = true;                 // fit_error <= tolerance * diagonal
   // OpenSubdiv's topology warnings (non-manifold, ...), and a level lowered to the patch limit.
