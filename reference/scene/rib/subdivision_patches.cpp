@@ -246,21 +246,6 @@ BezierPatch<double> interpolating_patch(const Surface& surface, const std::vecto
   return patch;
 }
 
-Vec3<double> evaluate_patch(const BezierPatch<double>& patch, double s, double t) {
-  double ws[4], wt[4];
-  bernstein3(s, ws);
-  bernstein3(t, wt);
-  Vec3<double> p;
-  for (int j = 0; j < 4; ++j)
-    for (int i = 0; i < 4; ++i) p += (ws[i] * wt[j]) * patch.at(j, i);
-  return p;
-}
-
-double distance(const Vec3<double>& a, const Vec3<double>& b) {
-  const Vec3<double> d = a - b;
-  return std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-}
-
 // Largest distance between `patch` (with its shared boundary) and the limit surface on a 17 x 17
 // grid of parameters i / 16, boundary included.
 double fit_error(const BezierPatch<double>& patch, const Surface& surface,
@@ -271,7 +256,8 @@ double fit_error(const BezierPatch<double>& patch, const Surface& surface,
       const double uv[2] = {i / 16.0, j / 16.0};
       double P[3];
       surface.Evaluate(uv, pp.data(), Surface::PointDescriptor(3), P);
-      worst = std::max(worst, distance(evaluate_patch(patch, uv[0], uv[1]), {P[0], P[1], P[2]}));
+      const Vec3<double> at = evaluate_patch(patch, uv[0], uv[1]).P;
+      worst = std::max(worst, length(at - Vec3<double>(P[0], P[1], P[2])));
     }
   return worst;
 }
@@ -392,7 +378,7 @@ double bounding_diagonal(const std::vector<Vec3<double>>& points) {
   Vec3<double> lo = points[0], hi = points[0];
   for (const Vec3<double>& p : points)
     for (int i = 0; i < 3; ++i) lo[i] = std::min(lo[i], p[i]), hi[i] = std::max(hi[i], p[i]);
-  return distance(lo, hi);
+  return length(hi - lo);
 }
 
 // What OpenSubdiv would not survive (it asserts rather than reports): indices out of range.
