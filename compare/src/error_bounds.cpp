@@ -313,6 +313,31 @@ void displaced_normal(const FrameContext& f, const GridHeader& h, int i, int j,
   }
 }
 
+// The primitive variables at a vertex (apply_variables, in double at the dump's parameters)
+// and their bounds: the vertex's Cs into `material`, its N and st into `in`.
+void apply_variable_bounds(const FrameContext& f, const GridHeader& h, size_t vi,
+                           Material& material, fe::ShadingErrorInput& in) {
+  const Primitive& prim = f.scene.primitives[h.prim_id];
+  if (prim.variables < 0) return;
+  const PrimitiveVariables<double>& pv = f.scene.variables[size_t(prim.variables)];
+  const double s = f.d.u[vi], t = f.d.v[vi];
+  if (pv.mask & kVariableCs) {
+    const Vec3d Cs = patch_position(pv.Cs, s, t);
+    material.Cs[0] = float(Cs.x), material.Cs[1] = float(Cs.y), material.Cs[2] = float(Cs.z);
+    in.Cs_error = fe::variable_error(pv.Cs, s, t, f.u);
+  }
+  if ((pv.mask & kVariableN) && !f.displacement[h.prim_id]) {
+    in.N = patch_position(pv.N, s, t);
+    const double e = length(fe::variable_error(pv.N, s, t, f.u)), n = length(in.N);
+    in.normal = n > e ? std::asin(std::fmin(1.0, e / (n - e))) : 3.141592653589793;
+  }
+  if (pv.mask & kVariableSt) {
+    const Vec3d e = fe::variable_error(pv.st, s, t, f.u);
+    in.st_variable = true;
+    in.st_error[0] = e.x, in.st_error[1] = e.y;
+  }
+}
+
 // Raster position and colour bounds of one vertex from its final position and normal bounds.
 void vertex_raster_and_colour(const FrameContext& f, const GridHeader& h, size_t k,
                               DumpBounds& out) {
@@ -328,7 +353,8 @@ void vertex_raster_and_colour(const FrameContext& f, const GridHeader& h, size_t
   else
     raster_position<float>(f.cam, P, out.raster_x[vi], out.raster_y[vi]);
   fe::ShadingErrorInput in;
-  in.material = &f.scene.materials[size_t(prim.material)];
+  Material material = f.scene.materials[size_t(prim.material)];
+  in.material = &material;
   in.lights = f.scene.lights.data();
   in.light_count = int(f.scene.lights.size());
   in.P = P;
@@ -337,6 +363,7 @@ void vertex_raster_and_colour(const FrameContext& f, const GridHeader& h, size_t
   in.normal = vb.normal;
   for (int c = 0; c < 2; ++c) in.u_range[c] = prim.u_range[c], in.v_range[c] = prim.v_range[c];
   in.u = f.u;
+  apply_variable_bounds(f, h, vi, material, in);
   const fe::ShadingError se = fe::shading_error(in);
   for (int c = 0; c < 3; ++c) vb.Ci[c] = float(se.bound[c]);
   if (se.grazing) vb.ill |= kGrazing;

@@ -53,6 +53,7 @@ struct DeviceFrame {
   const BezierPatch<float>* patches;
   const PrimInfo* prims;
   const Material* materials;
+  const PrimitiveVariables<float>* variables;  // per primitive that has them (PrimInfo)
   const Light* lights;
   const Displacement* displacements;
   const float* texels;  // height maps

@@ -25,6 +25,7 @@ struct PrimInfo {
   uint32_t flags;            // GridFlags: kGridSidesOne, kGridFlipNormal
   int32_t displacement;      // index into the frame's displacements; -1: not displaced
   float displacement_bound;  // camera space (0 when not displaced)
+  int32_t variables;         // index into the frame's variables; -1: none
 };
 
 // The frame's parameters, identical for every procedure.
@@ -54,6 +55,7 @@ struct HostScene {
   std::vector<BezierPatch<float>> patches;  // K per primitive (motion_slots), prim-major
   std::vector<PrimInfo> prims;
   std::vector<Material> materials;
+  std::vector<PrimitiveVariables<float>> variables;  // Scene::variables
   std::vector<Light> lights;
   std::vector<Displacement> displacements;  // Scene::displacements
   std::vector<float> texels;                // Scene::texels (height maps)

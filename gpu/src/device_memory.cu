@@ -172,6 +172,7 @@ DeviceFrame device_frame(Context& c, const FrameParams& p, uint32_t prim_count,
   f.patches = c.patches.ptr;
   f.prims = c.prims.ptr;
   f.materials = c.materials.ptr;
+  f.variables = c.variables.ptr;
   f.lights = c.lights.ptr;
   f.displacements = c.displacements.ptr;
   f.texels = c.texels.ptr;

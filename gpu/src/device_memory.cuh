@@ -77,6 +77,7 @@ struct Context {
   DeviceArray<BezierPatch<float>> patches;
   DeviceArray<PrimInfo> prims;
   DeviceArray<Material> materials;
+  DeviceArray<PrimitiveVariables<float>> variables;
   DeviceArray<Light> lights;
   DeviceArray<Displacement> displacements;
   DeviceArray<float> texels;
@@ -108,7 +109,8 @@ struct Context {
   // release_arrays would leave it allocated under a lower memory limit.
   template <typename F>
   void for_each_array(F&& f) {
-    f(patches), f(prims), f(materials), f(lights), f(displacements), f(texels), f(filter_table);
+    f(patches), f(prims), f(materials), f(variables), f(lights), f(displacements), f(texels),
+        f(filter_table);
     f(split_items), f(split_items_next), f(dice_items);
     f(split_ready), f(dice_ready), f(sample_ready), f(sample_items);
     f(q), f(counters), f(leaves), f(grids), f(P), f(N), f(u), f(v), f(Ci), f(P_later);

@@ -7,6 +7,7 @@
 #include "device_frame.cuh"
 #include "reyes/core/dice.h"
 #include "reyes/core/grid.h"
+#include "reyes/core/primitive_variables.h"
 #include "reyes/core/shading.h"
 #include "split.cuh"
 
@@ -101,12 +102,16 @@ __device__ inline unsigned dice_shade_grid(const DeviceFrame& f, const DiceItem<
   const uint32_t lh = leaf_hash(it.prim_id, it.u0, it.u1, it.v0, it.v1);
   if (!culled) {
     const Material m = f.materials[prim.material];
+    const PrimitiveVariables<float>* vars =
+        prim.variables >= 0 ? f.variables + prim.variables : nullptr;
     for (unsigned k = unsigned(lane); k < count; k += 32) {
       const unsigned o = vbase + k;
-      const ShadingPoint sp = make_shading_point(prim.u_range, prim.v_range, f.u[o], f.v[o], lh, k);
+      ShadingPoint sp = make_shading_point(prim.u_range, prim.v_range, f.u[o], f.v[o], lh, k);
+      Vec3<float> N = load_vec3(f.N, o);
+      Material mv = m;
+      if (vars) apply_variables(*vars, f.u[o], f.v[o], disp.active(), mv, N, sp);
       store_vec3(f.Ci, o,
-                 shade_vertex<float>(m, f.lights, f.params.light_count, load_vec3(f.P, o),
-                                     load_vec3(f.N, o), sp));
+                 shade_vertex<float>(mv, f.lights, f.params.light_count, load_vec3(f.P, o), N, sp));
     }
   }
   if (lane == 0) {

@@ -36,6 +36,7 @@ void visit_scene_arrays(Context& c, const HostScene& hs, Visit&& visit) {
   visit(c.patches, hs.patches);
   visit(c.prims, hs.prims);
   visit(c.materials, hs.materials);
+  visit(c.variables, hs.variables);
   visit(c.lights, hs.lights);
   visit(c.displacements, hs.displacements);
   visit(c.texels, hs.texels);

@@ -66,11 +66,14 @@ detail::HostScene host_scene(const Scene& scene, const RenderSettings& settings)
     const Displacement* disp = primitive_displacement(scene, k);
     info.displacement = disp ? prim.displacement : -1;
     info.displacement_bound = disp ? disp->bound : 0.0f;
+    info.variables = prim.variables;
     if (disp) p.displaced = 1;
     hs.prims.push_back(info);
   }
   hs.displacements = scene.displacements;
   hs.texels = scene.texels;
+  for (const PrimitiveVariables<double>& v : scene.variables)
+    hs.variables.push_back(convert_variables<float>(v));
   hs.materials = scene.materials;
   if (hs.materials.empty()) hs.materials.push_back(Material{});
   hs.lights = scene.lights;

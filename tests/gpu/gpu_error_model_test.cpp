@@ -116,12 +116,31 @@ TEST_P(GpuErrorModel, GpuWithinTheModelOfTheReferenceAndOfDouble) {
 
 std::vector<ModelCase> model_cases() {
   std::vector<ModelCase> out;
-  for (const char* f :
-       {"bspline_mesh",   "displaced_sphere", "displaced_teapot", "dof_row",         "eye_split",
-        "flat_patch",     "heightmap_plane",  "mb_camera",        "mb_spin",         "mb_translate",
-        "mbdof_teapot",   "shared_edge",      "sphere",           "teapot",          "torus",
-        "quadric_sphere", "quadrics",         "nurbs_torus",      "polygon_mesh",    "primitives",
-        "mb_primitives",  "subdiv_cube",      "subdiv_shapes",    "displaced_subdiv"})
+  for (const char* f : {"bspline_mesh",
+                        "displaced_sphere",
+                        "displaced_teapot",
+                        "dof_row",
+                        "eye_split",
+                        "flat_patch",
+                        "heightmap_plane",
+                        "mb_camera",
+                        "mb_spin",
+                        "mb_translate",
+                        "mbdof_teapot",
+                        "shared_edge",
+                        "sphere",
+                        "teapot",
+                        "torus",
+                        "quadric_sphere",
+                        "quadrics",
+                        "nurbs_torus",
+                        "polygon_mesh",
+                        "primitives",
+                        "mb_primitives",
+                        "subdiv_cube",
+                        "subdiv_shapes",
+                        "displaced_subdiv",
+                        "primitive_variables"})
     out.push_back({f, false});
   for (const char* s : {"far_1e3", "far_1e5", "far_offset_1e3", "pole", "edge_on", "scale_ratio",
                         "far_moving_dof", "domes_10k"})

@@ -145,7 +145,8 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"primitives.rib", "", Rasterizer::kBoundingBox},
                       // SubdivisionMesh (docs/subdivision.md).
                       Case{"subdiv_cube.rib", "", Rasterizer::kBoundingBox},
-                      Case{"subdiv_shapes.rib", "", Rasterizer::kBoundingBox}),
+                      Case{"subdiv_shapes.rib", "", Rasterizer::kBoundingBox},
+                      Case{"primitive_variables.rib", "", Rasterizer::kBoundingBox}),
     [](const ::testing::TestParamInfo<Case>& info) {
       std::string n = info.param.fixture;
       n = n.substr(0, n.find('.'));

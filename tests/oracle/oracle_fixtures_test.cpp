@@ -37,7 +37,7 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, OracleFixture,
                                            "heightmap_plane", "displaced_teapot", "torus",
                                            "quadric_sphere", "quadrics", "nurbs_torus",
                                            "polygon_mesh", "primitives", "mb_primitives",
-                                           "subdiv_cube", "subdiv_shapes"));
+                                           "subdiv_cube", "subdiv_shapes", "primitive_variables"));
 
 TEST(OracleDouble, TeapotDoublePrecisionDump) {
   const FrameOutput f = test::render_fixture("teapot", "128x128", 4, 0, "double");

@@ -57,14 +57,13 @@ TEST_P(VerifyFixture, CpuPasses) {
   EXPECT_TRUE(std::filesystem::exists(dir + "/report.html"));
 }
 
-INSTANTIATE_TEST_SUITE_P(Fixtures, VerifyFixture,
-                         ::testing::Values("flat_patch", "shared_edge", "sphere", "eye_split",
-                                           "bspline_mesh", "teapot", "mb_translate", "mb_spin",
-                                           "mb_camera", "dof_row", "mbdof_teapot",
-                                           "displaced_sphere", "heightmap_plane",
-                                           "displaced_teapot", "torus", "quadric_sphere",
-                                           "quadrics", "nurbs_torus", "polygon_mesh", "primitives",
-                                           "mb_primitives", "subdiv_cube", "subdiv_shapes"));
+INSTANTIATE_TEST_SUITE_P(
+    Fixtures, VerifyFixture,
+    ::testing::Values("flat_patch", "shared_edge", "sphere", "eye_split", "bspline_mesh", "teapot",
+                      "mb_translate", "mb_spin", "mb_camera", "dof_row", "mbdof_teapot",
+                      "displaced_sphere", "heightmap_plane", "displaced_teapot", "torus",
+                      "quadric_sphere", "quadrics", "nurbs_torus", "polygon_mesh", "primitives",
+                      "mb_primitives", "subdiv_cube", "subdiv_shapes", "primitive_variables"));
 
 // A reference that is another scene's image (recorded with these settings): the image check
 // fails; remade with --write-reference, verify passes again.

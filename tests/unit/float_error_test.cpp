@@ -190,7 +190,7 @@ TEST(FloatError, ShadingBoundContainsShadingOfPerturbedInputs) {
       in.u = fe::kDoubleU;
       const fe::ShadingError e = fe::shading_error(in);
       if (e.grazing) continue;
-      const ShadingPoint sp{0, 0, 0, 0};
+      const ShadingPoint sp{0, 0, 0, 0, 0, 0};
       const Vec3d c0 = shade_vertex<double>(m, lights, 3, P, N, sp);
       for (int k = 0; k < 8; ++k) {
         // Another P within `position`, another N within `normal` of N's direction.
@@ -238,7 +238,7 @@ TEST(FloatError, ShadingBoundHoldsAcrossTheSpecularTerminator) {
     in.u = fe::kDoubleU;
     const fe::ShadingError e = fe::shading_error(in);
     ASSERT_FALSE(e.grazing);
-    const ShadingPoint sp{0, 0, 0, 0};
+    const ShadingPoint sp{0, 0, 0, 0, 0, 0};
     const Vec3d c0 = shade_vertex<double>(m, &light, 1, P, N, sp);
     for (const double turn : {-normal, normal}) {  // about y: moves N.L across 0
       const Vec3d N2(N.x * std::cos(turn) + N.z * std::sin(turn), N.y,

@@ -601,38 +601,6 @@ TEST(PolygonRib, ErrorsPointAtTheOffendingValue) {
                   "\"Pw\" vertex 1 has w = 0");
 }
 
-TEST(PolygonRib, PerVertexVariablesAreValidatedThenIgnoredWithAWarning) {
-  const std::string tri = "\"P\" [0 0 1 1 0 1 0 1 1] ";
-  Scene s =
-      parse("WorldBegin\nPolygon " + tri + "\"N\" [0 0 -1 0 0 -1 0 0 -1] \"st\" [0 0 1 0 0 1]\n" +
-            "Polygon " + tri + "\"Cs\" [1 0 0 0 1 0 0 0 1]\nPolygon " + tri +
-            "\"Cs\" [1 0 0 0 1 0 0 0 1]\nPolygon " + tri + "\"uniform color Cs\" [1 0 0]\n");
-  EXPECT_EQ(s.primitives.size(), 4u);
-  auto count = [&](const std::string& needle) {
-    size_t n = 0;
-    for (const std::string& w : s.warnings) n += contains(w, needle);
-    return n;
-  };
-  EXPECT_EQ(count("Polygon: \"N\" (varying) is not interpolated by the shading pipeline yet: "
-                  "ignored; the geometric normal is used"),
-            1u);
-  EXPECT_EQ(count("\"st\" (varying) is not interpolated"), 1u);
-  EXPECT_EQ(count("\"Cs\" (varying) is not interpolated"), 1u) << "once per request and variable";
-  EXPECT_EQ(s.warning_counts["Polygon"], 5u);  // every ignored variable counted
-  EXPECT_EQ(count("test.rib:2:1: warning:"), 2u);
-  // The mesh sizes: facevarying counts corners, uniform counts faces.
-  Scene m = parse(
-      "WorldBegin\nPointsPolygons [3 3] [0 1 2 2 1 3] \"P\" [0 0 1 1 0 1 0 1 1 1 1 1] "
-      "\"facevarying float s\" [0 1 2 3 4 5] \"uniform color Cs\" [1 0 0 0 1 0] \"N\" [0 0 1 0 0 "
-      "1 0 0 1 0 0 1]\n");
-  EXPECT_EQ(m.primitives.size(), 2u);
-  EXPECT_EQ(m.warnings.size(), 3u);
-  expect_error_at(
-      "PointsPolygons [3 3] [0 1 2 2 1 3] \"P\" [0 0 1 1 0 1 0 1 1 1 1 1] \"facevarying float s\" "
-      "[0 1 2 3]",
-      "[0 1 2 3]", "\"s\" (facevarying) needs 6 numbers (6 x 1), got 4");
-}
-
 TEST(PolygonRib, DegeneratePolygonsAreSkippedWithAWarning) {
   Scene s =
       parse("WorldBegin\nPolygon \"P\" [0 0 1 1 0 1 2 0 1]\nPolygon \"P\" [0 0 1 0 0 1 1 1 1]\n");

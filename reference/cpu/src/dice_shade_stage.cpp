@@ -6,6 +6,7 @@
 
 #include "reyes/core/dice.h"
 #include "reyes/core/grid.h"
+#include "reyes/core/primitive_variables.h"
 #include "reyes/core/shading.h"
 #include "stages.h"
 
@@ -138,16 +139,29 @@ void shade_grids(const Scene& scene, GridSet<T>& g, StageProgress& progress) {
   g.Ci.resize(g.P.size());
   const int light_count = int(scene.lights.size());
   const Light* lights = scene.lights.data();
+  std::vector<PrimitiveVariables<T>> variables;
+  for (const PrimitiveVariables<double>& v : scene.variables)
+    variables.push_back(convert_variables<T>(v));
   tbb::parallel_for(size_t(0), g.headers.size(), [&](size_t k) {
     const GridHeader& h = g.headers[k];
     const Primitive& prim = scene.primitives[h.prim_id];
     const Material& m = scene.materials[size_t(prim.material)];
+    const PrimitiveVariables<T>* vars =
+        prim.variables >= 0 ? &variables[size_t(prim.variables)] : nullptr;
+    const bool displaced = primitive_displacement(scene, h.prim_id) != nullptr;
     const size_t count = grid_vertex_count(h.nu, h.nv);
     for (size_t i = 0; i < count; ++i) {
       const size_t idx = h.vertex_offset + i;
-      const ShadingPoint sp = make_shading_point(prim.u_range, prim.v_range, g.u[idx], g.v[idx],
-                                                 g.leaf_hash[k], uint32_t(i));
-      g.Ci[idx] = shade_vertex<T>(m, lights, light_count, g.P[idx], g.N[idx], sp);
+      ShadingPoint sp = make_shading_point(prim.u_range, prim.v_range, g.u[idx], g.v[idx],
+                                           g.leaf_hash[k], uint32_t(i));
+      if (!vars) {
+        g.Ci[idx] = shade_vertex<T>(m, lights, light_count, g.P[idx], g.N[idx], sp);
+        continue;
+      }
+      Material mv = m;
+      Vec3<T> N = g.N[idx];
+      apply_variables(*vars, g.u[idx], g.v[idx], displaced, mv, N, sp);
+      g.Ci[idx] = shade_vertex<T>(mv, lights, light_count, g.P[idx], N, sp);
     }
     progress.advance();
   });

@@ -119,6 +119,7 @@ void surface(Parser& p, const Request& r) {
                                {"defaultsurface", SurfaceType::kDefault},
                                {"shownormal", SurfaceType::kShowNormal},
                                {"showuv", SurfaceType::kShowUV},
+                               {"showst", SurfaceType::kShowST},
                                {"showgrid", SurfaceType::kShowGrid},
                                {"showmicropolygon", SurfaceType::kShowMicropolygon},
                                {"showmicropolygons", SurfaceType::kShowMicropolygon}};

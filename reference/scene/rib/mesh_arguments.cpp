@@ -1,6 +1,6 @@
 // Arguments shared by the mesh requests (PointsPolygons, PointsGeneralPolygons, SubdivisionMesh
-// and the single polygons): integer arrays, vertex indices and the primitive variables the
-// shading pipeline does not interpolate yet (mesh_arguments.h).
+// and the single polygons): integer arrays, vertex indices and the primitive variables
+// (mesh_arguments.h).
 #include "mesh_arguments.h"
 
 #include <cmath>
@@ -10,32 +10,139 @@ namespace reyes::rib {
 
 namespace {
 
-// Per-vertex (or per-face) variables the shading pipeline does not interpolate yet: their size
-// is checked, then each is ignored with a warning (once per request kind and variable).
-struct IgnoredVariable {
-  const char* name;
-  size_t numbers;  // per item, unless the declaration says otherwise
-  const char* instead;
-};
-const IgnoredVariable kIgnoredVariables[] = {
-    {"N", 3, "the geometric normal is used"},     {"Cs", 3, "the Color attribute is used"},
-    {"Os", 3, "the Opacity attribute is used"},   {"st", 2, "texture coordinates are not used"},
-    {"s", 1, "texture coordinates are not used"}, {"t", 1, "texture coordinates are not used"}};
-
 // The storage class word of an inline declaration ("varying color Cs"), or "varying".
-std::string storage_class(const Param& prm) {
-  for (const char* c : {"constant", "uniform", "varying", "vertex", "facevarying"}) {
-    const std::string word = c;
+StorageClass storage_class(const Param& prm) {
+  static const std::pair<const char*, StorageClass> kWords[] = {
+      {"constant", StorageClass::kConstant},
+      {"uniform", StorageClass::kUniform},
+      {"varying", StorageClass::kVarying},
+      {"vertex", StorageClass::kVertex},
+      {"facevarying", StorageClass::kFaceVarying}};
+  for (const auto& [word_c, cls] : kWords) {
+    const std::string word = word_c;
     const std::string& d = prm.declaration;
     const size_t at = d.find(word);
     if (at != std::string::npos && (at == 0 || d[at - 1] == ' ') &&
         (at + word.size() < d.size() && d[at + word.size()] == ' '))
-      return word;
+      return cls;
   }
-  return "varying";
+  return StorageClass::kVarying;
+}
+
+const char* class_name(StorageClass c) {
+  switch (c) {
+    case StorageClass::kConstant:
+      return "constant";
+    case StorageClass::kUniform:
+      return "uniform";
+    case StorageClass::kVertex:
+      return "vertex";
+    case StorageClass::kFaceVarying:
+      return "facevarying";
+    default:
+      return "varying";
+  }
+}
+
+size_t class_items(StorageClass c, const ClassSizes& sizes) {
+  switch (c) {
+    case StorageClass::kConstant:
+      return 1;
+    case StorageClass::kUniform:
+      return sizes.uniform;
+    case StorageClass::kFaceVarying:
+      return sizes.facevarying;
+    default:
+      return sizes.vertex;
+  }
+}
+
+// The variable `prm` holds, `width` numbers per item, its size checked against its class.
+MeshVariable read_variable(const Request& r, const Param& prm, int width, const ClassSizes& sizes) {
+  MeshVariable var;
+  var.given = true;
+  var.storage = storage_class(prm);
+  var.width = width;
+  const size_t items = class_items(var.storage, sizes), needed = items * size_t(width);
+  const Value& v = prm.value;
+  if (!v.is_numeric() || v.numbers.size() != needed)
+    fail_at(r, v,
+            "\"" + prm.name + "\" (" + class_name(var.storage) + ") needs " +
+                std::to_string(needed) + " numbers (" + std::to_string(items) + " x " +
+                std::to_string(width) + "), got " +
+                (v.is_numeric() ? std::to_string(v.numbers.size()) : v.describe()));
+  for (double x : v.numbers)
+    if (!std::isfinite(x) || std::fabs(x) > 3.4e38)
+      fail_at(r, v, "\"" + prm.name + "\" holds a number that is not finite as a float");
+  var.values = v.numbers;
+  return var;
+}
+
+// "s" and "t" as one 2-wide variable.
+MeshVariable combine_s_t(const MeshVariable& s, const MeshVariable& t) {
+  MeshVariable st;
+  st.given = true;
+  st.storage = s.storage;
+  st.width = 2;
+  for (size_t i = 0; i < s.values.size(); ++i) {
+    st.values.push_back(s.values[i]);
+    st.values.push_back(t.values[i]);
+  }
+  return st;
 }
 
 }  // namespace
+
+Vec3<double> MeshVariable::item(size_t i) const {
+  const double* x = values.data() + i * size_t(width);
+  return width == 3 ? Vec3<double>(x[0], x[1], x[2]) : Vec3<double>(x[0], x[1], 0);
+}
+
+Vec3<double> MeshVariable::at(size_t face, size_t corner, size_t vertex) const {
+  switch (storage) {
+    case StorageClass::kConstant:
+      return item(0);
+    case StorageClass::kUniform:
+      return item(face);
+    case StorageClass::kFaceVarying:
+      return item(corner);
+    default:
+      return item(vertex);
+  }
+}
+
+uint32_t MeshVariables::mask() const {
+  return (Cs.given ? kVariableCs : 0u) | (N.given ? kVariableN : 0u) |
+         (st.given ? kVariableSt : 0u);
+}
+
+MeshVariables read_variables(Parser& p, const Request& r, const std::vector<Param>& params,
+                             const ClassSizes& sizes) {
+  MeshVariables out;
+  MeshVariable s, t;
+  for (const Param& prm : params) {
+    if (prm.name == "Cs") out.Cs = read_variable(r, prm, 3, sizes);
+    if (prm.name == "N") out.N = read_variable(r, prm, 3, sizes);
+    if (prm.name == "st") out.st = read_variable(r, prm, 2, sizes);
+    if (prm.name == "s") s = read_variable(r, prm, 1, sizes);
+    if (prm.name == "t") t = read_variable(r, prm, 1, sizes);
+    if (prm.name == "Os") {
+      read_variable(r, prm, 3, sizes);
+      p.warn_once(r, "ignored " + r.name + " Os",
+                  r.name + ": \"Os\" is ignored: only opaque surfaces are rendered");
+    }
+  }
+  if (!out.st.given && (s.given || t.given)) {
+    if (s.given && t.given && s.storage == t.storage)
+      out.st = combine_s_t(s, t);
+    else
+      p.warn_once(r, "ignored " + r.name + " s t",
+                  r.name +
+                      ": \"s\" and \"t\" are used together, of one storage class (or "
+                      "\"st\"): ignored");
+  }
+  return out;
+}
 
 std::string plural(size_t n, const std::string& one, const std::string& many) {
   return std::to_string(n) + " " + (n == 1 ? one : many.empty() ? one + "s" : many);
@@ -69,29 +176,6 @@ size_t sum_of(const std::vector<int>& counts) {
   size_t sum = 0;
   for (int c : counts) sum += size_t(c);
   return sum;
-}
-
-void ignore_variables(Parser& p, const Request& r, const std::vector<Param>& params,
-                      const ClassSizes& sizes) {
-  for (const Param& prm : params) {
-    for (const IgnoredVariable& var : kIgnoredVariables) {
-      if (prm.name != var.name) continue;
-      const std::string cls = storage_class(prm);
-      const size_t items = cls == "constant"      ? 1
-                           : cls == "uniform"     ? sizes.uniform
-                           : cls == "facevarying" ? sizes.facevarying
-                                                  : sizes.vertex;
-      const Value& v = prm.value;
-      if (!v.is_numeric() || v.numbers.size() != items * var.numbers)
-        fail_at(r, v,
-                "\"" + prm.name + "\" (" + cls + ") needs " + std::to_string(items * var.numbers) +
-                    " numbers (" + std::to_string(items) + " x " + std::to_string(var.numbers) +
-                    "), got " + (v.is_numeric() ? std::to_string(v.numbers.size()) : v.describe()));
-      p.warn_once(r, "ignored " + r.name + " " + prm.name,
-                  r.name + ": \"" + prm.name + "\" (" + cls +
-                      ") is not interpolated by the shading pipeline yet: ignored; " + var.instead);
-    }
-  }
 }
 
 // Checks the vertex indices of a mesh against its point count; fails at the index array.

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "reyes/core/bezier.h"
+#include "reyes/core/primitive_variables.h"
 #include "reyes/scene/scene_motion.h"
 
 namespace reyes::rib {
@@ -29,6 +30,8 @@ struct MovingGeometry {
   // Per key: the patches in object space and their uv ranges (u0 u1 v0 v1).
   std::vector<std::vector<BezierPatch<double>>> patches;
   std::vector<std::vector<float>> uv;
+  // The first key's primitive variables, one per patch (mask 0: none).
+  std::vector<PrimitiveVariables<double>> variables;
 };
 
 // An open MotionBegin [t0 t1 ...]: its times, where it began, the request kind its first entry

@@ -110,7 +110,8 @@ void Parser::end_motion(const Request& r) {
     std::vector<BezierPatch<double>> keys;
     for (const auto& key : g.patches) keys.push_back(key[i]);
     const float* uv = &g.uv[0][i * 4];
-    add_primitive(r, m.times, keys, uv[0], uv[1], uv[2], uv[3]);
+    add_primitive(r, m.times, keys, uv[0], uv[1], uv[2], uv[3],
+                  i < g.variables.size() ? &g.variables[i] : nullptr);
   }
 }
 

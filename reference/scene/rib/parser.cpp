@@ -397,21 +397,41 @@ glm::dmat4 Parser::object_to_camera() const {
 }
 
 void Parser::add_patch(const Request& r, const BezierPatch<double>& object_patch, float u0,
-                       float u1, float v0, float v1) {
+                       float u1, float v0, float v1, const PrimitiveVariables<double>* vars) {
   if (in_motion()) {
     // This key's geometry; MotionEnd makes the primitives once every key has come.
     MovingGeometry& g = motion_->geometry;
     const size_t key = motion_->geometry_key;
     g.patches[key].push_back(object_patch);
     for (float x : {u0, u1, v0, v1}) g.uv[key].push_back(x);
+    if (key == 0) g.variables.push_back(vars ? *vars : PrimitiveVariables<double>());
     return;
   }
-  add_primitive(r, {}, {object_patch}, u0, u1, v0, v1);
+  add_primitive(r, {}, {object_patch}, u0, u1, v0, v1, vars);
 }
+
+namespace {
+
+// The primitive variables in camera space: N by the inverse transpose of the object-to-camera
+// matrix's linear part (a normal stays perpendicular to the surface under any affine map).
+PrimitiveVariables<double> camera_variables(const PrimitiveVariables<double>& object,
+                                            const glm::dmat4& object_to_camera) {
+  PrimitiveVariables<double> out = object;
+  if (!(object.mask & kVariableN)) return out;
+  const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(object_to_camera)));
+  for (int i = 0; i < 16; ++i) {
+    const Vec3<double>& n = object.N.p[i];
+    const glm::dvec3 c = normal_matrix * glm::dvec3(n.x, n.y, n.z);
+    out.N.p[i] = Vec3<double>(c.x, c.y, c.z);
+  }
+  return out;
+}
+
+}  // namespace
 
 void Parser::add_primitive(const Request& r, const std::vector<double>& geometry_times,
                            const std::vector<BezierPatch<double>>& object_keys, float u0, float u1,
-                           float v0, float v1) {
+                           float v0, float v1, const PrimitiveVariables<double>* vars) {
   // Key times: the union of the camera's, the transform's and the geometry's own.
   const std::vector<double> times =
       union_of_times(union_of_times(camera_.times, ctm.times), geometry_times);
@@ -472,6 +492,10 @@ void Parser::add_primitive(const Request& r, const std::vector<double>& geometry
   if (attributes.displacement.type != DisplacementType::kNone) {
     prim.displacement = int32_t(scene.displacements.size());
     scene.displacements.push_back(displacement_of_primitive(*this, m0, prim.u_range, prim.v_range));
+  }
+  if (vars && vars->mask != 0) {
+    prim.variables = int32_t(scene.variables.size());
+    scene.variables.push_back(camera_variables(*vars, m0));
   }
   scene.primitives.push_back(prim);
 }

@@ -115,10 +115,11 @@ class Parser {
   // The object-to-camera transform at shutter open (column-vector GLM convention:
   // p_camera = M * p): what lights use (they do not move).
   glm::dmat4 object_to_camera() const;
-  // Adds a camera-space primitive for an object-space Bezier patch with the current attributes;
-  // inside a motion block, keeps it as this key's geometry until MotionEnd.
+  // Adds a camera-space primitive for an object-space Bezier patch with the current attributes
+  // and its object-space primitive variables (`vars`, may be null; the first motion key's are
+  // the primitive's); inside a motion block, keeps it as this key's geometry until MotionEnd.
   void add_patch(const Request& r, const BezierPatch<double>& object_patch, float u0, float u1,
-                 float v0, float v1);
+                 float v0, float v1, const PrimitiveVariables<double>* vars = nullptr);
 
   // Transform requests: post-multiply the current transform, or replace it. Inside a motion
   // block each applies to its own key (the block's times become the transform's).
@@ -153,7 +154,7 @@ class Parser {
   // One primitive from its object-space patch at each of `times` (empty: it does not move).
   void add_primitive(const Request& r, const std::vector<double>& times,
                      const std::vector<BezierPatch<double>>& object_keys, float u0, float u1,
-                     float v0, float v1);
+                     float v0, float v1, const PrimitiveVariables<double>* vars);
   // A loud warning when lit surfaces would render black for want of any light.
   void warn_if_lit_surfaces_have_no_light(const std::string& name);
 

@@ -6,12 +6,16 @@
 // - a triangle: one patch whose v = 1 edge collapses onto the third vertex;
 // - anything else (more vertices, concave, non-planar, holes): ear-clipped triangles
 //   (polygon_triangulation.h), each a collapsed patch as above, wound like the outer loop.
+// Primitive variables (Cs, N, st: vertex, varying, facevarying, uniform, constant) become patches
+// of values interpolated exactly as the positions (bilinear on a quad, linear on a triangle).
 // Neighbouring faces of a mesh that share two vertices get bit-identical boundary curves
 // (bilinear_to_bezier is symmetric in an edge's ends), so crack-free dicing keeps the mesh
 // watertight; diagonals between ear-clipped triangles are such edges too.
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
+#include <unordered_map>
 
 #include "mesh_arguments.h"
 #include "parser_state.h"
@@ -52,8 +56,47 @@ struct FaceTally {
   double worst_plane_distance = 0;
 };
 
+// One piece's patch of the values `value(point index)`: its positions' patch (quad_patch or
+// triangle_patch) for positions, and the same interpolation of a variable.
+template <typename Value>
+BezierPatch<double> piece_patch(const PolygonPiece& piece, const Value& value) {
+  const auto& v = piece.v;
+  return piece.count == 4 ? quad_patch(value(v[0]), value(v[1]), value(v[2]), value(v[3]))
+                          : triangle_patch(value(v[0]), value(v[1]), value(v[2]));
+}
+
+// A face's primitive variables at its pieces' vertices. `corner_base`: the index of the face's
+// first corner among the request's face corners (facevarying values follow the loops' order).
+struct FaceVariables {
+  const MeshVariables& vars;
+  size_t face, corner_base;
+  std::unordered_map<int, size_t> corner_of_point;  // the first corner at each point
+
+  FaceVariables(const MeshVariables& v, size_t f, size_t base,
+                const std::vector<std::vector<int>>& loops)
+      : vars(v), face(f), corner_base(base) {
+    size_t corner = 0;
+    for (const auto& loop : loops)
+      for (int point : loop) corner_of_point.emplace(point, corner++);
+  }
+  BezierPatch<double> patch(const MeshVariable& var, const PolygonPiece& piece) const {
+    return piece_patch(piece, [&](int point) {
+      return var.at(face, corner_base + corner_of_point.at(point), size_t(point));
+    });
+  }
+  PrimitiveVariables<double> of(const PolygonPiece& piece) const {
+    PrimitiveVariables<double> out;
+    out.mask = vars.mask();
+    if (vars.Cs.given) out.Cs = patch(vars.Cs, piece);
+    if (vars.N.given) out.N = patch(vars.N, piece);
+    if (vars.st.given) out.st = patch(vars.st, piece);
+    return out;
+  }
+};
+
 void add_face(Parser& p, const Request& r, const std::vector<Vec3<double>>& pts,
-              const std::vector<std::vector<int>>& loops, FaceTally& tally) {
+              const std::vector<std::vector<int>>& loops, const MeshVariables& vars,
+              size_t corner_base, FaceTally& tally) {
   const size_t face = tally.faces++;
   const PolygonDecomposition d = decompose_polygon(pts, loops);
   tally.dropped_holes += size_t(d.dropped_holes);
@@ -75,13 +118,18 @@ void add_face(Parser& p, const Request& r, const std::vector<Vec3<double>>& pts,
     ++tally.non_planar;
     tally.worst_plane_distance = std::max(tally.worst_plane_distance, d.plane_distance);
   }
+  const std::optional<FaceVariables> face_vars =
+      vars.any() ? std::optional<FaceVariables>(std::in_place, vars, face, corner_base, loops)
+                 : std::nullopt;
   for (const PolygonPiece& piece : d.pieces) {
-    const auto& v = piece.v;
     const BezierPatch<double> patch =
-        piece.count == 4
-            ? quad_patch(pts[size_t(v[0])], pts[size_t(v[1])], pts[size_t(v[2])], pts[size_t(v[3])])
-            : triangle_patch(pts[size_t(v[0])], pts[size_t(v[1])], pts[size_t(v[2])]);
-    p.add_patch(r, patch, 0, 1, 0, 1);
+        piece_patch(piece, [&](int point) { return pts[size_t(point)]; });
+    if (face_vars) {
+      const PrimitiveVariables<double> pv = face_vars->of(piece);
+      p.add_patch(r, patch, 0, 1, 0, 1, &pv);
+    } else {
+      p.add_patch(r, patch, 0, 1, 0, 1);
+    }
   }
 }
 
@@ -125,10 +173,10 @@ void polygon(Parser& p, const Request& r) {
   const std::vector<Param> params = a.params();
   p.check_params(r, params, kKnownParams);
   const std::vector<Vec3<double>> pts = read_vertices(p, r, params, 0);
-  ignore_variables(p, r, params, ClassSizes{1, pts.size(), pts.size()});
+  const MeshVariables vars = read_variables(p, r, params, ClassSizes{1, pts.size(), pts.size()});
   if (!p.in_world_or_warn(r)) return;
   FaceTally tally;
-  add_face(p, r, pts, {iota_loop(0, pts.size())}, tally);
+  add_face(p, r, pts, {iota_loop(0, pts.size())}, vars, 0, tally);
   report(p, r, tally);
 }
 
@@ -142,30 +190,31 @@ void general_polygon(Parser& p, const Request& r) {
   p.check_params(r, params, kKnownParams);
   const size_t total = sum_of(nverts);
   const std::vector<Vec3<double>> pts = read_vertices(p, r, params, total);
-  ignore_variables(p, r, params, ClassSizes{1, total, total});
+  const MeshVariables vars = read_variables(p, r, params, ClassSizes{1, total, total});
   if (!p.in_world_or_warn(r)) return;
   std::vector<std::vector<int>> loops;
   size_t first = 0;
   for (int n : nverts) loops.push_back(iota_loop(first, size_t(n))), first += size_t(n);
   FaceTally tally;
-  add_face(p, r, pts, loops, tally);
+  add_face(p, r, pts, loops, vars, 0, tally);
   report(p, r, tally);
 }
 
 // The loops of each face of a PointsGeneralPolygons (or PointsPolygons: one loop per face).
 void add_mesh_faces(Parser& p, const Request& r, const std::vector<Vec3<double>>& pts,
                     const std::vector<int>& nloops, const std::vector<int>& nverts,
-                    const std::vector<int>& ids) {
+                    const std::vector<int>& ids, const MeshVariables& vars) {
   FaceTally tally;
   size_t loop_index = 0, id_index = 0;
   for (int loops_in_face : nloops) {
+    const size_t corner_base = id_index;
     std::vector<std::vector<int>> loops;
     for (int l = 0; l < loops_in_face; ++l) {
       const size_t n = size_t(nverts[loop_index++]);
       loops.emplace_back(ids.begin() + long(id_index), ids.begin() + long(id_index + n));
       id_index += n;
     }
-    add_face(p, r, pts, loops, tally);
+    add_face(p, r, pts, loops, vars, corner_base, tally);
   }
   report(p, r, tally);
 }
@@ -183,9 +232,10 @@ void points_polygons(Parser& p, const Request& r) {
   p.check_params(r, params, kKnownParams);
   const std::vector<Vec3<double>> pts = read_vertices(p, r, params, 0);
   check_indices(r, *ids_at, ids, pts.size());
-  ignore_variables(p, r, params, ClassSizes{nverts.size(), pts.size(), ids.size()});
+  const MeshVariables vars =
+      read_variables(p, r, params, ClassSizes{nverts.size(), pts.size(), ids.size()});
   if (!p.in_world_or_warn(r)) return;
-  add_mesh_faces(p, r, pts, std::vector<int>(nverts.size(), 1), nverts, ids);
+  add_mesh_faces(p, r, pts, std::vector<int>(nverts.size(), 1), nverts, ids, vars);
 }
 
 void points_general_polygons(Parser& p, const Request& r) {
@@ -207,9 +257,10 @@ void points_general_polygons(Parser& p, const Request& r) {
   p.check_params(r, params, kKnownParams);
   const std::vector<Vec3<double>> pts = read_vertices(p, r, params, 0);
   check_indices(r, *ids_at, ids, pts.size());
-  ignore_variables(p, r, params, ClassSizes{nloops.size(), pts.size(), ids.size()});
+  const MeshVariables vars =
+      read_variables(p, r, params, ClassSizes{nloops.size(), pts.size(), ids.size()});
   if (!p.in_world_or_warn(r)) return;
-  add_mesh_faces(p, r, pts, nloops, nverts, ids);
+  add_mesh_faces(p, r, pts, nloops, nverts, ids, vars);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 //
 // The tag arrays may be left out together. nargs holds two counts per tag (integers, floats), or
 // three (and strings, read from a stringargs array after floatargs).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -217,6 +218,88 @@ void report(Parser& p, const Request& r, const SubdivisionResult& s) {
 const std::initializer_list<const char*> kKnownParams = {"P",  "Pw", "N", "Cs",
                                                          "Os", "st", "s", "t"};
 
+// --- Primitive variables ---
+// "vertex" variables are subdivided with the points (SubdivisionMeshInput::vertex_channels);
+// the others are interpolated bilinearly over each base face as RISpec defines varying and
+// facevarying data (a face that is not a quad: over each of its sub-faces, whose corners take the
+// corner's value, the two edge midpoints' and the face centre's averages), and constant or
+// uniform ones are constant.
+
+// The variables given with the "vertex" class, in the order Cs, N, st.
+std::vector<const MeshVariable*> vertex_class(const MeshVariables& vars) {
+  std::vector<const MeshVariable*> out;
+  for (const MeshVariable* v : {&vars.Cs, &vars.N, &vars.st})
+    if (v->given && v->storage == StorageClass::kVertex) out.push_back(v);
+  return out;
+}
+
+std::vector<Vec3<double>> items(const MeshVariable& var) {
+  std::vector<Vec3<double>> out(var.values.size() / size_t(var.width));
+  for (size_t i = 0; i < out.size(); ++i) out[i] = var.item(i);
+  return out;
+}
+
+std::vector<size_t> face_corner_offsets(const std::vector<int>& nverts) {
+  std::vector<size_t> out(nverts.size());
+  size_t sum = 0;
+  for (size_t f = 0; f < nverts.size(); ++f) out[f] = sum, sum += size_t(nverts[f]);
+  return out;
+}
+
+// A non-vertex variable at parameters (s, t) of patch `sp`, bilinear over its base face (or the
+// base face's sub-face) in Ptex coordinates.
+Vec3<double> face_value(const MeshVariable& var, const SubdivisionPatch& sp, double s, double t,
+                        const std::vector<int>& nverts, const std::vector<int>& ids,
+                        const std::vector<size_t>& first_corner) {
+  const size_t face = size_t(sp.place.base_face), n = size_t(nverts[face]);
+  const auto corner = [&](size_t k) {
+    const size_t c = first_corner[face] + k % n;
+    return var.at(face, c, size_t(ids[c]));
+  };
+  Vec3<double> q[4];  // the values at (0, 0), (1, 0), (1, 1), (0, 1)
+  if (n == 4) {
+    for (size_t k = 0; k < 4; ++k) q[k] = corner(k);
+  } else {
+    const size_t k = size_t(sp.place.subface);
+    Vec3<double> centre;
+    for (size_t j = 0; j < n; ++j) centre += corner(j);
+    q[0] = corner(k);
+    q[1] = (corner(k) + corner(k + 1)) * 0.5;
+    q[2] = centre * (1.0 / double(n));
+    q[3] = (corner(k + n - 1) + corner(k)) * 0.5;
+  }
+  const PtexPlace& pl = sp.place;
+  const double x = pl.origin[0] + s * pl.axis_s[0] + t * pl.axis_t[0];
+  const double y = pl.origin[1] + s * pl.axis_s[1] + t * pl.axis_t[1];
+  return q[0] * ((1 - x) * (1 - y)) + q[1] * (x * (1 - y)) + q[2] * (x * y) + q[3] * ((1 - x) * y);
+}
+
+PrimitiveVariables<double> patch_variables(const MeshVariables& vars,
+                                           const std::vector<const MeshVariable*>& smooth,
+                                           const SubdivisionPatch& sp,
+                                           const std::vector<int>& nverts,
+                                           const std::vector<int>& ids,
+                                           const std::vector<size_t>& first_corner) {
+  PrimitiveVariables<double> out;
+  out.mask = vars.mask();
+  BezierPatch<double>* targets[3] = {&out.Cs, &out.N, &out.st};
+  const MeshVariable* sources[3] = {&vars.Cs, &vars.N, &vars.st};
+  for (int v = 0; v < 3; ++v) {
+    if (!sources[v]->given) continue;
+    const auto at = std::find(smooth.begin(), smooth.end(), sources[v]);
+    if (at != smooth.end()) {
+      *targets[v] = sp.channels[size_t(at - smooth.begin())];
+      continue;
+    }
+    // Bilinear over the patch (Ptex places are axis-aligned pieces of a face or sub-face).
+    Vec3<double> c[4];
+    for (int k = 0; k < 4; ++k)
+      c[k] = face_value(*sources[v], sp, double(k & 1), double(k >> 1), nverts, ids, first_corner);
+    *targets[v] = bilinear_to_bezier(c);
+  }
+  return out;
+}
+
 void subdivision_mesh(Parser& p, const Request& r) {
   ArgReader a(r);
   const Value* scheme_at = a.peek();
@@ -235,7 +318,10 @@ void subdivision_mesh(Parser& p, const Request& r) {
   m.points =
       read_points(p, r, params, 0, "a subdivision mesh", "vertex", "the vertices are divided by w");
   check_indices(r, *ids_at, ids, m.points.size());
-  ignore_variables(p, r, params, ClassSizes{nverts.size(), m.points.size(), ids.size()});
+  const MeshVariables vars =
+      read_variables(p, r, params, ClassSizes{nverts.size(), m.points.size(), ids.size()});
+  const std::vector<const MeshVariable*> smooth = vertex_class(vars);
+  for (const MeshVariable* var : smooth) m.vertex_channels.push_back(items(*var));
   m.face_sizes = nverts;
   m.face_vertices = ids;
   apply_tags(p, r, tags, m);
@@ -257,7 +343,16 @@ void subdivision_mesh(Parser& p, const Request& r) {
   if (p.in_motion() && p.motion_subdivision_level == kAutoLevel)
     p.motion_subdivision_level = s.level;
   report(p, r, s);
-  for (const SubdivisionPatch& sp : s.patches) p.add_patch(r, sp.patch, 0, 1, 0, 1);
+  if (!vars.any()) {
+    for (const SubdivisionPatch& sp : s.patches) p.add_patch(r, sp.patch, 0, 1, 0, 1);
+    return;
+  }
+  const std::vector<size_t> first_corner = face_corner_offsets(nverts);
+  for (const SubdivisionPatch& sp : s.patches) {
+    const PrimitiveVariables<double> pv =
+        patch_variables(vars, smooth, sp, nverts, ids, first_corner);
+    p.add_patch(r, sp.patch, 0, 1, 0, 1, &pv);
+  }
 }
 
 }  // namespace

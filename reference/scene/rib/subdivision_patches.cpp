@@ -304,24 +304,46 @@ std::vector<bool> faces_bfr_mishandles(const Far::TopologyLevel& l) {
   return unsafe;
 }
 
+std::vector<RefinedPoint> refined_points(const std::vector<Vec3<double>>& in, const Refiner& r,
+                                         int level) {
+  std::vector<RefinedPoint> points(in.size());
+  for (size_t i = 0; i < points.size(); ++i) points[i] = {{in[i].x, in[i].y, in[i].z}};
+  if (level == 0) return points;
+  Far::PrimvarRefinerReal<double> primvars(r);
+  for (int l = 1; l <= level; ++l) {
+    std::vector<RefinedPoint> next(size_t(r.GetLevel(l).GetNumVertices()));
+    primvars.Interpolate(l, points, next);
+    points = std::move(next);
+  }
+  return points;
+}
+
+// The patch of refined face `f` for the refined values `points` (positions or a vertex
+// variable): exact for an interior B-spline face, else interpolating the limit surface.
+BezierPatch<double> face_patch(const Surface& surface, const std::vector<RefinedPoint>& points,
+                               bool exact, std::vector<double>& pp) {
+  const Surface::PointDescriptor desc(3);
+  pp.resize(size_t(surface.GetNumPatchPoints()) * 3);
+  surface.PreparePatchPoints(&points[0].p[0], desc, pp.data(), desc);
+  if (!exact) return interpolating_patch(surface, pp);
+  Vec3<double> cv[16];
+  for (int i = 0; i < 16; ++i) cv[i] = {pp[3 * i], pp[3 * i + 1], pp[3 * i + 2]};
+  return bspline_to_bezier(cv);
+}
+
 SubdivisionResult convert_level(const SubdivisionMeshInput& m, Refiner& base, int level) {
   // The refined points and the refined mesh as a base of its own (Bfr reads a base level).
   base.Unrefine();
   Refiner* refined = &base;
-  std::vector<RefinedPoint> points(m.points.size());
-  for (size_t i = 0; i < points.size(); ++i)
-    points[i] = {{m.points[i].x, m.points[i].y, m.points[i].z}};
   if (level > 0) {
     Refiner::UniformOptions options(level);
     options.fullTopologyInLastLevel = true;
     refined->RefineUniform(options);
-    Far::PrimvarRefinerReal<double> primvars(*refined);
-    for (int l = 1; l <= level; ++l) {
-      std::vector<RefinedPoint> next(size_t(refined->GetLevel(l).GetNumVertices()));
-      primvars.Interpolate(l, points, next);
-      points = std::move(next);
-    }
   }
+  const std::vector<RefinedPoint> points = refined_points(m.points, *refined, level);
+  std::vector<std::vector<RefinedPoint>> channels;
+  for (const auto& channel : m.vertex_channels)
+    channels.push_back(refined_points(channel, *refined, level));
   const Far::TopologyLevel& top = refined->GetLevel(level);
   const Topology t = level_topology(top);
   std::unique_ptr<Refiner> as_base = level > 0 ? make_refiner(t, base.GetSchemeOptions()) : nullptr;
@@ -339,10 +361,10 @@ SubdivisionResult convert_level(const SubdivisionMeshInput& m, Refiner& base, in
   SubdivisionResult out;
   out.level = level;
   const std::vector<bool> unsafe = faces_bfr_mishandles(surface_mesh.GetLevel(0));
-  const Surface::PointDescriptor desc(3);
   std::vector<double> pp;
   Surface surface;
   SharedBoundaries shared;
+  std::vector<SharedBoundaries> shared_channels(channels.size());
   for (int f = 0; f < top.GetNumFaces(); ++f) {
     if (unsafe[size_t(f)]) {
       ++out.faces_skipped;
@@ -352,20 +374,15 @@ SubdivisionResult convert_level(const SubdivisionMeshInput& m, Refiner& base, in
       ++out.faces_without_limit;
       continue;
     }
-    pp.resize(size_t(surface.GetNumPatchPoints()) * 3);
-    surface.PreparePatchPoints(&points[0].p[0], desc, pp.data(), desc);
     SubdivisionPatch sp;
     sp.place = places[size_t(f)];
     sp.exact = is_interior_bspline(surface);
-    if (sp.exact) {
-      Vec3<double> cv[16];
-      for (int i = 0; i < 16; ++i) cv[i] = {pp[3 * i], pp[3 * i + 1], pp[3 * i + 2]};
-      sp.patch = bspline_to_bezier(cv);
-      ++out.exact;
-    } else {
-      sp.patch = interpolating_patch(surface, pp);
-      ++out.fitted;
+    for (size_t c = 0; c < channels.size(); ++c) {
+      sp.channels.push_back(face_patch(surface, channels[c], sp.exact, pp));
+      shared_channels[c].share(top, f, sp.channels.back());
     }
+    sp.patch = face_patch(surface, points, sp.exact, pp);
+    ++(sp.exact ? out.exact : out.fitted);
     shared.share(top, f, sp.patch);
     if (!sp.exact) out.fit_error = std::max(out.fit_error, fit_error(sp.patch, surface, pp));
     out.patches.push_back(sp);

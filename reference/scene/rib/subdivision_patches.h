@@ -60,6 +60,8 @@ struct SubdivisionMeshInput {
   std::vector<int> holes;               // face indices
   BoundaryInterpolation boundary = BoundaryInterpolation::kNone;
   bool chaikin = false;  // creasemethod "chaikin" (otherwise "normal")
+  // Vertex-class primitive variables, one value per point each, subdivided with the points.
+  std::vector<std::vector<Vec3<double>>> vertex_channels;
 };
 
 // Where a patch lies on the base mesh: the patch's (s, t) maps to the base face's Ptex
@@ -76,6 +78,9 @@ struct SubdivisionPatch {
   BezierPatch<double> patch;  // (s, t) = (u, v) of the patch: row t, column s
   PtexPlace place;
   bool exact = false;  // a regular B-spline patch converted exactly
+  // One per vertex channel of the input: its limit surface as a patch over the same (s, t),
+  // converted the same way (exact or interpolated) with shared corners and edges.
+  std::vector<BezierPatch<double>> channels;
 };
 
 struct SubdivisionResult {

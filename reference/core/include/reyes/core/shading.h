@@ -20,6 +20,7 @@ enum class SurfaceType : int32_t {
   kShowGrid = 6,          // debug: a flat colour per grid (hash of the grid id)
   kShowMicropolygon = 7,  // debug: a colour per micropolygon (hash of its id)
   kDefault = 8,  // RenderMan's defaultsurface: Cs * (0.2 + 0.8 * facing ratio), needs no light
+  kShowST = 9,   // debug: (s, t, 0): the st primitive variable, or (u, v) without one
 };
 
 struct Material {
@@ -55,6 +56,7 @@ REYES_HDI Vec3<T> hash_color(uint32_t id) {
 
 struct ShadingPoint {
   float u, v;          // primitive parameters
+  float s, t;          // texture coordinates: (u, v) unless the primitive has an st variable
   uint32_t grid_id;    // for the debug surfaces
   uint32_t vertex_id;  // for the debug surfaces
 };
@@ -66,6 +68,8 @@ REYES_HDI ShadingPoint make_shading_point(const float u_range[2], const float v_
   ShadingPoint sp;
   sp.u = u_range[0] + u * (u_range[1] - u_range[0]);
   sp.v = v_range[0] + v * (v_range[1] - v_range[0]);
+  sp.s = sp.u;
+  sp.t = sp.v;
   sp.grid_id = grid_id;
   sp.vertex_id = vertex_id;
   return sp;
@@ -87,6 +91,8 @@ REYES_HD_CALLED Vec3<T> shade_vertex(const Material& m, const Light* lights, int
       return Vec3<T>(Nn.x * T(0.5) + T(0.5), Nn.y * T(0.5) + T(0.5), Nn.z * T(0.5) + T(0.5));
     case SurfaceType::kShowUV:
       return Vec3<T>(T(sp.u), T(sp.v), T(0));
+    case SurfaceType::kShowST:
+      return Vec3<T>(T(sp.s), T(sp.t), T(0));
     case SurfaceType::kShowGrid:
       return hash_color<T>(sp.grid_id);
     case SurfaceType::kShowMicropolygon:

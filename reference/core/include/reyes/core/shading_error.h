@@ -13,6 +13,7 @@
 
 #include <cmath>
 
+#include "reyes/core/bezier.h"
 #include "reyes/core/float_error.h"
 #include "reyes/core/shading.h"
 #include "reyes/core/vec.h"
@@ -27,10 +28,34 @@ struct ShadingErrorInput {
   double position = 0;                             // |P - exact P| (Euclidean)
   double normal = 0;                               // angle between N and the exact normal, radians
   float u_range[2] = {0, 1}, v_range[2] = {0, 1};  // the primitive's (for showuv)
+  // Primitive variables (primitive_variables.h): the material holds the vertex's Cs, within
+  // Cs_error (per channel, absolute) of the exact one; with an st variable, (s, t) within
+  // st_error of theirs (without one, showst shows the parameters, as showuv).
+  Vec3d Cs_error;
+  bool st_variable = false;
+  double st_error[2] = {0, 0};
   double u = kFloatU;
   // powf's error, in ULPs of the result: glibc's is below 1, CUDA's documented maximum 4.
   double pow_ulps = 4;
 };
+
+// Bound on |V_c - exact V_c| per coordinate of a primitive variable (primitive_variables.h)
+// evaluated at a grid vertex's parameters (s, t) (apply_variables): the patch converted to the
+// renderer's scalar and evaluated (kConvertRoundings + kEvaluationRoundings of its largest
+// control value), the vertex's parameters off their exact values (the leaf parameter's rounding
+// and u0 + s (u1 - u0): 3 roundings of a parameter in [0, 1]) through the variable's
+// derivatives, and the result converted to float (Cs, st) or carried as is (N).
+inline Vec3d variable_error(const BezierPatch<double>& patch, double s, double t, double u) {
+  Vec3d magnitude;
+  for (const Vec3d& c : patch.p)
+    for (int i = 0; i < 3; ++i) magnitude[i] = std::fmax(magnitude[i], std::fabs(c[i]));
+  const PatchSample<double> at = evaluate_patch(patch, s, t);
+  Vec3d out;
+  for (int i = 0; i < 3; ++i)
+    out[i] = gamma(kConvertRoundings + kEvaluationRoundings, u) * magnitude[i] +
+             3 * u * (std::fabs(at.dPdu[i]) + std::fabs(at.dPdv[i])) + kFloatU * std::fabs(at.P[i]);
+  return out;
+}
 
 struct ShadingError {
   Vec3d bound;           // per channel, absolute
@@ -141,6 +166,7 @@ inline ShadingError shading_error(const ShadingErrorInput& in) {
   const Vec3d Nf = ndv < 0 ? -Nn : Nn;
   const Vec3d Cs(m.Cs[0], m.Cs[1], m.Cs[2]), Os(m.Os[0], m.Os[1], m.Os[2]);
   const Vec3d CsOs(std::fabs(Cs.x * Os.x), std::fabs(Cs.y * Os.y), std::fabs(Cs.z * Os.z));
+  const Vec3d absOs(std::fabs(Os.x), std::fabs(Os.y), std::fabs(Os.z));
   switch (m.surface) {
     case SurfaceType::kShowNormal: {
       // A unit vector's components move by at most the chord of its angle.
@@ -148,6 +174,12 @@ inline ShadingError shading_error(const ShadingErrorInput& in) {
       out.bound = Vec3d(e, e, e);
       return out;
     }
+    case SurfaceType::kShowST:
+      if (in.st_variable) {
+        out.bound = Vec3d(in.st_error[0], in.st_error[1], 0);
+        return out;
+      }
+      [[fallthrough]];
     case SurfaceType::kShowUV: {
       const double eu =
           gamma(2, u) * (std::fabs(in.u_range[0]) + std::fabs(in.u_range[1] - in.u_range[0]));
@@ -163,11 +195,11 @@ inline ShadingError shading_error(const ShadingErrorInput& in) {
       return out;
     }
     case SurfaceType::kConstant:
-      out.bound = CsOs * gamma(1, u);
+      out.bound = CsOs * gamma(1, u) + absOs * in.Cs_error;
       return out;
     case SurfaceType::kDefault:
       // Cs Os (0.2 + 0.8 |N.V|): faceforward makes it continuous at grazing.
-      out.bound = CsOs * (0.8 * e_ndv + gamma(4, u));
+      out.bound = CsOs * (0.8 * e_ndv + gamma(4, u)) + absOs * in.Cs_error;
       return out;
     default:
       break;
@@ -177,21 +209,24 @@ inline ShadingError shading_error(const ShadingErrorInput& in) {
   const Vec3d spec_color(std::fabs(m.specularcolor[0]), std::fabs(m.specularcolor[1]),
                          std::fabs(m.specularcolor[2]));
   const double Ka = std::fabs(m.Ka), Kd = std::fabs(m.Kd), Ks = std::fabs(m.Ks);
+  // The light terms Cs multiplies (at their largest) carry its error too.
   const Vec3d absCs(std::fabs(Cs.x), std::fabs(Cs.y), std::fabs(Cs.z));
-  const Vec3d absOs(std::fabs(Os.x), std::fabs(Os.y), std::fabs(Os.z));
   Vec3d err, mag;
   switch (m.surface) {
     case SurfaceType::kMatte:
       err = absCs * (s.diffuse_error * Kd);
       mag = absCs * (s.ambient_mag * Ka + s.diffuse_mag * Kd);
+      err += in.Cs_error * (s.ambient_mag * Ka + s.diffuse_mag * Kd);
       break;
     case SurfaceType::kMetal:
       err = absCs * (s.specular_error * Ks);
       mag = absCs * (s.ambient_mag * Ka + s.specular_mag * Ks);
+      err += in.Cs_error * (s.ambient_mag * Ka + s.specular_mag * Ks);
       break;
     default:  // plastic
       err = absCs * (s.diffuse_error * Kd) + spec_color * (s.specular_error * Ks);
       mag = absCs * (s.ambient_mag * Ka + s.diffuse_mag * Kd) + spec_color * (s.specular_mag * Ks);
+      err += in.Cs_error * (s.ambient_mag * Ka + s.diffuse_mag * Kd);
       break;
   }
   // The sums over the lights and the final products and additions: gamma_(lights + 6) of the

@@ -12,6 +12,7 @@
 #include "reyes/core/camera.h"
 #include "reyes/core/displacement.h"
 #include "reyes/core/pixel_filter.h"
+#include "reyes/core/primitive_variables.h"
 #include "reyes/core/shading.h"
 
 namespace reyes {
@@ -62,6 +63,7 @@ struct Primitive {
   bool flip_normal = false;   // Orientation/handedness: true when N = -(dPdu x dPdv) faces out
   uint32_t source_line = 0;   // RIB line of the Patch/PatchMesh request, for messages
   int32_t displacement = -1;  // index into Scene::displacements; -1: not displaced
+  int32_t variables = -1;     // index into Scene::variables; -1: none (the material's Cs, N, uv)
   // Motion (MotionBegin around its transforms, the camera's or its P): the patch in camera
   // space at each of these times, ascending; `patch` is the first. Empty when it does not move.
   std::vector<double> motion_times;
@@ -124,6 +126,9 @@ struct Scene {
   std::vector<HeightMap> height_maps;
   std::vector<Light> lights;  // camera space
   std::vector<Primitive> primitives;
+  // The primitive variables (Cs, N, st) of the primitives that have them, over each one's own
+  // [0,1]^2 (reyes/core/primitive_variables.h); N in camera space at shutter open.
+  std::vector<PrimitiveVariables<double>> variables;
   std::string source_path;            // the RIB file it was read from
   std::vector<std::string> warnings;  // one line per warning (already printed when parsed)
   // Every occurrence of a warning, by kind: the request it is about ("Sphere", "Shutter",
