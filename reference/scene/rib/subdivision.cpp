@@ -171,7 +171,7 @@ void apply_tags(Parser& p, const Request& r, const Tags& t, SubdivisionMeshInput
       need_counts(r, t, i, g, 0, 1, {0});
       p.warn_once(r, "SubdivisionMesh tag " + g.name,
                   "SubdivisionMesh: tag \"" + g.name +
-                      "\" has no effect: face-varying variables are not interpolated yet");
+                      "\" has no effect: facevarying variables are bilinear over each face");
     } else {
       ++p.scene.skipped["SubdivisionMesh tag \"" + g.name + "\""];
       p.warn_once(r, "SubdivisionMesh tag " + g.name,
