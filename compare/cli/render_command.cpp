@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <thread>
 
 #include "output_paths.h"
 #include "render_cli.h"
@@ -125,6 +126,9 @@ int run_render(const RenderArgs& a) {
   frame.image.metadata["reyes:settings"] = settings_summary(scene, settings);
   frame.image.metadata["reyes:warnings"] = warnings_metadata(frame_warnings(scene, &frame.stats));
   try {
+    // The image compresses on as many threads as the CPU render ran on (all cores by default).
+    set_exr_threads(settings.threads > 0 ? settings.threads
+                                         : int(std::thread::hardware_concurrency()));
     if (has_extension(output, ".png"))
       write_png_preview(output, frame.image);
     else

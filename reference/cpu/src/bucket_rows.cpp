@@ -9,11 +9,13 @@
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <functional>
 #include <type_traits>
 
 #include "reyes/core/dice.h"
@@ -174,8 +176,16 @@ Image sample_and_filter_by_bucket_rows(const RasterTarget& frame_target, const C
     }
     row.y0 = r * row_height;
     row.rows = std::min(row_height, H - row.y0);
-    row.xy.resize(size_t(W) * size_t(row.rows) * size_t(spp) * 2);
+    const size_t row_samples = size_t(W) * size_t(row.rows) * size_t(spp);
+    row.xy.resize(row_samples * 2);
+    row.buffers.keys.resize(row_samples);
+    row.buffers.color.resize(row_samples * 3);
+    // The positions, and the cleared buffers (each pixel row by the thread that samples it
+    // first: no serial pass over the row's memory).
     tbb::parallel_for(0, row.rows, [&](int ly) {
+      const size_t first = size_t(ly) * size_t(W) * size_t(spp), count = size_t(W) * size_t(spp);
+      std::fill_n(row.buffers.keys.begin() + long(first), count, kEmptyKey);
+      std::fill_n(row.buffers.color.begin() + long(first * 3), count * 3, 0.0f);
       for (int x = 0; x < W; ++x)
         for (int s = 0; s < spp; ++s) {
           const size_t i = ((size_t(ly) * size_t(W) + size_t(x)) * size_t(spp) + size_t(s)) * 2;
@@ -194,7 +204,14 @@ Image sample_and_filter_by_bucket_rows(const RasterTarget& frame_target, const C
     }
     sample_bucket_row(row_target, camera, motion, moving, grids, by_row[size_t(r)], row.buffers,
                       stats);
-    for (uint64_t key : row.buffers.keys) covered += key != kEmptyKey;
+    covered += tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, row_samples), uint64_t(0),
+        [&](const tbb::blocked_range<size_t>& range, uint64_t n) {
+          for (size_t i = range.begin(); i != range.end(); ++i)
+            n += row.buffers.keys[i] != kEmptyKey;
+          return n;
+        },
+        std::plus<uint64_t>());
     kept.push_back(std::move(row));
 
     // Pixels whose filter support lies in the rows sampled so far.

@@ -2,6 +2,7 @@
 // positions), the grid-level backface cull, and Shade.
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <atomic>
 
 #include "reyes/core/dice.h"
@@ -109,28 +110,38 @@ void cull_backfacing_grids(const CameraT<T>& camera, GridSet<T>& grids,
     }
     keep[k] = 0;
   });
-  // Compact, keeping canonical order.
+  if (std::find(keep.begin(), keep.end(), 0) == keep.end()) return;  // nothing to move
+  // Compact, keeping canonical order: the headers and offsets in order, the vertices in
+  // parallel.
   GridSet<T> kept;
+  std::vector<uint32_t> source;  // each kept grid's old vertex offset
   uint32_t offset = 0;
   for (size_t k = 0; k < n; ++k) {
     GridHeader h = grids.headers[k];
-    const size_t count = grid_vertex_count(h.nu, h.nv);
     if (!keep[k]) {
       LeafRecord& leaf = leaves[h.leaf_index];
       leaf.outcome = uint8_t(LeafOutcome::kCulledBackface);
       ++stats.culled_backface;
       continue;
     }
-    const uint32_t src = h.vertex_offset;
+    source.push_back(h.vertex_offset);
     h.vertex_offset = offset;
     kept.headers.push_back(h);
     kept.leaf_hash.push_back(grids.leaf_hash[k]);
-    kept.P.insert(kept.P.end(), grids.P.begin() + src, grids.P.begin() + src + count);
-    kept.N.insert(kept.N.end(), grids.N.begin() + src, grids.N.begin() + src + count);
-    kept.u.insert(kept.u.end(), grids.u.begin() + src, grids.u.begin() + src + count);
-    kept.v.insert(kept.v.end(), grids.v.begin() + src, grids.v.begin() + src + count);
-    offset += uint32_t(count);
+    offset += uint32_t(grid_vertex_count(h.nu, h.nv));
   }
+  kept.P.resize(offset);
+  kept.N.resize(offset);
+  kept.u.resize(offset);
+  kept.v.resize(offset);
+  tbb::parallel_for(size_t(0), kept.headers.size(), [&](size_t g) {
+    const GridHeader& h = kept.headers[g];
+    const size_t src = source[g], dst = h.vertex_offset, count = grid_vertex_count(h.nu, h.nv);
+    std::copy_n(grids.P.begin() + long(src), count, kept.P.begin() + long(dst));
+    std::copy_n(grids.N.begin() + long(src), count, kept.N.begin() + long(dst));
+    std::copy_n(grids.u.begin() + long(src), count, kept.u.begin() + long(dst));
+    std::copy_n(grids.v.begin() + long(src), count, kept.v.begin() + long(dst));
+  });
   grids = std::move(kept);
 }
 

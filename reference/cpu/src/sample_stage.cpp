@@ -238,10 +238,6 @@ void sample_bucket_row(const RasterTarget& row_target, const CameraT<T>& camera,
                        const MotionKeys& motion, bool moving, const GridSet<T>& grids,
                        const std::vector<uint32_t>& grid_list, SampleBuffers& buffers,
                        RenderStats& stats) {
-  const size_t sample_count =
-      size_t(row_target.width) * size_t(row_target.rows) * size_t(row_target.sampler.spp());
-  buffers.keys.assign(sample_count, kEmptyKey);
-  buffers.color.assign(sample_count * 3, 0.0f);
   with_coverage(row_target, camera, motion, moving, grids, [&](const auto& cover) {
     sample_passes(cover, grids, &grid_list, false, false, buffers, stats, nullptr);
   });

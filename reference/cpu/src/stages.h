@@ -88,7 +88,7 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Mo
 
 // One bucket row: `row_target` is a window of the frame (RasterTarget::row0/rows, its tables
 // the window's), `grid_list` the grids that reach it. Fills buffers.keys and buffers.color for
-// the row's samples; adds the row's tests and hits to `stats` (each sample is tested in exactly
+// the row's samples, which the caller has sized and cleared (kEmptyKey, 0); adds the row's tests and hits to `stats` (each sample is tested in exactly
 // one row, so the frame's totals are the whole-frame sampler's).
 template <typename T>
 void sample_bucket_row(const RasterTarget& row_target, const CameraT<T>& camera,

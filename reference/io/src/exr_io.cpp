@@ -11,6 +11,7 @@
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfTestFile.h>
+#include <OpenEXR/ImfThreading.h>
 #include <OpenEXR/openexr.h>
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -206,6 +207,10 @@ void check_header_with_core(const std::string& path, uint64_t file_bytes) {
 }
 
 }  // namespace
+
+void set_exr_threads(int threads) {
+  Imf::setGlobalThreadCount(threads);
+}
 
 void write_exr(const std::string& path, const Image& image, ExrPixelType pixel_type) {
   validate_for_write(path, image);

@@ -21,6 +21,9 @@ enum class ExrPixelType { kHalf, kFloat };
 // written as float; R G B A use `pixel_type`.
 void write_exr(const std::string& path, const Image& image,
                ExrPixelType pixel_type = ExrPixelType::kFloat);
+// Worker threads OpenEXR compresses (and decompresses) line blocks with: 0 for none (the
+// default: the calling thread does it). The file's bytes do not depend on it.
+void set_exr_threads(int threads);
 Image read_exr(const std::string& path);
 
 // The sRGB transfer function of a linear value in [0, 1] to a byte (NaN and negatives give 0,
