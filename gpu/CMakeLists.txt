@@ -1,4 +1,4 @@
-# The CUDA megakernel renderer (DESIGN.md section 1). Built for CMAKE_CUDA_ARCHITECTURES
+# The CUDA megakernel renderer (docs/architecture.md, docs/gpu.md). Built for CMAKE_CUDA_ARCHITECTURES
 # (default 90: H100/H200); compiles wherever nvcc is present (CI has no GPU: the tests skip).
 # It links the shared layer (reyes_frame: core math, scene model, frame setup) and never the
 # CPU pipeline or oneTBB (tests/unit/architecture_test.cpp checks the link line).

@@ -1,4 +1,4 @@
-// Numerical extremes (DESIGN.md section 6): in every case no crash, no NaN/Inf in the output,
+// Numerical extremes (docs/architecture.md, numerical extremes): in every case no crash, no NaN/Inf in the output,
 // splitting terminates with bounded work, and float stays close to double.
 #include <gtest/gtest.h>
 

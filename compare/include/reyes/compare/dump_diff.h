@@ -1,4 +1,4 @@
-// Stage-by-stage comparison of two dumps (tier T1 of DESIGN.md section 5; docs/verification.md).
+// Stage-by-stage comparison of two dumps (tier T1, docs/architecture.md; docs/verification.md).
 // Leaves are matched by key (prim id, uv range); a divergent subtree is compared by the uv area
 // it covers and explained only when the split decision at its root was within float error of
 // its threshold. Grids of matched leaves are compared vertex by vertex (ULPs in the dumps'
@@ -107,7 +107,7 @@ struct SampleStageDiff {
   double max_color_abs = 0;
   uint64_t explained = 0, failed = 0;  // over the differing samples
   // Same winner and depth, colour within the tolerance: counts as equal (the pass rule of
-  // DESIGN.md section 5), reported for information.
+  // docs/architecture.md), reported for information.
   uint64_t within_tolerance = 0;
   std::vector<std::string> examples;
   DumpDiffStatus status = DumpDiffStatus::kEqual;

@@ -1,6 +1,6 @@
 // False-colour pictures of image differences for people: an error map through a perceptual
 // colour ramp (matplotlib's "inferno": black -> purple -> orange -> pale yellow, monotonic in
-// lightness) and the "diff x16" image of DESIGN.md's report (|test - reference| * 16, sRGB).
+// lightness) and the "diff x16" image of the verify report (|test - reference| * 16, sRGB).
 #pragma once
 
 #include <array>

@@ -1,4 +1,4 @@
-// Image error metrics and the idiff-style regression verdict (tier T3 of DESIGN.md section 5).
+// Image error metrics and the idiff-style regression verdict (tier T3, docs/architecture.md).
 // See docs/image-metrics.md for what each number means.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The Embree coverage oracle (tier T2 of DESIGN.md section 5; docs/verification.md).
+// The Embree coverage oracle (tier T2, docs/architecture.md; docs/verification.md).
 //
 // From a dump's micropolygons it builds an Embree 3 scene (robust mode, high build quality) in
 // RASTER space: each triangle's vertices are (X/256, Y/256, z), with X, Y exactly the

@@ -1,5 +1,5 @@
 // Per-pixel statistical comparison of two renders whose sample patterns differ (tier T4 of
-// DESIGN.md section 5): Welch's unequal-variance t-test per pixel and channel, from per-pixel
+// docs/architecture.md): Welch's unequal-variance t-test per pixel and channel, from per-pixel
 // sample moments, with Sidak correction, plus the p-value histogram and its uniformity.
 // See docs/image-metrics.md.
 #pragma once

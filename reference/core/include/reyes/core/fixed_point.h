@@ -1,5 +1,5 @@
 // Fixed-point raster coordinates and integer edge functions with a top-left fill rule, so
-// coverage is decided by integers, not by the order of float operations (DESIGN.md section 4).
+// coverage is decided by integers, not by the order of float operations (docs/architecture.md, determinism rules).
 #pragma once
 
 #include <cmath>

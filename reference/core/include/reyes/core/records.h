@@ -1,4 +1,4 @@
-// The records that flow between stages and that dumps hold (DESIGN.md section 3). Plain data,
+// The records that flow between stages and that dumps hold (docs/architecture.md, the stage contract). Plain data,
 // shared by the reference and the GPU renderer.
 #pragma once
 
@@ -44,7 +44,7 @@ struct LeafRecord {
   float metric_u, metric_v;  // projected control-polygon length / sqrt(shading rate)
 };
 
-// Canonical order: prim id, then uv range (DESIGN.md section 3).
+// Canonical order: prim id, then uv range (docs/architecture.md).
 REYES_HDI bool leaf_less(const LeafRecord& a, const LeafRecord& b) {
   if (a.prim_id != b.prim_id) return a.prim_id < b.prim_id;
   if (a.u0 != b.u0) return a.u0 < b.u0;

@@ -1,5 +1,5 @@
 // Sample positions, times and lens positions: pure functions of (pixel, sample index, seed),
-// identical on the host and the device (DESIGN.md section 4).
+// identical on the host and the device (docs/architecture.md, determinism rules).
 #pragma once
 
 #include <cmath>

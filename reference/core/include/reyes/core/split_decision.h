@@ -1,4 +1,4 @@
-// Bound and the split-or-dice decision for one patch (DESIGN.md section 3). The same function
+// Bound and the split-or-dice decision for one patch (docs/architecture.md, the stage contract). The same function
 // decides on the host and on the device, so both build the same split tree.
 #pragma once
 
