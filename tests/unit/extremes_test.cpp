@@ -1,5 +1,5 @@
-// Numerical extremes (docs/architecture.md, numerical extremes): in every case no crash, no NaN/Inf in the output,
-// splitting terminates with bounded work, and float stays close to double.
+// Numerical extremes (docs/architecture.md, numerical extremes): in every case no crash, no NaN/Inf
+// in the output, splitting terminates with bounded work, and float stays close to double.
 #include <gtest/gtest.h>
 
 #include <cfloat>

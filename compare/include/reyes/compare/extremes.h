@@ -1,10 +1,10 @@
 // `reyes sweep --extremes`: float against double on families of scenes generated in code, each
-// pushed along one parameter to a numerical extreme (docs/architecture.md, numerical extremes): the same patch far
-// from the origin with the camera following, tiny and huge patches, extreme shading rates,
-// grazing angles, a surface passing ever closer to the eye through the near plane. Per point:
-// the float-vs-double image error, leaf/grid differences and sample coverage differences (the
-// dump diff of the two renders), and whether either render failed and how. The breakdown
-// point of a family is its first value where the float output is no longer acceptable.
+// pushed along one parameter to a numerical extreme (docs/architecture.md, numerical extremes): the
+// same patch far from the origin with the camera following, tiny and huge patches, extreme shading
+// rates, grazing angles, a surface passing ever closer to the eye through the near plane. Per
+// point: the float-vs-double image error, leaf/grid differences and sample coverage differences
+// (the dump diff of the two renders), and whether either render failed and how. The breakdown point
+// of a family is its first value where the float output is no longer acceptable.
 #pragma once
 
 #include <functional>

@@ -1,5 +1,6 @@
 // Fixed-point raster coordinates and integer edge functions with a top-left fill rule, so
-// coverage is decided by integers, not by the order of float operations (docs/architecture.md, determinism rules).
+// coverage is decided by integers, not by the order of float operations (docs/architecture.md,
+// determinism rules).
 #pragma once
 
 #include <cmath>

@@ -1,5 +1,5 @@
-// The records that flow between stages and that dumps hold (docs/architecture.md, the stage contract). Plain data,
-// shared by the reference and the GPU renderer.
+// The records that flow between stages and that dumps hold (docs/architecture.md, the stage
+// contract). Plain data, shared by the reference and the GPU renderer.
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,5 @@
-// Bound and the split-or-dice decision for one patch (docs/architecture.md, the stage contract). The same function
-// decides on the host and on the device, so both build the same split tree.
+// Bound and the split-or-dice decision for one patch (docs/architecture.md, the stage contract).
+// The same function decides on the host and on the device, so both build the same split tree.
 #pragma once
 
 #include <cmath>
