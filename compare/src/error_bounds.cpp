@@ -313,21 +313,19 @@ void displaced_normal(const FrameContext& f, const GridHeader& h, int i, int j,
   }
 }
 
-// The primitive variables at a vertex (apply_variables, in double at the dump's parameters)
+// The primitive variables at a vertex (apply_variables in double at the dump's parameters)
 // and their bounds: the vertex's Cs into `material`, its N and st into `in`.
 void apply_variable_bounds(const FrameContext& f, const GridHeader& h, size_t vi,
                            Material& material, fe::ShadingErrorInput& in) {
   const Primitive& prim = f.scene.primitives[h.prim_id];
   if (prim.variables < 0) return;
   const PrimitiveVariables<double>& pv = f.scene.variables[size_t(prim.variables)];
+  const bool displaced = f.displacement[h.prim_id] != nullptr;
+  ShadingPoint sp{};
+  apply_variables(pv, f.d.u[vi], f.d.v[vi], displaced, material, in.N, sp);
   const double s = f.d.u[vi], t = f.d.v[vi];
-  if (pv.mask & kVariableCs) {
-    const Vec3d Cs = patch_position(pv.Cs, s, t);
-    material.Cs[0] = float(Cs.x), material.Cs[1] = float(Cs.y), material.Cs[2] = float(Cs.z);
-    in.Cs_error = fe::variable_error(pv.Cs, s, t, f.u);
-  }
-  if ((pv.mask & kVariableN) && !f.displacement[h.prim_id]) {
-    in.N = patch_position(pv.N, s, t);
+  if (pv.mask & kVariableCs) in.Cs_error = fe::variable_error(pv.Cs, s, t, f.u);
+  if ((pv.mask & kVariableN) && !displaced) {
     const double e = length(fe::variable_error(pv.N, s, t, f.u)), n = length(in.N);
     in.normal = n > e ? std::asin(std::fmin(1.0, e / (n - e))) : 3.141592653589793;
   }

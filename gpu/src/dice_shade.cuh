@@ -106,12 +106,10 @@ __device__ inline unsigned dice_shade_grid(const DeviceFrame& f, const DiceItem<
         prim.variables >= 0 ? f.variables + prim.variables : nullptr;
     for (unsigned k = unsigned(lane); k < count; k += 32) {
       const unsigned o = vbase + k;
-      ShadingPoint sp = make_shading_point(prim.u_range, prim.v_range, f.u[o], f.v[o], lh, k);
-      Vec3<float> N = load_vec3(f.N, o);
-      Material mv = m;
-      if (vars) apply_variables(*vars, f.u[o], f.v[o], disp.active(), mv, N, sp);
       store_vec3(f.Ci, o,
-                 shade_vertex<float>(mv, f.lights, f.params.light_count, load_vec3(f.P, o), N, sp));
+                 shade_grid_vertex<float>(m, vars, disp.active(), f.lights, f.params.light_count,
+                                          load_vec3(f.P, o), load_vec3(f.N, o), prim.u_range,
+                                          prim.v_range, f.u[o], f.v[o], lh, k));
     }
   }
   if (lane == 0) {

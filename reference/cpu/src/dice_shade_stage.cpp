@@ -163,16 +163,9 @@ void shade_grids(const Scene& scene, GridSet<T>& g, StageProgress& progress) {
     const size_t count = grid_vertex_count(h.nu, h.nv);
     for (size_t i = 0; i < count; ++i) {
       const size_t idx = h.vertex_offset + i;
-      ShadingPoint sp = make_shading_point(prim.u_range, prim.v_range, g.u[idx], g.v[idx],
-                                           g.leaf_hash[k], uint32_t(i));
-      if (!vars) {
-        g.Ci[idx] = shade_vertex<T>(m, lights, light_count, g.P[idx], g.N[idx], sp);
-        continue;
-      }
-      Material mv = m;
-      Vec3<T> N = g.N[idx];
-      apply_variables(*vars, g.u[idx], g.v[idx], displaced, mv, N, sp);
-      g.Ci[idx] = shade_vertex<T>(mv, lights, light_count, g.P[idx], N, sp);
+      g.Ci[idx] = shade_grid_vertex<T>(m, vars, displaced, lights, light_count, g.P[idx], g.N[idx],
+                                       prim.u_range, prim.v_range, g.u[idx], g.v[idx],
+                                       g.leaf_hash[k], uint32_t(i));
     }
     progress.advance();
   });

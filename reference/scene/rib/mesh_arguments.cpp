@@ -71,9 +71,6 @@ MeshVariable read_variable(const Request& r, const Param& prm, int width, const 
                 std::to_string(needed) + " numbers (" + std::to_string(items) + " x " +
                 std::to_string(width) + "), got " +
                 (v.is_numeric() ? std::to_string(v.numbers.size()) : v.describe()));
-  for (double x : v.numbers)
-    if (!std::isfinite(x) || std::fabs(x) > 3.4e38)
-      fail_at(r, v, "\"" + prm.name + "\" holds a number that is not finite as a float");
   var.values = v.numbers;
   return var;
 }

@@ -56,4 +56,20 @@ REYES_HD_CALLED void apply_variables(const PrimitiveVariables<T>& vars, float u,
   }
 }
 
+// Shade for one grid vertex, as both backends do it: its shading point, its primitive's
+// variables when it has any (`vars` null: none, the material as it is), then shade_vertex.
+// `u`, `v`: the vertex's parameters in the primitive's [0,1]^2.
+template <typename T>
+REYES_HDI Vec3<T> shade_grid_vertex(const Material& m, const PrimitiveVariables<T>* vars,
+                                    bool displaced, const Light* lights, int light_count,
+                                    const Vec3<T>& P, Vec3<T> N, const float u_range[2],
+                                    const float v_range[2], float u, float v, uint32_t grid_id,
+                                    uint32_t vertex_id) {
+  ShadingPoint sp = make_shading_point(u_range, v_range, u, v, grid_id, vertex_id);
+  if (!vars) return shade_vertex<T>(m, lights, light_count, P, N, sp);
+  Material with_vars = m;
+  apply_variables(*vars, u, v, displaced, with_vars, N, sp);
+  return shade_vertex<T>(with_vars, lights, light_count, P, N, sp);
+}
+
 }  // namespace reyes
