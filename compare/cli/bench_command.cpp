@@ -12,6 +12,7 @@
 
 #include "output_paths.h"
 #include "render_cli.h"
+#include "render_option_table.h"
 #include "reyes/backend/render.h"
 #include "reyes/compare/commands.h"
 #include "reyes/compare/exit_codes.h"
@@ -93,6 +94,7 @@ int run_bench(const BenchArgs& a) {
   j["spp"] = spp;
   j["shading_rate"] = scene.options.shading_rate;
   j["raster"] = a.render.raster;
+  j["options"] = options_to_json(a.render, OptionSet::kReachesRenderer);
   j["frames"] = a.frames;
   j["warmup"] = a.warmup;
   j["host_threads"] = std::thread::hardware_concurrency();

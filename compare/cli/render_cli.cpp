@@ -11,6 +11,7 @@
 #include <new>
 #include <stdexcept>
 
+#include "render_option_table.h"
 #include "reyes/backend/render.h"
 #include "reyes/compare/exit_codes.h"
 #include "reyes/compare/frame_warnings.h"
@@ -22,144 +23,26 @@
 
 namespace reyes {
 
-bool RenderCliOptions::any_gpu_option_given() const {
-  for (const CLI::Option* opt : gpu_given)
-    if (opt && opt->count() > 0) return true;
-  return false;
-}
-
-bool RenderCliOptions::any_cpu_only_option_given() const {
-  for (const CLI::Option* opt : cpu_given)
-    if (opt && opt->count() > 0) return true;
-  return false;
-}
-
 void add_render_cli_options(CLI::App* app, RenderCliOptions& o) {
-  app->add_option("--resolution", o.resolution, "Image size WxH (overrides Format)");
-  app->add_option("--spp", o.spp, "Samples per pixel (overrides PixelSamples)")
-      ->check(CLI::Range(1, 1024));
-  app->add_option("--shading-rate", o.shading_rate,
-                  "Micropolygon area in pixels (overrides ShadingRate)")
-      ->check(CLI::PositiveNumber);
-  o.cpu_given.push_back(
-      app->add_option("--threads", o.threads, "CPU worker threads (0 = all cores; CPU only)")
-          ->check(CLI::NonNegativeNumber));
-  o.cpu_given.push_back(app->add_option("--precision", o.precision,
-                                        "Scalar type of the geometry pipeline (double: CPU only)")
-                            ->check(CLI::IsMember({"float", "double"}))
-                            ->capture_default_str());
-  app->add_option("--raster", o.raster,
-                  "bbox: precise bounding-box sampling; nearest: fast nearest-neighbour fill")
-      ->check(CLI::IsMember({"bbox", "nearest"}))
-      ->capture_default_str();
-  app->add_option("--dicing", o.dicing,
-                  "watertight: neighbouring grids agree on every shared edge, so no crack opens "
-                  "between them (the default; Option \"dice\" \"watertight\" [1]); per-leaf: "
-                  "each leaf diced at its own rate, fewer micropolygons, cracks possible")
-      ->check(CLI::IsMember({"watertight", "per-leaf"}));
-  app->add_option("--displacement", o.displacement,
-                  "on: primitives with a Displacement shader are displaced in Dice (the "
-                  "default); off: rendered as if they had none (no displacement, no "
-                  "displacementbound), to see what displacement costs")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  app->add_option("--sampler", o.sampler,
-                  "How motion-blur times and lens positions are shared across pixels: coherent "
-                  "(every pixel's sample s has the same ones: fastest, correlated error), random "
-                  "(each sample its own: least structured error, most samples tested) or "
-                  "repetitive (a --repeat-tile square of pixels repeats across the image)")
-      ->check(CLI::IsMember({"coherent", "random", "repetitive"}))
-      ->capture_default_str();
-  app->add_option("--repeat-tile", o.repeat_tile,
-                  "Tile size in pixels of the repetitive sampler (1 is coherent)")
-      ->check(CLI::Range(1, 64))
-      ->capture_default_str();
-  app->add_option("--seed", o.seed, "Seed of the sample-position hash")->capture_default_str();
-  app->add_flag("--quiet,-q", o.quiet,
-                "No progress or summary on stderr (warnings and errors are still printed)");
-  app->add_flag("--strict", o.strict,
-                "Treat every warning (skipped primitives and requests, unknown surfaces, geometry "
-                "dropped while rendering) as an error: exit 65 with nothing written (for CI)");
-  app->add_option("--max-memory", o.max_memory,
-                  "Refuse a frame whose estimated host memory exceeds this (e.g. 8G, 512M; "
-                  "default: the machine's available memory): exit 71 before anything is "
-                  "allocated")
-      ->check(CLI::Validator(
-          [](std::string& s) -> std::string {
-            uint64_t bytes = 0;
-            if (!parse_byte_size(s, bytes) || bytes == 0)
-              return "'" + s + "' is not a memory size (e.g. 8G, 512M, 1073741824)";
-            return {};
-          },
-          "SIZE"));
-  app->add_option("--max-work-items", o.max_work_items,
-                  "Refuse a frame whose Bound/Split needs more work items (bound tests) than "
-                  "this: exit 71 (default " +
-                      std::to_string(kDefaultMaxWorkItems) + ")")
-      ->check(CLI::PositiveNumber);
+  for (const RenderOptionRow& row : render_option_rows())
+    if (row.role != OptionRole::kBackend && row.role != OptionRole::kGpuSwitch)
+      add_option_row(app, row, o);
 }
 
 void add_backend_option(CLI::App* app, RenderCliOptions& o, bool allow_both) {
+  CLI::Option* opt = add_option_row(app, *find_render_option("backend"), o);
   if (allow_both)
-    app->add_option("--backend", o.backend, "cpu (reference), gpu (CUDA megakernel) or both")
-        ->check(CLI::IsMember({"cpu", "gpu", "both"}))
-        ->capture_default_str();
+    opt->check(CLI::IsMember({"cpu", "gpu", "both"}));
   else
-    app->add_option("--backend", o.backend, "cpu (reference) or gpu (CUDA megakernel)")
-        ->check(CLI::IsMember({"cpu", "gpu"}))
-        ->capture_default_str();
+    opt->check(CLI::IsMember({"cpu", "gpu"}))
+        ->description("cpu (reference) or gpu (CUDA megakernel)");
 }
 
 void add_gpu_cli_options(CLI::App* app, RenderCliOptions& o, bool with_schedule) {
-  if (with_schedule)
-    o.gpu_given.push_back(
-        app->add_option("--gpu-schedule", o.gpu_schedule,
-                        "GPU: megakernel (persistent, queues) or multipass (kernel per stage)")
-            ->check(CLI::IsMember({"megakernel", "multipass"}))
-            ->capture_default_str());
-  o.gpu_given.push_back(app->add_option("--gpu-device", o.gpu_device, "GPU: CUDA device index")
-                            ->check(CLI::NonNegativeNumber)
-                            ->capture_default_str());
-  o.gpu_given.push_back(
-      app->add_option("--gpu-min-blocks", o.gpu_min_blocks,
-                      "GPU: megakernel __launch_bounds__ min blocks per SM (1, 2 or 4: fewer "
-                      "registers, more warps, spills)")
-          ->check(CLI::IsMember({1, 2, 4}))
-          ->capture_default_str());
-  o.gpu_given.push_back(
-      app->add_option("--gpu-sample-table", o.gpu_sample_table,
-                      "GPU: on: the rasterizer reads sample positions from a table; off: "
-                      "re-hash them (same positions)")
-          ->check(CLI::IsMember({"on", "off"}))
-          ->capture_default_str());
-  o.gpu_given.push_back(
-      app->add_option("--gpu-resolve", o.gpu_resolve,
-                      "GPU colour pass: table (per sample, through a micropolygon-id table) or "
-                      "raster (re-rasterize every micropolygon)")
-          ->check(CLI::IsMember({"table", "raster"}))
-          ->capture_default_str());
-  o.gpu_given.push_back(
-      app->add_option("--gpu-filter", o.gpu_filter,
-                      "GPU pixel filter: tiled (shared-memory tiles) or direct (thread per pixel)")
-          ->check(CLI::IsMember({"tiled", "direct"}))
-          ->capture_default_str());
-  o.gpu_given.push_back(
-      app->add_option("--gpu-max-memory", o.gpu_max_memory,
-                      "GPU: device memory the frame may hold (e.g. 4G; default: "
-                      "what the device has); a sample buffer over it is sampled in bands, a "
-                      "frame that still does not fit is refused, exit 71"));
-  o.gpu_given.push_back(
-      app->add_option("--gpu-band-rows", o.gpu_band_rows,
-                      "GPU: sample the frame in bands of at most N rows (each band runs the "
-                      "geometry again; same image); 0: bands only when the sample buffer does "
-                      "not fit the device")
-          ->check(CLI::NonNegativeNumber)
-          ->capture_default_str());
-  // A test hook, not a setting: hidden from --help, documented in docs/reliability.md.
-  o.gpu_given.push_back(app->add_option("--gpu-inject-fault", o.gpu_inject_fault,
-                                        "testing: trap (a kernel traps before the frame)")
-                            ->check(CLI::IsMember({"trap"}))
-                            ->group(""));
+  for (const RenderOptionRow& row : render_option_rows())
+    if (row.role == OptionRole::kGpuSwitch &&
+        (with_schedule || std::string(row.key) != "gpu_schedule"))
+      add_option_row(app, row, o);
 }
 
 void apply_overrides(Scene& scene, const RenderCliOptions& o) {
@@ -266,20 +149,13 @@ RenderSettings render_settings_for(const RenderCliOptions& o, Backend backend) {
                 : o.sampler == "repetitive" ? TimeLensStrategy::kRepetitive
                                             : TimeLensStrategy::kRandom;
   s.repeat_tile = o.repeat_tile;
+  refuse_unread_options(o, backend);
   if (backend == Backend::kCpu) {
-    if (o.any_gpu_option_given() && o.backend == "cpu")
-      throw SettingRefused("the --gpu-* options do not apply to --backend cpu");
     s.precision = o.precision == "double" ? Precision::kDouble : Precision::kFloat;
     s.threads = o.threads;
     apply_limits(o, s);
     return s;
   }
-  if (o.precision != "float")
-    throw SettingRefused(
-        "--precision double: the GPU backend renders in float only; use --backend cpu for the "
-        "double-precision reference");
-  if (o.backend == "gpu" && o.any_cpu_only_option_given() && o.threads != 0)
-    throw SettingRefused("--threads does not apply to --backend gpu (CPU worker threads)");
   GpuSettings& g = s.gpu;
   g.schedule = o.gpu_schedule == "multipass" ? GpuSchedule::kMultipass : GpuSchedule::kMegakernel;
   g.device = o.gpu_device;
@@ -328,15 +204,6 @@ void attach_progress(RenderSettings& settings, bool quiet) {
     if (st.terminal && done) std::fputc('\n', stderr);
     std::fflush(stderr);
   };
-}
-
-std::string settings_summary(const Scene& scene, const RenderSettings& s) {
-  return "spp=" + std::to_string(scene.options.pixel_samples_x * scene.options.pixel_samples_y) +
-         " shading_rate=" + std::to_string(scene.options.shading_rate) +
-         " raster=" + rasterizer_name(s.rasterizer) + " sampler=" + time_lens_name(s.time_lens) +
-         (s.time_lens == TimeLensStrategy::kRepetitive ? ":" + std::to_string(s.repeat_tile)
-                                                       : std::string()) +
-         " seed=" + std::to_string(s.seed);
 }
 
 }  // namespace reyes

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <exception>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,8 @@ class Option;
 
 namespace reyes {
 
+// The fields of the render options; render_option_table.cpp defines each one (flag, help,
+// reach, how it is printed), the field's initializer is its default.
 struct RenderCliOptions {
   std::string resolution;  // "WxH"; empty: the scene's Format
   int spp = 0;             // 0: the scene's PixelSamples
@@ -46,10 +49,9 @@ struct RenderCliOptions {
   std::string gpu_max_memory;    // "4G"; empty: what the device has
   int gpu_band_rows = 0;         // 0: bands only when the sample buffer does not fit
   std::string gpu_inject_fault;  // testing: "trap"
-  // Which of them the user gave (a setting given to a backend that does not read it is refused).
-  std::vector<CLI::Option*> gpu_given, cpu_given;
-  bool any_gpu_option_given() const;
-  bool any_cpu_only_option_given() const;
+  // The keys (render_option_table.h) of the options the command line gave: one given to a
+  // command whose backend does not read it is refused.
+  std::set<std::string> given;
 };
 
 // Adds the scene overrides and render settings to `app`.
@@ -93,8 +95,5 @@ int report_error(const char* command, const std::exception& e);
 // Reads a dump directory; on failure prints why and returns 66 (missing) or 65 (invalid).
 struct StageData;
 int read_dump_or_report(const std::string& dir, const char* command, StageData& data);
-
-// The settings as one line for the EXR header ("spp=16 shading_rate=1 ...").
-std::string settings_summary(const Scene& scene, const RenderSettings& settings);
 
 }  // namespace reyes

@@ -9,6 +9,7 @@
 
 #include "output_paths.h"
 #include "render_cli.h"
+#include "render_option_table.h"
 #include "reyes/backend/render.h"
 #include "reyes/compare/commands.h"
 #include "reyes/compare/exit_codes.h"
@@ -62,6 +63,7 @@ nlohmann::json stats_json(const RenderArgs& a, const Scene& scene, const RenderS
   j["backend"] = backend_name(settings.backend);
   j["resolution"] = {scene.options.xres, scene.options.yres};
   j["settings"] = settings_json(settings);
+  j["options"] = options_to_json(a.render, OptionSet::kReachesRenderer);
   j["warnings"] = warnings_to_json(frame_warnings(scene, &frame.stats));
   return j;
 }

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "render_cli.h"
+#include "render_option_table.h"
 #include "reyes/backend/render.h"
 #include "reyes/compare/commands.h"
 #include "reyes/compare/exit_codes.h"
@@ -33,62 +34,6 @@ struct SweepArgs {
   std::string command_line;
   RenderCliOptions render;
 };
-
-// The command-line options a Slurm job needs to rebuild RenderCliOptions exactly. Every option
-// that reaches the renderer is here: the plan's key (what cached points are kept under) is made
-// from this, so an option left out would let a changed setting return another setting's points.
-nlohmann::json options_to_json(const RenderCliOptions& o) {
-  return {{"resolution", o.resolution},
-          {"dicing", o.dicing},
-          {"displacement", o.displacement},
-          {"max_memory", o.max_memory},
-          {"max_work_items", o.max_work_items},
-          {"gpu_max_memory", o.gpu_max_memory},
-          {"gpu_band_rows", o.gpu_band_rows},
-          {"spp", o.spp},
-          {"shading_rate", o.shading_rate},
-          {"threads", o.threads},
-          {"precision", o.precision},
-          {"raster", o.raster},
-          {"sampler", o.sampler},
-          {"repeat_tile", o.repeat_tile},
-          {"seed", o.seed},
-          {"backend", o.backend},
-          {"gpu_schedule", o.gpu_schedule},
-          {"gpu_device", o.gpu_device},
-          {"gpu_min_blocks", o.gpu_min_blocks},
-          {"gpu_sample_table", o.gpu_sample_table},
-          {"gpu_resolve", o.gpu_resolve},
-          {"gpu_filter", o.gpu_filter}};
-}
-
-RenderCliOptions options_from_json(const nlohmann::json& j, bool quiet) {
-  RenderCliOptions o;
-  o.resolution = j.at("resolution").get<std::string>();
-  o.dicing = j.at("dicing").get<std::string>();
-  o.displacement = j.at("displacement").get<std::string>();
-  o.max_memory = j.at("max_memory").get<std::string>();
-  o.max_work_items = j.at("max_work_items").get<uint64_t>();
-  o.gpu_max_memory = j.at("gpu_max_memory").get<std::string>();
-  o.gpu_band_rows = j.at("gpu_band_rows").get<int>();
-  o.spp = j.at("spp").get<int>();
-  o.shading_rate = j.at("shading_rate").get<float>();
-  o.threads = j.at("threads").get<int>();
-  o.precision = j.at("precision").get<std::string>();
-  o.raster = j.at("raster").get<std::string>();
-  o.sampler = j.at("sampler").get<std::string>();
-  o.repeat_tile = j.at("repeat_tile").get<int>();
-  o.seed = j.at("seed").get<uint32_t>();
-  o.backend = j.at("backend").get<std::string>();
-  o.gpu_schedule = j.at("gpu_schedule").get<std::string>();
-  o.gpu_device = j.at("gpu_device").get<int>();
-  o.gpu_min_blocks = j.at("gpu_min_blocks").get<int>();
-  o.gpu_sample_table = j.at("gpu_sample_table").get<std::string>();
-  o.gpu_resolve = j.at("gpu_resolve").get<std::string>();
-  o.gpu_filter = j.at("gpu_filter").get<std::string>();
-  o.quiet = quiet;
-  return o;
-}
 
 // render_frame, with a refused setting reported as "not applicable" for the point.
 FrameOutput render_for_sweep(const Scene& scene, const RenderSettings& settings) {
@@ -119,7 +64,9 @@ SweepPlan make_plan(const SweepArgs& a, const Scene& scene) {
   SweepPlan plan;
   plan.scene_path = fs::absolute(a.scene).lexically_normal().string();
   plan.scene_digest = file_digest(plan.scene_path);
-  plan.render_options = options_to_json(a.render);
+  // Every option that reaches the renderer, defaults included: a Slurm job rebuilds the
+  // options from it, and the points are cached under it, so a changed setting renders anew.
+  plan.render_options = options_to_json(a.render, OptionSet::kReachesRenderer);
   plan.overrides = plan.render_options.dump();
   plan.frames = a.frames;
   plan.backends = backends_of(a.render.backend);
@@ -148,7 +95,13 @@ int load_context(const std::string& dir, bool quiet, PlanContext& c) {
     std::cerr << "reyes sweep: " << e.what() << "\n";
     return kExitNoInput;
   }
-  c.options = options_from_json(c.plan.render_options, quiet);
+  try {
+    c.options = options_from_json(c.plan.render_options);
+  } catch (const std::exception& e) {
+    std::cerr << "reyes sweep: " << dir << "/plan.json: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  c.options.quiet = quiet;
   return load_scene_or_report(c.plan.scene_path, c.options, "sweep", c.scene);
 }
 
@@ -302,23 +255,11 @@ std::string reproduce_command(const SweepArgs& a) {
   std::string s = "reyes sweep";
   if (a.extremes) s += " --extremes";
   if (!a.scene.empty()) s += " " + shell_quote(a.scene);
-  if (a.render.backend != "cpu") s += " --backend " + a.render.backend;
   for (const std::string& axis : a.axes) s += " --axis " + shell_quote(axis);
   if (!a.reference.empty()) s += " --reference " + shell_quote(a.reference);
   if (a.frames != 3) s += " --frames " + std::to_string(a.frames);
-  if (!a.render.resolution.empty()) s += " --resolution " + a.render.resolution;
-  if (a.render.spp) s += " --spp " + std::to_string(a.render.spp);
-  if (a.render.shading_rate > 0) s += " --shading-rate " + std::to_string(a.render.shading_rate);
-  if (a.render.threads) s += " --threads " + std::to_string(a.render.threads);
-  if (a.render.precision != "float") s += " --precision " + a.render.precision;
-  if (a.render.raster != "bbox") s += " --raster " + a.render.raster;
-  if (a.render.sampler != "random") s += " --sampler " + a.render.sampler;
-  if (a.render.repeat_tile != 4) s += " --repeat-tile " + std::to_string(a.render.repeat_tile);
-  if (a.render.seed) s += " --seed " + std::to_string(a.render.seed);
-  if (!a.render.dicing.empty()) s += " --dicing " + a.render.dicing;
-  if (a.render.displacement != "on") s += " --displacement " + a.render.displacement;
-  if (!a.render.max_memory.empty()) s += " --max-memory " + a.render.max_memory;
-  if (a.render.max_work_items) s += " --max-work-items " + std::to_string(a.render.max_work_items);
+  const std::string options = option_command_text(a.render, OptionSet::kReachesRenderer);
+  if (!options.empty()) s += " " + options;
   return s + " --report " + shell_quote(a.report);
 }
 

@@ -10,6 +10,7 @@
 
 #include "output_paths.h"
 #include "render_cli.h"
+#include "render_option_table.h"
 #include "reyes/backend/render.h"
 #include "reyes/compare/commands.h"
 #include "reyes/compare/exit_codes.h"
@@ -36,45 +37,6 @@ struct VerifyArgs {
   int run_scene = -1;
 };
 
-std::string overrides_text(const RenderCliOptions& o) {
-  std::string s;
-  if (!o.resolution.empty()) s += " --resolution " + o.resolution;
-  if (o.spp) s += " --spp " + std::to_string(o.spp);
-  if (o.shading_rate > 0) s += " --shading-rate " + std::to_string(o.shading_rate);
-  if (o.precision != "float") s += " --precision " + o.precision;
-  if (o.raster != "bbox") s += " --raster " + o.raster;
-  if (o.sampler != "random") s += " --sampler " + o.sampler;
-  if (o.repeat_tile != 4) s += " --repeat-tile " + std::to_string(o.repeat_tile);
-  if (o.seed) s += " --seed " + std::to_string(o.seed);
-  if (!o.dicing.empty()) s += " --dicing " + o.dicing;
-  if (o.displacement == "off") s += " --displacement off";
-  return s.empty() ? s : s.substr(1);
-}
-
-// The name a reference made at these overrides carries: "" without any, else e.g.
-// "256x256_spp4" (resolution, spp, shading rate, precision, rasterizer, sampler, repeat tile,
-// seed, dicing, displacement).
-std::string reference_tag(const RenderCliOptions& o) {
-  std::vector<std::string> parts;
-  if (!o.resolution.empty()) parts.push_back(o.resolution);
-  if (o.spp) parts.push_back("spp" + std::to_string(o.spp));
-  if (o.shading_rate > 0) {
-    char b[32];
-    std::snprintf(b, sizeof b, "sr%g", double(o.shading_rate));
-    parts.push_back(b);
-  }
-  if (o.precision != "float") parts.push_back(o.precision);
-  if (o.raster != "bbox") parts.push_back(o.raster);
-  if (o.sampler != "random") parts.push_back(o.sampler);
-  if (o.repeat_tile != 4) parts.push_back("tile" + std::to_string(o.repeat_tile));
-  if (o.seed) parts.push_back("seed" + std::to_string(o.seed));
-  if (o.dicing == "per-leaf") parts.push_back("perleaf");
-  if (o.displacement == "off") parts.push_back("nodisp");
-  std::string tag;
-  for (const std::string& p : parts) tag += (tag.empty() ? "" : "_") + p;
-  return tag;
-}
-
 int run_verify_command(const VerifyArgs& a) {
   Scene scene;
   if (int rc = load_scene_or_report(a.scene, a.render, "verify", scene)) return rc;
@@ -85,7 +47,7 @@ int run_verify_command(const VerifyArgs& a) {
   opt.drift = !a.no_drift;
   opt.physical = !a.no_physical;
   opt.tessellation = a.tessellation;
-  opt.overrides = overrides_text(a.render);
+  opt.overrides = option_command_text(a.render, OptionSet::kChangesImage);
   opt.expect_path = a.expect;
   opt.reference_tag = reference_tag(a.render);
   opt.write_reference = a.write_reference;
@@ -127,18 +89,9 @@ int run_verify_command(const VerifyArgs& a) {
 
 // The options of this run as a job re-types them (the scene and --report aside).
 std::string job_options(const VerifyArgs& a) {
-  std::string s = overrides_text(a.render);
+  std::string s = option_command_text(a.render, OptionSet::kReachesRenderer);
   const auto add = [&s](const std::string& word) { s += (s.empty() ? "" : " ") + word; };
-  if (a.render.backend != "cpu") add("--backend " + a.render.backend);
   if (a.write_reference) add("--write-reference");
-  if (a.render.threads) add("--threads " + std::to_string(a.render.threads));
-  if (a.render.backend != "cpu") {
-    add("--gpu-schedule " + a.render.gpu_schedule + " --gpu-device " +
-        std::to_string(a.render.gpu_device) + " --gpu-min-blocks " +
-        std::to_string(a.render.gpu_min_blocks) + " --gpu-sample-table " +
-        a.render.gpu_sample_table + " --gpu-resolve " + a.render.gpu_resolve + " --gpu-filter " +
-        a.render.gpu_filter);
-  }
   if (!a.ref_dir.empty()) add("--ref-dir " + shell_quote(a.ref_dir));
   if (a.no_drift) add("--no-drift");
   if (a.no_physical) add("--no-physical");
