@@ -2,7 +2,42 @@
 # which depends on the dump format and the frame layer, never on a renderer); the backend
 # contract (reyes_backend: one render entry point over both renderers); and the `reyes`
 # command-line tool that drives both and the checks (reyes_cli).
-file(GLOB REYES_COMPARE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+set(REYES_COMPARE_SOURCES
+    src/dump_diff.cpp
+    src/dump_diff_model.cpp
+    src/dump_diff_report.cpp
+    src/error_bounds.cpp
+    src/exit_codes.cpp
+    src/expectations.cpp
+    src/extremes.cpp
+    src/extremes_report_html.cpp
+    src/frame_warnings.cpp
+    src/heatmap.cpp
+    src/image_metrics.cpp
+    src/oracle.cpp
+    src/oracle_moving.cpp
+    src/oracle_physical.cpp
+    src/oracle_report.cpp
+    src/pareto.cpp
+    src/peak_memory.cpp
+    src/pixel_bounds.cpp
+    src/pixel_samples.cpp
+    src/rasterizer_soundness.cpp
+    src/report_files.cpp
+    src/report_html.cpp
+    src/report_json.cpp
+    src/sample_bounds.cpp
+    src/slurm.cpp
+    src/ssim.cpp
+    src/stats_json.cpp
+    src/sweep.cpp
+    src/sweep_axes.cpp
+    src/sweep_error.cpp
+    src/sweep_report.cpp
+    src/sweep_report_html.cpp
+    src/verify.cpp
+    src/verify_index.cpp
+    src/welch_test.cpp)
 add_library(reyes_compare STATIC ${REYES_COMPARE_SOURCES})
 target_include_directories(reyes_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(reyes_compare PUBLIC reyes_io reyes_frame
@@ -15,8 +50,17 @@ reyes_host_flags(reyes_compare)
 add_subdirectory(backend)
 
 # The subcommands as a library (tests drive them in-process), and the executable.
-file(GLOB REYES_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
-list(REMOVE_ITEM REYES_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
+set(REYES_CLI_SOURCES
+    cli/bench_command.cpp
+    cli/diff_command.cpp
+    cli/dump_diff_command.cpp
+    cli/oracle_command.cpp
+    cli/output_paths.cpp
+    cli/render_cli.cpp
+    cli/render_command.cpp
+    cli/render_option_table.cpp
+    cli/sweep_command.cpp
+    cli/verify_command.cpp)
 add_library(reyes_cli STATIC ${REYES_CLI_SOURCES})
 target_include_directories(reyes_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(reyes_cli PUBLIC reyes_compare reyes_backend reyes_rib reyes_io

@@ -2,7 +2,15 @@
 # (default 90: H100/H200); compiles wherever nvcc is present (CI has no GPU: the tests skip).
 # It links the shared layer (reyes_frame: core math, scene model, frame setup) and never the
 # CPU pipeline or oneTBB (tests/unit/architecture_test.cpp checks the link line).
-file(GLOB REYES_GPU_SOURCES CONFIGURE_DEPENDS src/*.cu src/*.cpp)
+set(REYES_GPU_SOURCES
+    src/device_memory.cu
+    src/filter.cu
+    src/frame_driver.cu
+    src/megakernel.cu
+    src/multipass.cu
+    src/resolve.cu
+    src/sample_buffer.cu
+    src/gpu_renderer.cpp)
 add_library(reyes_gpu STATIC ${REYES_GPU_SOURCES})
 target_include_directories(reyes_gpu PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -36,8 +36,89 @@ reyes_host_flags(reyes_fuzz_targets)
 if(REYES_FUZZ)
   add_subdirectory(fuzz)
 endif()
+# The suites, each a list of its test files by name (a new test file is a reviewed change).
+set(REYES_UNIT_TESTS
+    unit/architecture_test.cpp
+    unit/backend_contract_test.cpp
+    unit/basis_conversion_test.cpp
+    unit/bezier_test.cpp
+    unit/bound_test.cpp
+    unit/corner_selection_test.cpp
+    unit/corrupt_inputs_test.cpp
+    unit/crack_free_test.cpp
+    unit/displacement_test.cpp
+    unit/dump_diff_fields_test.cpp
+    unit/dump_diff_test.cpp
+    unit/dump_integrity_test.cpp
+    unit/expectations_test.cpp
+    unit/extremes_test.cpp
+    unit/fill_rule_test.cpp
+    unit/float_error_test.cpp
+    unit/fuzz_regressions_test.cpp
+    unit/image_io_test.cpp
+    unit/image_metrics_test.cpp
+    unit/motion_sampling_test.cpp
+    unit/nurbs_test.cpp
+    unit/output_paths_test.cpp
+    unit/pareto_test.cpp
+    unit/pipeline_test.cpp
+    unit/pixel_filter_test.cpp
+    unit/pixel_output_test.cpp
+    unit/polygon_test.cpp
+    unit/primitive_variables_test.cpp
+    unit/render_command_test.cpp
+    unit/render_option_table_test.cpp
+    unit/resource_limits_test.cpp
+    unit/rib_basis_test.cpp
+    unit/rib_displacement_test.cpp
+    unit/rib_motion_test.cpp
+    unit/rib_numeric_test.cpp
+    unit/rib_parser_test.cpp
+    unit/rib_quadric_test.cpp
+    unit/rib_subdivision_test.cpp
+    unit/sampler_test.cpp
+    unit/shading_grid_test.cpp
+    unit/shading_pixels_test.cpp
+    unit/stage_progress_test.cpp
+    unit/subdivision_test.cpp
+    unit/sweep_axes_test.cpp
+    unit/sweep_error_test.cpp
+    unit/warnings_test.cpp
+    unit/welch_test_test.cpp)
+set(REYES_ORACLE_TESTS
+    oracle/displacement_oracle_test.cpp
+    oracle/motion_oracle_test.cpp
+    oracle/oracle_fixtures_test.cpp
+    oracle/planted_faults_test.cpp
+    oracle/quadric_oracle_test.cpp
+    oracle/subdivision_oracle_test.cpp
+    oracle/watertight_test.cpp)
+set(REYES_REGRESSION_TESTS
+    regression/bucket_rows_test.cpp
+    regression/error_model_test.cpp
+    regression/extremes_test.cpp
+    regression/model_power_test.cpp
+    regression/motion_extremes_test.cpp
+    regression/motion_statistics_test.cpp
+    regression/rasterizer_soundness_test.cpp
+    regression/report_html_test.cpp
+    regression/slurm_test.cpp
+    regression/sweep_test.cpp
+    regression/teapot_reference_test.cpp
+    regression/thread_count_test.cpp
+    regression/verify_fixtures_test.cpp
+    regression/verify_scenes_test.cpp
+    regression/verify_should_fail_test.cpp
+    regression/welch_render_test.cpp)
+set(REYES_GPU_TESTS
+    gpu/gpu_bands_test.cpp
+    gpu/gpu_error_model_test.cpp
+    gpu/gpu_faults_test.cpp
+    gpu/gpu_motion_test.cpp
+    gpu/gpu_renderer_test.cpp)
 foreach(label unit oracle regression gpu)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/*_test.cpp)
+  string(TOUPPER ${label} _upper)
+  set(sources ${REYES_${_upper}_TESTS})
   if(NOT sources)
     continue()
   endif()

@@ -19,7 +19,9 @@ namespace fs = std::filesystem;
 const fs::path kLinks = fs::path(REYES_BINARY_DIR) / "architecture";
 const fs::path kSource = fs::path(REYES_FIXTURES_DIR).parent_path();
 
-bool have_target(const std::string& t) { return fs::exists(kLinks / (t + ".links")); }
+bool have_target(const std::string& t) {
+  return fs::exists(kLinks / (t + ".links"));
+}
 
 // Direct dependencies of a target: its ';'-separated list, with $<LINK_ONLY:x> unwrapped.
 std::vector<std::string> direct_links(const std::string& target) {
@@ -109,6 +111,47 @@ TEST(Architecture, SharedHeadersIncludeOnlyLowerLayers) {
     }
   }
   EXPECT_GT(headers, 20u);
+}
+
+// CMake lists every source by name (a new file is a reviewed change): a file in a source
+// folder that no CMakeLists.txt names would be silently left out, a test file never run.
+TEST(Architecture, EverySourceFileIsListedInCMake) {
+  const std::vector<std::pair<std::string, std::string>> folders = {
+      {"compare/src", ".cpp"},
+      {"compare/cli", ".cpp"},
+      {"reference/scene/rib", ".cpp"},
+      {"reference/frame/src", ".cpp"},
+      {"reference/io/src", ".cpp"},
+      {"reference/cpu/src", ".cpp"},
+      {"gpu/src", ".cu"},
+      {"gpu/src", ".cpp"},
+      {"tests/unit", "_test.cpp"},
+      {"tests/oracle", "_test.cpp"},
+      {"tests/regression", "_test.cpp"},
+      {"tests/gpu", "_test.cpp"},
+  };
+  size_t files = 0;
+  for (const auto& [folder, suffix] : folders) {
+    const fs::path dir = kSource / folder;
+    fs::path owner = dir;  // the folder of the CMakeLists.txt nearest above
+    while (!fs::exists(owner / "CMakeLists.txt")) owner = owner.parent_path();
+    std::ifstream in(owner / "CMakeLists.txt");
+    const std::string cmake((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      if (name.size() < suffix.size() ||
+          name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+        continue;
+      ++files;
+      const std::string listed = fs::relative(entry.path(), owner).generic_string();
+      // A whole word of the file: "    src/a.cpp" on its line, or "(reyes cli/main.cpp)".
+      const std::regex word("[ (]" + std::regex_replace(listed, std::regex("[.]"), "[.]") +
+                            "[\\n)]");
+      EXPECT_TRUE(std::regex_search(cmake, word))
+          << listed << " is not listed in " << (owner / "CMakeLists.txt").string();
+    }
+  }
+  EXPECT_GT(files, 150u);
 }
 
 }  // namespace
