@@ -98,113 +98,124 @@ std::vector<std::string> diff_channels(const Image& test, const Image& reference
   return out;
 }
 
-DiffResult compare(const Image& test, const Image& reference, const DiffThresholds& th) {
-  DiffResult r;
-  r.thresholds = th;
-  r.width = test.width;
-  r.height = test.height;
-  auto valid = [](const Image& im) {
-    return im.width >= 0 && im.height >= 0 &&
-           im.data.size() == size_t(im.width) * size_t(im.height) * im.channels.size();
-  };
-  if (!valid(test) || !valid(reference)) {
-    r.verdict = DiffVerdict::kMismatch;
-    r.mismatch = std::string("malformed ") + (valid(test) ? "reference" : "test") +
-                 " image: pixel data does not match its size and channels";
-    return r;
-  }
-  if (test.width != reference.width || test.height != reference.height) {
-    r.verdict = DiffVerdict::kMismatch;
-    r.mismatch = "size mismatch: test is " + std::to_string(test.width) + "x" +
-                 std::to_string(test.height) + ", reference is " + std::to_string(reference.width) +
-                 "x" + std::to_string(reference.height);
-    return r;
-  }
-  std::string err;
-  r.channels = diff_channels(test, reference, th, &err);
-  if (!err.empty()) {
-    r.verdict = DiffVerdict::kMismatch;
-    r.mismatch = err;
-    return r;
-  }
+namespace {
 
+bool well_formed(const Image& im) {
+  return im.width >= 0 && im.height >= 0 &&
+         im.data.size() == size_t(im.width) * size_t(im.height) * im.channels.size();
+}
+
+// Why the two images cannot be compared pixel by pixel at all (empty: they can).
+std::string shape_mismatch(const Image& test, const Image& reference) {
+  if (!well_formed(test) || !well_formed(reference))
+    return std::string("malformed ") + (well_formed(test) ? "reference" : "test") +
+           " image: pixel data does not match its size and channels";
+  if (test.width != reference.width || test.height != reference.height)
+    return "size mismatch: test is " + std::to_string(test.width) + "x" +
+           std::to_string(test.height) + ", reference is " + std::to_string(reference.width) + "x" +
+           std::to_string(reference.height);
+  return {};
+}
+
+// What the pixel loop sums, per channel and over every channel, of the values both images have
+// finite; the non-finite ones only count.
+struct DiffSums {
+  explicit DiffSums(size_t nch)
+      : finite_count(nch, 0), sum_abs(nch, 0), sum_sq(nch, 0), sum_t(nch, 0), sum_r(nch, 0) {}
+  std::vector<int64_t> finite_count;
+  std::vector<double> sum_abs, sum_sq, sum_t, sum_r;
+  double total_abs = 0, total_sq = 0, total_sq_clamped = 0, total_rel = 0;
+  int64_t total_finite = 0;
+  int64_t nonfinite_mismatch = 0;  // reference non-finite where the test is finite
+  bool identical = true;
+};
+
+// The limits some channel of one pixel exceeds.
+struct PixelExcess {
+  bool warn = false, fail = false, hard = false;
+};
+
+// A pair with a non-finite side differs unless both are the same NaN or Inf; such a difference
+// has no size, so it warns and fails the pixel whatever the thresholds.
+void add_nonfinite_pair(float t, float rv, DiffSums& s, PixelExcess& px) {
+  if (same_nonfinite(t, rv)) return;
+  s.identical = false;
+  px.warn = px.fail = true;
+  if (std::isfinite(t)) ++s.nonfinite_mismatch;  // only the reference is non-finite
+}
+
+void add_finite_pair(double a, double b, int x, int y, size_t k, const DiffThresholds& th,
+                     DiffSums& s, PixelExcess& px, DiffResult& r) {
+  const double d = std::fabs(a - b);
+  if (d != 0) s.identical = false;
+  const double rel = d / std::max(std::fabs(b), 1e-6);
+  if (d > th.warn && rel > th.warn_relative) px.warn = true;
+  if (d > th.fail && rel > th.fail_relative) px.fail = true;
+  if (d > th.hardfail) px.hard = true;
+  ++s.finite_count[k];
+  s.sum_abs[k] += d;
+  s.sum_sq[k] += d * d;
+  s.sum_t[k] += a;
+  s.sum_r[k] += b;
+  r.per_channel[k].max_abs_error = std::max(r.per_channel[k].max_abs_error, d);
+  ++s.total_finite;
+  s.total_abs += d;
+  s.total_sq += d * d;
+  const double ac = std::clamp(a, 0.0, 1.0), bc = std::clamp(b, 0.0, 1.0);
+  s.total_sq_clamped += (ac - bc) * (ac - bc);
+  s.total_rel += d * d / (b * b + 1e-2);
+  if (d > r.max_abs_error) {
+    r.max_abs_error = d;
+    r.max_x = x;
+    r.max_y = y;
+    r.max_channel = r.channels[k];
+    r.max_test_value = a;
+    r.max_reference_value = b;
+  }
+}
+
+// Every compared value of every pixel into `s`, and the warn/fail/hard-fail pixel counts,
+// non-finite counts and the largest error into `r`.
+void accumulate_pixels(const Image& test, const Image& reference, const DiffThresholds& th,
+                       DiffSums& s, DiffResult& r) {
   const size_t nch = r.channels.size();
   std::vector<int> ti(nch), ri(nch);
   for (size_t k = 0; k < nch; ++k) {
     ti[k] = test.channel_index(r.channels[k]);
     ri[k] = reference.channel_index(r.channels[k]);
   }
-  r.per_channel.resize(nch);
-  std::vector<int64_t> finite_count(nch, 0);
-  std::vector<double> sum_abs(nch, 0), sum_sq(nch, 0), sum_t(nch, 0), sum_r(nch, 0);
-  double total_abs = 0, total_sq = 0, total_sq_clamped = 0, total_rel = 0;
-  int64_t total_finite = 0;
-  int64_t nonfinite_mismatch = 0;  // reference non-finite where the test is finite
-  bool identical = true;
-  r.pixels = int64_t(test.width) * int64_t(test.height);
-  r.max_abs_error = -1;
-
   for (int y = 0; y < test.height; ++y) {
     for (int x = 0; x < test.width; ++x) {
-      bool warn = false, fail = false, hard = false;
+      PixelExcess px;
       for (size_t k = 0; k < nch; ++k) {
-        float t = test.at(x, y, ti[k]);
-        float rv = reference.at(x, y, ri[k]);
+        const float t = test.at(x, y, ti[k]);
+        const float rv = reference.at(x, y, ri[k]);
         ChannelDiff& cd = r.per_channel[k];
         count_nonfinite(t, cd.nan_test, cd.inf_test);
         count_nonfinite(rv, cd.nan_reference, cd.inf_reference);
-        if (!std::isfinite(t) || !std::isfinite(rv)) {
-          if (!same_nonfinite(t, rv)) {
-            identical = false;
-            warn = fail = true;
-            if (std::isfinite(t)) ++nonfinite_mismatch;  // only the reference is non-finite
-          }
-          continue;
-        }
-        double a = t, b = rv;
-        double d = std::fabs(a - b);
-        if (d != 0) identical = false;
-        double rel = d / std::max(std::fabs(b), 1e-6);
-        if (d > th.warn && rel > th.warn_relative) warn = true;
-        if (d > th.fail && rel > th.fail_relative) fail = true;
-        if (d > th.hardfail) hard = true;
-        ++finite_count[k];
-        sum_abs[k] += d;
-        sum_sq[k] += d * d;
-        sum_t[k] += a;
-        sum_r[k] += b;
-        cd.max_abs_error = std::max(cd.max_abs_error, d);
-        ++total_finite;
-        total_abs += d;
-        total_sq += d * d;
-        double ac = std::clamp(a, 0.0, 1.0), bc = std::clamp(b, 0.0, 1.0);
-        total_sq_clamped += (ac - bc) * (ac - bc);
-        total_rel += d * d / (b * b + 1e-2);
-        if (d > r.max_abs_error) {
-          r.max_abs_error = d;
-          r.max_x = x;
-          r.max_y = y;
-          r.max_channel = r.channels[k];
-          r.max_test_value = a;
-          r.max_reference_value = b;
-        }
+        if (!std::isfinite(t) || !std::isfinite(rv))
+          add_nonfinite_pair(t, rv, s, px);
+        else
+          add_finite_pair(t, rv, x, y, k, th, s, px, r);
       }
-      if (warn || fail) ++r.warn_pixels;
-      if (fail) ++r.fail_pixels;
-      if (hard) ++r.hardfail_pixels;
+      if (px.warn || px.fail) ++r.warn_pixels;
+      if (px.fail) ++r.fail_pixels;
+      if (px.hard) ++r.hardfail_pixels;
     }
   }
-  if (r.max_abs_error < 0) r.max_abs_error = 0;
+}
 
-  for (size_t k = 0; k < nch; ++k) {
+// Means per channel, and the images' non-finite counts as the channels' sums.
+void summarize_channels(const DiffSums& s, DiffResult& r) {
+  for (size_t k = 0; k < r.channels.size(); ++k) {
     ChannelDiff& cd = r.per_channel[k];
     cd.name = r.channels[k];
-    double n = double(finite_count[k]);
+    const double n = double(s.finite_count[k]);
     if (n > 0) {
-      cd.mean_abs_error = sum_abs[k] / n;
-      cd.rmse = std::sqrt(sum_sq[k] / n);
-      cd.mean_test = sum_t[k] / n;
-      cd.mean_reference = sum_r[k] / n;
+      cd.mean_abs_error = s.sum_abs[k] / n;
+      cd.rmse = std::sqrt(s.sum_sq[k] / n);
+      cd.mean_test = s.sum_t[k] / n;
+      cd.mean_reference = s.sum_r[k] / n;
       cd.mean_shift = cd.mean_test - cd.mean_reference;
     }
     r.nan_test += cd.nan_test;
@@ -212,57 +223,89 @@ DiffResult compare(const Image& test, const Image& reference, const DiffThreshol
     r.nan_reference += cd.nan_reference;
     r.inf_reference += cd.inf_reference;
   }
-  if (total_finite > 0) {
-    double n = double(total_finite);
-    r.mean_abs_error = total_abs / n;
-    r.rmse = std::sqrt(total_sq / n);
-    r.rel_mse = total_rel / n;
-    double mse = total_sq_clamped / n;
+}
+
+void summarize_totals(const DiffSums& s, DiffResult& r) {
+  if (s.total_finite > 0) {
+    const double n = double(s.total_finite);
+    r.mean_abs_error = s.total_abs / n;
+    r.rmse = std::sqrt(s.total_sq / n);
+    r.rel_mse = s.total_rel / n;
+    const double mse = s.total_sq_clamped / n;
     r.psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : std::numeric_limits<double>::infinity();
   }
-  r.identical = identical;
+  r.identical = s.identical;
   if (r.pixels > 0) {
     r.warn_percent = 100.0 * double(r.warn_pixels) / double(r.pixels);
     r.fail_percent = 100.0 * double(r.fail_pixels) / double(r.pixels);
   }
+}
 
-  // Verdict.
-  bool failed = false;
-  if (r.nan_test + r.inf_test > 0) {
-    failed = true;
-    r.reasons.push_back("the test image has " + std::to_string(r.nan_test) + " NaN and " +
-                        std::to_string(r.inf_test) + " Inf values");
-  }
-  if (nonfinite_mismatch > 0) {
-    failed = true;
-    r.reasons.push_back("the reference image has " + std::to_string(r.nan_reference) + " NaN and " +
-                        std::to_string(r.inf_reference) + " Inf values; " +
-                        std::to_string(nonfinite_mismatch) +
-                        " of them where the test image is finite");
-  }
-  if (r.hardfail_pixels > 0) {
-    failed = true;
-    r.reasons.push_back(std::to_string(r.hardfail_pixels) + " pixels exceed the hard-fail limit " +
-                        num(th.hardfail) + " (max error " + num(r.max_abs_error) + ")");
-  }
-  if (r.fail_percent > th.fail_percent) {
-    failed = true;
-    r.reasons.push_back(std::to_string(r.fail_pixels) + " pixels (" + fmt("%.4g", r.fail_percent) +
-                        "%) fail (error > " + num(th.fail) +
-                        (th.fail_relative > 0 ? " and relative > " + num(th.fail_relative) : "") +
-                        "); allowed " + num(th.fail_percent) + "%");
-  }
-  if (failed) {
+// "N pixels (p%) fail (error > x and relative > y); allowed z%", for `what` "fail" or "warn".
+std::string excess_reason(int64_t pixels, double percent, const char* what, double limit,
+                          double relative, double allowed) {
+  return std::to_string(pixels) + " pixels (" + fmt("%.4g", percent) + "%) " + what + " (error > " +
+         num(limit) + (relative > 0 ? " and relative > " + num(relative) : "") + "); allowed " +
+         num(allowed) + "%";
+}
+
+// Why the test image fails, one line each; none when it does not.
+std::vector<std::string> failure_reasons(const DiffResult& r, const DiffThresholds& th,
+                                         int64_t nonfinite_mismatch) {
+  std::vector<std::string> reasons;
+  if (r.nan_test + r.inf_test > 0)
+    reasons.push_back("the test image has " + std::to_string(r.nan_test) + " NaN and " +
+                      std::to_string(r.inf_test) + " Inf values");
+  if (nonfinite_mismatch > 0)
+    reasons.push_back("the reference image has " + std::to_string(r.nan_reference) + " NaN and " +
+                      std::to_string(r.inf_reference) + " Inf values; " +
+                      std::to_string(nonfinite_mismatch) +
+                      " of them where the test image is finite");
+  if (r.hardfail_pixels > 0)
+    reasons.push_back(std::to_string(r.hardfail_pixels) + " pixels exceed the hard-fail limit " +
+                      num(th.hardfail) + " (max error " + num(r.max_abs_error) + ")");
+  if (r.fail_percent > th.fail_percent)
+    reasons.push_back(excess_reason(r.fail_pixels, r.fail_percent, "fail", th.fail,
+                                    th.fail_relative, th.fail_percent));
+  return reasons;
+}
+
+// Fail on any failure reason; otherwise warn only when too many pixels warn.
+void set_verdict(const DiffThresholds& th, int64_t nonfinite_mismatch, DiffResult& r) {
+  r.reasons = failure_reasons(r, th, nonfinite_mismatch);
+  if (!r.reasons.empty()) {
     r.verdict = DiffVerdict::kFail;
   } else if (r.warn_percent > th.warn_percent) {
     r.verdict = DiffVerdict::kWarn;
-    r.reasons.push_back(std::to_string(r.warn_pixels) + " pixels (" + fmt("%.4g", r.warn_percent) +
-                        "%) warn (error > " + num(th.warn) +
-                        (th.warn_relative > 0 ? " and relative > " + num(th.warn_relative) : "") +
-                        "); allowed " + num(th.warn_percent) + "%");
+    r.reasons.push_back(excess_reason(r.warn_pixels, r.warn_percent, "warn", th.warn,
+                                      th.warn_relative, th.warn_percent));
   } else {
     r.verdict = DiffVerdict::kPass;
   }
+}
+
+}  // namespace
+
+DiffResult compare(const Image& test, const Image& reference, const DiffThresholds& th) {
+  DiffResult r;
+  r.thresholds = th;
+  r.width = test.width;
+  r.height = test.height;
+  r.mismatch = shape_mismatch(test, reference);
+  if (r.mismatch.empty()) r.channels = diff_channels(test, reference, th, &r.mismatch);
+  if (!r.mismatch.empty()) {
+    r.verdict = DiffVerdict::kMismatch;
+    return r;
+  }
+  r.per_channel.resize(r.channels.size());
+  r.pixels = int64_t(test.width) * int64_t(test.height);
+  r.max_abs_error = -1;  // below any error, so the first finite value sets its place
+  DiffSums sums(r.channels.size());
+  accumulate_pixels(test, reference, th, sums, r);
+  if (r.max_abs_error < 0) r.max_abs_error = 0;
+  summarize_channels(sums, r);
+  summarize_totals(sums, r);
+  set_verdict(th, sums.nonfinite_mismatch, r);
   return r;
 }
 
