@@ -270,113 +270,131 @@ nlohmann::json jnum(double v) {
   return v;
 }
 
-}  // namespace
-
-WelchResult welch_compare(const Image& a, const Image& b, const WelchOptions& opt) {
-  WelchResult r;
-  r.options = opt;
-  r.alpha = opt.alpha;
-  r.width = a.width;
-  r.height = a.height;
-  const int bins = std::max(1, opt.histogram_bins);
-  r.histogram.assign(size_t(bins), 0);
-  r.mean_shift.assign(opt.channels.size(), 0.0);
-
-  if (a.width != b.width || a.height != b.height) {
-    r.verdict = DiffVerdict::kMismatch;
-    r.mismatch = "size mismatch: " + std::to_string(a.width) + "x" + std::to_string(a.height) +
-                 " vs " + std::to_string(b.width) + "x" + std::to_string(b.height);
-    return r;
-  }
-  if (opt.channels.empty()) {
-    r.verdict = DiffVerdict::kMismatch;
-    r.mismatch = "no channel to test";
-    return r;
-  }
-  MomentLayout la = MomentLayout::find(a, opt.channels), lb = MomentLayout::find(b, opt.channels);
+// Why the two images cannot be tested (empty: they can).
+std::string welch_mismatch(const Image& a, const Image& b, const WelchOptions& opt,
+                           const MomentLayout& la, const MomentLayout& lb) {
+  if (a.width != b.width || a.height != b.height)
+    return "size mismatch: " + std::to_string(a.width) + "x" + std::to_string(a.height) + " vs " +
+           std::to_string(b.width) + "x" + std::to_string(b.height);
+  if (opt.channels.empty()) return "no channel to test";
+  if (la.complete() && lb.complete()) return {};
   auto missing = [&](const Image& im, const char* which) {
     std::string m;
     for (const auto& n : moment_channel_names(opt.channels))
       if (im.channel_index(n) < 0) m += (m.empty() ? "" : " ") + n;
     return m.empty() ? m : std::string("image ") + which + " lacks moment channels " + m;
   };
-  if (!la.complete() || !lb.complete()) {
-    r.verdict = DiffVerdict::kMismatch;
-    std::string ma = missing(a, "A"), mb = missing(b, "B");
-    r.mismatch = ma + (ma.empty() || mb.empty() ? "" : "; ") + mb + " (render with --moments)";
-    return r;
-  }
+  const std::string ma = missing(a, "A"), mb = missing(b, "B");
+  return ma + (ma.empty() || mb.empty() ? "" : "; ") + mb + " (render with --moments)";
+}
 
-  const size_t nch = opt.channels.size();
-  r.pixels = int64_t(a.width) * int64_t(a.height);
-  struct PixelP {
-    int x, y;
-    double p;
-    int channel;
+// A pixel's test: its Sidak-corrected p, and the channel with the smallest p.
+struct TestedPixel {
+  int x, y;
+  double p;
+  int channel;
+  WelchT w;
+  double mean_a, mean_b;
+};
+
+// A t-test needs two samples per image, and moments that did not overflow.
+bool testable(const Moments& ma, const Moments& mb) {
+  return ma.n >= 2 && mb.n >= 2 && std::isfinite(ma.sumsq) && std::isfinite(mb.sumsq) &&
+         std::isfinite(ma.sum) && std::isfinite(mb.sum);
+}
+
+bool same_moments(const Moments& u, const Moments& v) {
+  return u.sum == v.sum && u.sumsq == v.sumsq && u.n == v.n;
+}
+
+// Two constant channels with the same value (to float rounding) are equal: their variances are
+// only the float floor, so a t-test would call a rounding difference of the means significant.
+bool constant_and_equal(const Moments& ma, const Moments& mb) {
+  const double tol = 1e-5 * std::max(std::fabs(ma.mean), std::fabs(mb.mean));
+  return ma.constant && mb.constant && std::fabs(ma.mean - mb.mean) <= tol;
+}
+
+// The pixel's test over its channels; false when every channel is constant and equal (nothing
+// to test). Channels whose moments are identical to an earlier channel's in both images (a grey
+// pixel's R G B) are one test, not several.
+bool test_pixel(const std::vector<Moments>& ma, const std::vector<Moments>& mb, int x, int y,
+                TestedPixel& out) {
+  double pmin = 1.0;
+  int kmin = 0;
+  WelchT wmin;
+  int distinct = 0;
+  bool all_constant_equal = true;
+  for (size_t k = 0; k < ma.size(); ++k) {
+    bool dup = false;
+    for (size_t j = 0; j < k && !dup; ++j)
+      dup = same_moments(ma[j], ma[k]) && same_moments(mb[j], mb[k]);
+    if (dup) continue;
+    ++distinct;
     WelchT w;
-    double mean_a, mean_b;
-  };
-  std::vector<PixelP> tested;
-  tested.reserve(size_t(r.pixels));
-  std::vector<double> shift_sum(nch, 0.0);
-  std::vector<Moments> ma(nch), mb(nch);
+    if (constant_and_equal(ma[k], mb[k])) {
+      w = WelchT{0, 0, 1};
+    } else {
+      w = welch_t_test(ma[k].mean, ma[k].var, ma[k].n, mb[k].mean, mb[k].var, mb[k].n);
+      all_constant_equal = false;
+    }
+    if (w.p < pmin || k == 0) {
+      pmin = w.p;
+      kmin = int(k);
+      wmin = w;
+    }
+  }
+  if (all_constant_equal) return false;
+  out = {x,
+         y,
+         sidak_p(pmin, double(distinct)),
+         kmin,
+         wmin,
+         ma[size_t(kmin)].mean,
+         mb[size_t(kmin)].mean};
+  return true;
+}
 
+// Tests every pixel; counts the skipped and constant ones in `r` and sums the tested pixels'
+// mean differences per channel into `shift_sum`.
+std::vector<TestedPixel> test_pixels(const Image& a, const Image& b, const MomentLayout& la,
+                                     const MomentLayout& lb, WelchResult& r,
+                                     std::vector<double>& shift_sum) {
+  const size_t nch = shift_sum.size();
+  std::vector<TestedPixel> tested;
+  tested.reserve(size_t(r.pixels));
+  std::vector<Moments> ma(nch), mb(nch);
   for (int y = 0; y < a.height; ++y) {
     for (int x = 0; x < a.width; ++x) {
       bool skip = false;
       for (size_t k = 0; k < nch; ++k) {
         ma[k] = moments(a, la, k, x, y);
         mb[k] = moments(b, lb, k, x, y);
-        if (!(ma[k].n >= 2) || !(mb[k].n >= 2) || !std::isfinite(ma[k].sumsq) ||
-            !std::isfinite(mb[k].sumsq) || !std::isfinite(ma[k].sum) || !std::isfinite(mb[k].sum))
-          skip = true;
+        if (!testable(ma[k], mb[k])) skip = true;
       }
       if (skip) {
         ++r.skipped_pixels;
         continue;
       }
-      // Channels whose moments are identical to an earlier channel's in both images (a grey
-      // pixel's R G B) are one test, not several.
-      double pmin = 1.0;
-      int kmin = 0;
-      WelchT wmin;
-      int distinct = 0;
-      bool all_constant_equal = true;
-      for (size_t k = 0; k < nch; ++k) {
-        bool dup = false;
-        for (size_t j = 0; j < k && !dup; ++j)
-          dup = ma[j].sum == ma[k].sum && ma[j].sumsq == ma[k].sumsq && mb[j].sum == mb[k].sum &&
-                mb[j].sumsq == mb[k].sumsq && ma[j].n == ma[k].n && mb[j].n == mb[k].n;
-        if (dup) continue;
-        ++distinct;
-        WelchT w;
-        bool both_constant = ma[k].constant && mb[k].constant;
-        double tol = 1e-5 * std::max(std::fabs(ma[k].mean), std::fabs(mb[k].mean));
-        if (both_constant && std::fabs(ma[k].mean - mb[k].mean) <= tol) {
-          w = WelchT{0, 0, 1};  // the same constant value (to float rounding): equal
-        } else {
-          w = welch_t_test(ma[k].mean, ma[k].var, ma[k].n, mb[k].mean, mb[k].var, mb[k].n);
-          all_constant_equal = false;
-        }
-        if (w.p < pmin || k == 0) {
-          pmin = w.p;
-          kmin = int(k);
-          wmin = w;
-        }
-      }
-      if (all_constant_equal) {
+      TestedPixel t;
+      if (!test_pixel(ma, mb, x, y, t)) {
         ++r.constant_pixels;
         continue;
       }
       for (size_t k = 0; k < nch; ++k) shift_sum[k] += ma[k].mean - mb[k].mean;
-      double p = sidak_p(pmin, double(distinct));
-      tested.push_back({x, y, p, kmin, wmin, ma[size_t(kmin)].mean, mb[size_t(kmin)].mean});
+      tested.push_back(t);
     }
   }
+  return tested;
+}
 
+// The Sidak level over the tested pixels, the failing ones, the smallest p, the histogram and
+// the mean shifts.
+void summarize_tests(const std::vector<TestedPixel>& tested, const std::vector<double>& shift_sum,
+                     const WelchOptions& opt, WelchResult& r) {
+  const int bins = int(r.histogram.size());
   r.tested_pixels = int64_t(tested.size());
   r.alpha_per_test = sidak_alpha(opt.alpha, double(std::max<int64_t>(1, r.tested_pixels)));
-  for (size_t k = 0; k < nch; ++k)
+  for (size_t k = 0; k < shift_sum.size(); ++k)
     r.mean_shift[k] = r.tested_pixels > 0 ? shift_sum[k] / double(r.tested_pixels) : 0.0;
   for (const auto& t : tested) {
     if (t.p < r.alpha_per_test) ++r.failing_pixels;
@@ -387,11 +405,13 @@ WelchResult welch_compare(const Image& a, const Image& b, const WelchOptions& op
   r.pass_fraction = r.tested_pixels > 0
                         ? double(r.tested_pixels - r.failing_pixels) / double(r.tested_pixels)
                         : 1.0;
+}
 
-  // Worst pixels.
+// Smallest p first, ties in pixel order so the list does not depend on the sort.
+void list_worst_pixels(std::vector<TestedPixel>& tested, const WelchOptions& opt, WelchResult& r) {
   size_t nworst = std::min(tested.size(), size_t(std::max(0, opt.worst_pixels)));
   std::partial_sort(tested.begin(), tested.begin() + std::ptrdiff_t(nworst), tested.end(),
-                    [](const PixelP& u, const PixelP& v) {
+                    [](const TestedPixel& u, const TestedPixel& v) {
                       if (u.p != v.p) return u.p < v.p;
                       return u.y != v.y ? u.y < v.y : u.x < v.x;
                     });
@@ -400,22 +420,26 @@ WelchResult welch_compare(const Image& a, const Image& b, const WelchOptions& op
     r.worst.push_back(
         {t.x, t.y, t.p, opt.channels[size_t(t.channel)], t.mean_a, t.mean_b, t.w.t, t.w.df});
   }
+}
 
-  // Histogram uniformity.
-  if (r.tested_pixels > 0 && bins > 1) {
-    double expected = double(r.tested_pixels) / bins;
-    double chi2 = 0;
-    for (int64_t o : r.histogram)
-      chi2 += (double(o) - expected) * (double(o) - expected) / expected;
-    r.chi_square = chi2;
-    r.chi_square_dof = bins - 1;
-    r.uniformity_p = chi_square_survival(chi2, r.chi_square_dof);
-    r.small_p_count = r.histogram[0];
-    r.small_p_expected = expected;
-    r.small_p_excess_p = binomial_upper_tail(r.small_p_count, r.tested_pixels, 1.0 / bins);
-  }
+// Under the null hypothesis the p-values are uniform: the chi-square of the histogram, and the
+// binomial tail of its first bin (a small bias over many pixels piles up there).
+void test_histogram_uniformity(WelchResult& r) {
+  const int bins = int(r.histogram.size());
+  if (r.tested_pixels <= 0 || bins <= 1) return;
+  double expected = double(r.tested_pixels) / bins;
+  double chi2 = 0;
+  for (int64_t o : r.histogram) chi2 += (double(o) - expected) * (double(o) - expected) / expected;
+  r.chi_square = chi2;
+  r.chi_square_dof = bins - 1;
+  r.uniformity_p = chi_square_survival(chi2, r.chi_square_dof);
+  r.small_p_count = r.histogram[0];
+  r.small_p_expected = expected;
+  r.small_p_excess_p = binomial_upper_tail(r.small_p_count, r.tested_pixels, 1.0 / bins);
+}
 
-  // Verdict.
+void set_welch_verdict(const WelchOptions& opt, WelchResult& r) {
+  const int bins = int(r.histogram.size());
   if (r.failing_pixels > 0) {
     r.reasons.push_back(std::to_string(r.failing_pixels) + " of " +
                         std::to_string(r.tested_pixels) + " pixels differ significantly (p < " +
@@ -429,6 +453,32 @@ WelchResult welch_compare(const Image& a, const Image& b, const WelchOptions& op
                         fmtg(r.small_p_excess_p, "%.3g") + "): a bias spread over many pixels");
   }
   r.verdict = r.reasons.empty() ? DiffVerdict::kPass : DiffVerdict::kFail;
+}
+
+}  // namespace
+
+WelchResult welch_compare(const Image& a, const Image& b, const WelchOptions& opt) {
+  WelchResult r;
+  r.options = opt;
+  r.alpha = opt.alpha;
+  r.width = a.width;
+  r.height = a.height;
+  r.histogram.assign(size_t(std::max(1, opt.histogram_bins)), 0);
+  r.mean_shift.assign(opt.channels.size(), 0.0);
+  const MomentLayout la = MomentLayout::find(a, opt.channels);
+  const MomentLayout lb = MomentLayout::find(b, opt.channels);
+  r.mismatch = welch_mismatch(a, b, opt, la, lb);
+  if (!r.mismatch.empty()) {
+    r.verdict = DiffVerdict::kMismatch;
+    return r;
+  }
+  r.pixels = int64_t(a.width) * int64_t(a.height);
+  std::vector<double> shift_sum(opt.channels.size(), 0.0);
+  std::vector<TestedPixel> tested = test_pixels(a, b, la, lb, r, shift_sum);
+  summarize_tests(tested, shift_sum, opt, r);
+  list_worst_pixels(tested, opt, r);
+  test_histogram_uniformity(r);
+  set_welch_verdict(opt, r);
   return r;
 }
 
