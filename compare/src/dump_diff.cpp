@@ -128,63 +128,74 @@ struct UnionFind {
   void unite(size_t a, size_t b) { p[find(a)] = find(b); }
 };
 
-void diff_leaves(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
-                 DumpDiffResult& r, std::map<LeafKey, size_t>& ka, std::map<LeafKey, size_t>& kb,
-                 std::vector<int>& region_of_a, std::vector<int>& region_of_b) {
-  LeafStageDiff& s = r.leaves;
-  s.leaves_a = a.leaves.size();
-  s.leaves_b = b.leaves.size();
-  for (size_t i = 0; i < a.leaves.size(); ++i) ka[key_of(a.leaves[i])] = i;
-  for (size_t i = 0; i < b.leaves.size(); ++i) kb[key_of(b.leaves[i])] = i;
-  // Divergent leaves, and matched ones with different outcomes.
-  struct Div {
-    int side;  // 0: only in A, 1: only in B
-    size_t index;
-  };
-  std::vector<Div> div;
+// A leaf one dump has and the other does not.
+struct DivergentLeaf {
+  int side;  // 0: only in A, 1: only in B
+  size_t index;
+};
+
+// The two dumps, to look a divergent leaf up in its own.
+struct LeafSides {
+  const StageData &a, &b;
+  const StageData& dump(const DivergentLeaf& d) const { return d.side == 0 ? a : b; }
+  const LeafRecord& operator()(const DivergentLeaf& d) const { return dump(d).leaves[d.index]; }
+};
+
+// A leaf both dumps have: a different outcome, or the same leaf reached by another path, diced
+// at another rate or forced on one side, fails; a different metric is only counted.
+void compare_matched_leaf(const LeafRecord& la, const LeafRecord& lb, const DumpDiffOptions& opt,
+                          LeafStageDiff& s) {
+  ++s.matched;
+  if (la.outcome != lb.outcome) {
+    ++s.outcome_mismatch;
+    if (s.examples.size() < opt.max_examples)
+      s.examples.push_back(leaf_name(la) + ": outcome " + outcome_name(la.outcome) + " vs " +
+                           outcome_name(lb.outcome));
+  } else if (la.depth != lb.depth || la.eye_splits != lb.eye_splits || la.nu != lb.nu ||
+             la.nv != lb.nv || la.forced != lb.forced) {
+    ++s.field_mismatch;
+    if (s.examples.size() < opt.max_examples) {
+      char b[200];
+      std::snprintf(b, sizeof b,
+                    ": depth %u vs %u, eye splits %u vs %u, dice rate %ux%u vs %ux%u, forced %u "
+                    "vs %u",
+                    unsigned(la.depth), unsigned(lb.depth), unsigned(la.eye_splits),
+                    unsigned(lb.eye_splits), unsigned(la.nu), unsigned(la.nv), unsigned(lb.nu),
+                    unsigned(lb.nv), unsigned(la.forced), unsigned(lb.forced));
+      s.examples.push_back(leaf_name(la) + b);
+    }
+  }
+  if (float_bits(la.metric_u) != float_bits(lb.metric_u) ||
+      float_bits(la.metric_v) != float_bits(lb.metric_v))
+    ++s.metric_differences;
+}
+
+// Compares the leaves both dumps have; returns the others, A's first, each side in dump order.
+std::vector<DivergentLeaf> match_leaves(const StageData& a, const StageData& b,
+                                        const std::map<LeafKey, size_t>& ka,
+                                        const std::map<LeafKey, size_t>& kb,
+                                        const DumpDiffOptions& opt, LeafStageDiff& s) {
+  std::vector<DivergentLeaf> div;
   for (size_t i = 0; i < a.leaves.size(); ++i) {
     auto it = kb.find(key_of(a.leaves[i]));
-    if (it == kb.end()) {
+    if (it == kb.end())
       div.push_back({0, i});
-      continue;
-    }
-    ++s.matched;
-    const LeafRecord &la = a.leaves[i], &lb = b.leaves[it->second];
-    if (la.outcome != lb.outcome) {
-      ++s.outcome_mismatch;
-      if (s.examples.size() < opt.max_examples)
-        s.examples.push_back(leaf_name(la) + ": outcome " + outcome_name(la.outcome) + " vs " +
-                             outcome_name(lb.outcome));
-    } else if (la.depth != lb.depth || la.eye_splits != lb.eye_splits || la.nu != lb.nu ||
-               la.nv != lb.nv || la.forced != lb.forced) {
-      // The same leaf reached by another path, diced at another rate, or forced on one side.
-      ++s.field_mismatch;
-      if (s.examples.size() < opt.max_examples) {
-        char b[200];
-        std::snprintf(b, sizeof b,
-                      ": depth %u vs %u, eye splits %u vs %u, dice rate %ux%u vs %ux%u, forced %u "
-                      "vs %u",
-                      unsigned(la.depth), unsigned(lb.depth), unsigned(la.eye_splits),
-                      unsigned(lb.eye_splits), unsigned(la.nu), unsigned(la.nv), unsigned(lb.nu),
-                      unsigned(lb.nv), unsigned(la.forced), unsigned(lb.forced));
-        s.examples.push_back(leaf_name(la) + b);
-      }
-    }
-    if (float_bits(la.metric_u) != float_bits(lb.metric_u) ||
-        float_bits(la.metric_v) != float_bits(lb.metric_v))
-      ++s.metric_differences;
+    else
+      compare_matched_leaf(a.leaves[i], b.leaves[it->second], opt, s);
   }
   for (size_t i = 0; i < b.leaves.size(); ++i)
     if (!ka.count(key_of(b.leaves[i]))) div.push_back({1, i});
   s.only_a = 0;
   s.only_b = 0;
-  for (const Div& d : div) (d.side == 0 ? s.only_a : s.only_b)++;
+  for (const DivergentLeaf& d : div) (d.side == 0 ? s.only_a : s.only_b)++;
+  return div;
+}
 
-  auto rec = [&](const Div& d) -> const LeafRecord& {
-    return d.side == 0 ? a.leaves[d.index] : b.leaves[d.index];
-  };
-  // Connected components of overlapping divergent leaves (sorted by prim, then u0: a sweep).
-  std::sort(div.begin(), div.end(), [&](const Div& x, const Div& y) {
+// Connected components of overlapping divergent leaves, as indices into `div`. Sorting `div` by
+// primitive, then u0, lets a sweep stop at the first leaf past one's u range.
+std::vector<std::vector<size_t>> overlapping_groups(std::vector<DivergentLeaf>& div,
+                                                    const LeafSides& rec) {
+  std::sort(div.begin(), div.end(), [&](const DivergentLeaf& x, const DivergentLeaf& y) {
     const LeafRecord &p = rec(x), &q = rec(y);
     return p.prim_id != q.prim_id ? p.prim_id < q.prim_id : p.u0 < q.u0;
   });
@@ -197,64 +208,100 @@ void diff_leaves(const StageData& a, const StageData& b, const DumpDiffOptions& 
     }
   std::map<size_t, std::vector<size_t>> comps;
   for (size_t i = 0; i < div.size(); ++i) comps[uf.find(i)].push_back(i);
+  std::vector<std::vector<size_t>> groups;
+  for (auto& component : comps) groups.push_back(std::move(component.second));
+  return groups;
+}
+
+// The uv box of a group and the area each side covers in it.
+LeafRegion region_extent(const std::vector<size_t>& members, const std::vector<DivergentLeaf>& div,
+                         const LeafSides& rec) {
+  LeafRegion reg;
+  reg.prim_id = rec(div[members[0]]).prim_id;
+  for (size_t m : members) {
+    const LeafRecord& l = rec(div[m]);
+    reg.u0 = std::min(reg.u0, l.u0);
+    reg.u1 = std::max(reg.u1, l.u1);
+    reg.v0 = std::min(reg.v0, l.v0);
+    reg.v1 = std::max(reg.v1, l.v1);
+    if (div[m].side == 0) {
+      reg.area_a += area(l);
+      ++reg.leaves_a;
+    } else {
+      reg.area_b += area(l);
+      ++reg.leaves_b;
+    }
+  }
+  return reg;
+}
+
+// Roots: leaves of one side that contain leaves of the other (where one side stopped and the
+// other went on splitting). The region is explained when every root's decision was within
+// float error of its threshold; the reason names the last failing root (else the first root).
+void explain_by_roots(const std::vector<size_t>& members, const std::vector<DivergentLeaf>& div,
+                      const LeafSides& rec, const DumpDiffOptions& opt, LeafRegion& reg) {
+  bool all = true;
+  int roots = 0;
+  std::string why_all;
+  for (size_t m : members) {
+    const LeafRecord& l = rec(div[m]);
+    bool is_root = false;
+    for (size_t o : members)
+      if (div[o].side != div[m].side && contains(l, rec(div[o]))) is_root = true;
+    if (!is_root) continue;
+    ++roots;
+    std::string why;
+    const bool ok =
+        decision_near_threshold(l, rec.dump(div[m]).info.grid_size, opt.threshold_relative, why);
+    all = all && ok;
+    if (why_all.empty() || !ok)
+      why_all = std::string(div[m].side == 0 ? "A " : "B ") + leaf_name(l) + ": " + why;
+  }
+  if (roots == 0) {
+    all = false;
+    why_all =
+        "the two sides split the same patch in different directions; the parent's "
+        "metrics are not in the dump";
+  }
+  reg.explained = all;
+  reg.reason = why_all;
+}
+
+// A split decision only redistributes a patch's uv area: a region whose sides cover different
+// areas lost or duplicated leaves.
+void explain_region(const std::vector<size_t>& members, const std::vector<DivergentLeaf>& div,
+                    const LeafSides& rec, const DumpDiffOptions& opt, LeafRegion& reg) {
+  if (reg.area_a == reg.area_b) {
+    explain_by_roots(members, div, rec, opt, reg);
+    return;
+  }
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "uv area differs: %.9g in A (%d leaves) vs %.9g in B (%d leaves): leaves "
+                "lost or duplicated, not a split decision",
+                reg.area_a, reg.leaves_a, reg.area_b, reg.leaves_b);
+  reg.reason = buf;
+  reg.explained = false;
+}
+
+// Leaves by key; divergent leaves grouped into regions of overlapping uv, each explained (a
+// split decision within float error) or not. `ka`/`kb` get each dump's leaf index by key,
+// `region_of_a/b` each leaf's region (-1: matched).
+void diff_leaves(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
+                 DumpDiffResult& r, std::map<LeafKey, size_t>& ka, std::map<LeafKey, size_t>& kb,
+                 std::vector<int>& region_of_a, std::vector<int>& region_of_b) {
+  LeafStageDiff& s = r.leaves;
+  s.leaves_a = a.leaves.size();
+  s.leaves_b = b.leaves.size();
+  for (size_t i = 0; i < a.leaves.size(); ++i) ka[key_of(a.leaves[i])] = i;
+  for (size_t i = 0; i < b.leaves.size(); ++i) kb[key_of(b.leaves[i])] = i;
+  std::vector<DivergentLeaf> div = match_leaves(a, b, ka, kb, opt, s);
+  const LeafSides rec{a, b};
   region_of_a.assign(a.leaves.size(), -1);
   region_of_b.assign(b.leaves.size(), -1);
-  for (auto& [root, members] : comps) {
-    (void)root;
-    LeafRegion reg;
-    reg.prim_id = rec(div[members[0]]).prim_id;
-    for (size_t m : members) {
-      const LeafRecord& l = rec(div[m]);
-      reg.u0 = std::min(reg.u0, l.u0);
-      reg.u1 = std::max(reg.u1, l.u1);
-      reg.v0 = std::min(reg.v0, l.v0);
-      reg.v1 = std::max(reg.v1, l.v1);
-      if (div[m].side == 0) {
-        reg.area_a += area(l);
-        ++reg.leaves_a;
-      } else {
-        reg.area_b += area(l);
-        ++reg.leaves_b;
-      }
-    }
-    if (reg.area_a != reg.area_b) {
-      char buf[200];
-      std::snprintf(buf, sizeof buf,
-                    "uv area differs: %.9g in A (%d leaves) vs %.9g in B (%d leaves): leaves "
-                    "lost or duplicated, not a split decision",
-                    reg.area_a, reg.leaves_a, reg.area_b, reg.leaves_b);
-      reg.reason = buf;
-      reg.explained = false;
-    } else {
-      // Roots: leaves of one side that contain leaves of the other (where one side stopped
-      // and the other went on splitting). Explained when every root's decision was within
-      // float error of its threshold (or a split-direction tie).
-      bool all = true;
-      int roots = 0;
-      std::string why_all;
-      for (size_t m : members) {
-        const LeafRecord& l = rec(div[m]);
-        bool is_root = false;
-        for (size_t o : members)
-          if (div[o].side != div[m].side && contains(l, rec(div[o]))) is_root = true;
-        if (!is_root) continue;
-        ++roots;
-        std::string why;
-        const StageData& side = div[m].side == 0 ? a : b;
-        bool ok = decision_near_threshold(l, side.info.grid_size, opt.threshold_relative, why);
-        all = all && ok;
-        if (why_all.empty() || !ok)
-          why_all = std::string(div[m].side == 0 ? "A " : "B ") + leaf_name(l) + ": " + why;
-      }
-      if (roots == 0) {
-        all = false;
-        why_all =
-            "the two sides split the same patch in different directions; the parent's "
-            "metrics are not in the dump";
-      }
-      reg.explained = all;
-      reg.reason = why_all;
-    }
+  for (const std::vector<size_t>& members : overlapping_groups(div, rec)) {
+    LeafRegion reg = region_extent(members, div, rec);
+    explain_region(members, div, rec, opt, reg);
     const int id = int(s.regions.size());
     for (size_t m : members) (div[m].side == 0 ? region_of_a : region_of_b)[div[m].index] = id;
     (reg.explained ? s.regions_explained : s.regions_failed)++;
@@ -347,117 +394,151 @@ std::vector<std::pair<size_t, size_t>> dump_diff_detail::matched_grids(
 
 namespace {
 
-// Grids of leaves present in both dumps: dice rates, P, N, u, v (ULPs) and Ci (tolerance).
-GridMatch diff_grids(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
-                     const std::map<LeafKey, size_t>& kb, DumpDiffResult& r) {
-  const FrameInfo &ia = a.info, &ib = b.info;
-  GridStageDiff& g = r.grids;
-  g.mixed_precision = ia.precision != ib.precision;
-  const bool as_float = ia.precision == "float";
-  GridMatch m;
-  std::vector<char>& grid_differs_a = m.differs_a;
-  std::vector<char>& grid_differs_b = m.differs_b;
-  grid_differs_a.assign(a.grids.size(), 0);
-  grid_differs_b.assign(b.grids.size(), 0);
-  for (const auto& [ga, gb] : matched_grids(a, b, kb, opt, g)) {
-    const GridHeader &ha = a.grids[ga], &hb = b.grids[gb];
-    const size_t la = ha.leaf_index;
-    if (ha.flags != hb.flags) grid_differs_a[ga] = grid_differs_b[gb] = 2;
-    if (ha.nu != hb.nu || ha.nv != hb.nv) {
-      grid_differs_a[ga] = grid_differs_b[gb] = 2;
-      continue;
+// What differs at one vertex, and what differs beyond its limit.
+struct VertexDiff {
+  bool p = false, n = false, p_over = false, n_over = false;  // P at every key, and N
+  bool color = false, color_over = false, opacity = false, opacity_over = false;
+  bool uv = false;
+};
+
+// Component c of P and N, and of P at each later motion key both dumps have (compared like P):
+// ULPs at one precision; across precisions, relative to the vector's size (a component near 0
+// would exaggerate it).
+void compare_geometry_component(const StageData& a, const StageData& b, size_t va, size_t vb, int c,
+                                int compared_keys, bool as_float, const DumpDiffOptions& opt,
+                                GridStageDiff& g, VertexDiff& vd) {
+  // which: 0 P, 1 N, 2.. P at the later motion keys.
+  for (int which = 0; which < 1 + compared_keys; ++which) {
+    const double x = vertex_value(a, which, va, c);
+    const double y = vertex_value(b, which, vb, c);
+    if (x == y) continue;
+    const double abs_err = std::fabs(x - y);
+    const double mag = std::max({std::fabs(vertex_value(a, which, va, 0)),
+                                 std::fabs(vertex_value(a, which, va, 1)),
+                                 std::fabs(vertex_value(a, which, va, 2)), 1e-30});
+    const double rel = abs_err / mag;
+    bool over;
+    if (g.mixed_precision) {
+      over = !(rel <= opt.mixed_precision_relative);
+    } else {
+      const int64_t u = ulp_distance(x, y, as_float);
+      over = u > opt.max_ulps;
+      int64_t& max_ulps = which != 1 ? g.max_p_ulps : g.max_n_ulps;
+      max_ulps = std::max(max_ulps, u);
     }
-    const size_t nverts = size_t(ha.nu + 1) * size_t(ha.nv + 1);
-    // P and N (key 0), then P at each later motion key both dumps have.
-    const int compared_keys = std::min(a.info.motion_slots(), b.info.motion_slots());
-    for (size_t k = 0; k < nverts; ++k) {
-      const size_t va = ha.vertex_offset + k, vb = hb.vertex_offset + k;
-      ++g.vertices_compared;
-      bool pd = false, nd = false, pov = false, nov = false, cd = false, cov = false;
-      bool od = false, ov = false;  // opacity
-      for (int c = 0; c < 3; ++c) {
-        // which: 0 P, 1 N, 2.. P at the later motion keys (compared like P).
-        for (int which = 0; which < 1 + compared_keys; ++which) {
-          const double x = vertex_value(a, which, va, c);
-          const double y = vertex_value(b, which, vb, c);
-          if (x == y) continue;
-          const double abs_err = std::fabs(x - y);
-          // Relative to the vector's size (a component near 0 would exaggerate it).
-          const double mag = std::max({std::fabs(vertex_value(a, which, va, 0)),
-                                       std::fabs(vertex_value(a, which, va, 1)),
-                                       std::fabs(vertex_value(a, which, va, 2)), 1e-30});
-          const double rel = abs_err / mag;
-          bool over;
-          if (g.mixed_precision) {
-            over = !(rel <= opt.mixed_precision_relative);
-          } else {
-            const int64_t u = ulp_distance(x, y, as_float);
-            over = u > opt.max_ulps;
-            (which != 1 ? g.max_p_ulps : g.max_n_ulps) =
-                std::max(which != 1 ? g.max_p_ulps : g.max_n_ulps, u);
-          }
-          if (which != 1) {
-            pd = true;
-            pov = pov || over;
-            g.max_p_abs = std::max(g.max_p_abs, abs_err);
-            g.max_p_rel = std::max(g.max_p_rel, rel);
-          } else {
-            nd = true;
-            nov = nov || over;
-            g.max_n_abs = std::max(g.max_n_abs, abs_err);
-            g.max_n_rel = std::max(g.max_n_rel, rel);
-          }
-        }
-        const double oe =
-            std::fabs(double(a.Oi[va * 3 + size_t(c)]) - double(b.Oi[vb * 3 + size_t(c)]));
-        if (oe > 0 || std::isnan(oe)) {
-          od = true;
-          ov = ov || !(oe <= opt.color_tolerance);
-        }
-        const double ce =
-            std::fabs(double(a.Ci[va * 3 + size_t(c)]) - double(b.Ci[vb * 3 + size_t(c)]));
-        if (ce > 0 || std::isnan(ce)) {
-          cd = true;
-          g.max_color_abs = std::max(g.max_color_abs, std::isnan(ce) ? INFINITY : ce);
-          // Float vs double: shading differences follow the geometry's (informational).
-          if (!(ce <= opt.color_tolerance) && !g.mixed_precision) cov = true;
-        }
-      }
-      const bool uvd = a.u[va] != b.u[vb] || a.v[va] != b.v[vb];
-      g.p_differ += pd;
-      g.n_differ += nd;
-      g.p_over += pov;
-      g.n_over += g.mixed_precision ? 0 : nov;  // float vs double N: informational
-      g.uv_differ += uvd;
-      g.color_differ += cd;
-      g.color_over += cov;
-      g.opacity_differ += od;
-      g.opacity_over += ov;
-      if (pd || nd || uvd) grid_differs_a[size_t(ga)] = grid_differs_b[size_t(gb)] = 1;
-      if ((pd || nd || uvd || cov || ov) && g.examples.size() < opt.max_examples) {
-        char buf[300];
-        const int i = int(k % size_t(ha.nu + 1)), j = int(k / size_t(ha.nu + 1));
-        std::snprintf(buf, sizeof buf,
-                      "%s vertex (%d,%d): P (%.9g %.9g %.9g) vs (%.9g %.9g %.9g)%s%s%s",
-                      leaf_name(a.leaves[la]).c_str(), i, j, a.P[va * 3], a.P[va * 3 + 1],
-                      a.P[va * 3 + 2], b.P[vb * 3], b.P[vb * 3 + 1], b.P[vb * 3 + 2],
-                      nd ? ", N differs" : "", uvd ? ", u/v differ" : "",
-                      cov  ? ", Ci beyond tolerance"
-                      : ov ? ", Oi beyond tolerance"
-                           : "");
-        g.examples.push_back(buf);
-      }
+    if (which != 1) {
+      vd.p = true;
+      vd.p_over = vd.p_over || over;
+      g.max_p_abs = std::max(g.max_p_abs, abs_err);
+      g.max_p_rel = std::max(g.max_p_rel, rel);
+    } else {
+      vd.n = true;
+      vd.n_over = vd.n_over || over;
+      g.max_n_abs = std::max(g.max_n_abs, abs_err);
+      g.max_n_rel = std::max(g.max_n_rel, rel);
     }
   }
+}
+
+// Component c of Oi and Ci, against the absolute colour tolerance; a NaN differs beyond it.
+void compare_shading_component(const StageData& a, const StageData& b, size_t va, size_t vb, int c,
+                               const DumpDiffOptions& opt, GridStageDiff& g, VertexDiff& vd) {
+  const size_t ia = va * 3 + size_t(c), ib = vb * 3 + size_t(c);
+  const double oe = std::fabs(double(a.Oi[ia]) - double(b.Oi[ib]));
+  if (oe > 0 || std::isnan(oe)) {
+    vd.opacity = true;
+    vd.opacity_over = vd.opacity_over || !(oe <= opt.color_tolerance);
+  }
+  const double ce = std::fabs(double(a.Ci[ia]) - double(b.Ci[ib]));
+  if (ce > 0 || std::isnan(ce)) {
+    vd.color = true;
+    g.max_color_abs = std::max(g.max_color_abs, std::isnan(ce) ? INFINITY : ce);
+    // Float vs double: shading differences follow the geometry's (informational).
+    if (!(ce <= opt.color_tolerance) && !g.mixed_precision) vd.color_over = true;
+  }
+}
+
+void count_vertex(const VertexDiff& vd, GridStageDiff& g) {
+  g.p_differ += vd.p;
+  g.n_differ += vd.n;
+  g.p_over += vd.p_over;
+  g.n_over += g.mixed_precision ? 0 : vd.n_over;  // float vs double N: informational
+  g.uv_differ += vd.uv;
+  g.color_differ += vd.color;
+  g.color_over += vd.color_over;
+  g.opacity_differ += vd.opacity;
+  g.opacity_over += vd.opacity_over;
+}
+
+std::string vertex_example(const StageData& a, const StageData& b, const GridHeader& ha, size_t k,
+                           size_t va, size_t vb, const VertexDiff& vd) {
+  char buf[300];
+  const int i = int(k % size_t(ha.nu + 1)), j = int(k / size_t(ha.nu + 1));
+  std::snprintf(buf, sizeof buf, "%s vertex (%d,%d): P (%.9g %.9g %.9g) vs (%.9g %.9g %.9g)%s%s%s",
+                leaf_name(a.leaves[ha.leaf_index]).c_str(), i, j, a.P[va * 3], a.P[va * 3 + 1],
+                a.P[va * 3 + 2], b.P[vb * 3], b.P[vb * 3 + 1], b.P[vb * 3 + 2],
+                vd.n ? ", N differs" : "", vd.uv ? ", u/v differ" : "",
+                vd.color_over     ? ", Ci beyond tolerance"
+                : vd.opacity_over ? ", Oi beyond tolerance"
+                                  : "");
+  return buf;
+}
+
+// Every vertex of two grids of one dice rate; marks both grids as differing (within tolerance)
+// when any vertex's geometry differs.
+void compare_grid_vertices(const StageData& a, const StageData& b, size_t ga, size_t gb,
+                           const DumpDiffOptions& opt, GridStageDiff& g, GridMatch& m) {
+  const GridHeader &ha = a.grids[ga], &hb = b.grids[gb];
+  const bool as_float = a.info.precision == "float";
+  const size_t nverts = size_t(ha.nu + 1) * size_t(ha.nv + 1);
+  const int compared_keys = std::min(a.info.motion_slots(), b.info.motion_slots());
+  for (size_t k = 0; k < nverts; ++k) {
+    const size_t va = ha.vertex_offset + k, vb = hb.vertex_offset + k;
+    ++g.vertices_compared;
+    VertexDiff vd;
+    for (int c = 0; c < 3; ++c) {
+      compare_geometry_component(a, b, va, vb, c, compared_keys, as_float, opt, g, vd);
+      compare_shading_component(a, b, va, vb, c, opt, g, vd);
+    }
+    vd.uv = a.u[va] != b.u[vb] || a.v[va] != b.v[vb];
+    count_vertex(vd, g);
+    if (vd.p || vd.n || vd.uv) m.differs_a[ga] = m.differs_b[gb] = 1;
+    if ((vd.p || vd.n || vd.uv || vd.color_over || vd.opacity_over) &&
+        g.examples.size() < opt.max_examples)
+      g.examples.push_back(vertex_example(a, b, ha, k, va, vb, vd));
+  }
+}
+
+// Geometry that differs at all is surfaced (explained when within max_ulps); colours within
+// color_tolerance at the same precision are equal: CUDA's and the host's libm differ by ULPs
+// in powf/expf, which is what the tolerance is for. The counts still report them.
+void set_grid_status(GridStageDiff& g) {
   if (g.missing_grids || g.dice_rate_mismatch || g.flags_mismatch || g.p_over || g.n_over ||
       g.uv_differ || g.color_over || g.opacity_over)
     g.status = DumpDiffStatus::kFail;
   else if (g.p_differ || g.n_differ || (g.mixed_precision && g.color_differ))
     g.status = DumpDiffStatus::kExplained;
-  // Geometry that differs at all is surfaced (explained when within max_ulps); colours within
-  // color_tolerance at the same precision are equal: CUDA's and the host's libm differ by ULPs
-  // in powf/expf, which is what the tolerance is for. The counts above still report them.
+}
 
+// Grids of leaves present in both dumps: dice rates, P, N, u, v (ULPs) and Ci (tolerance).
+GridMatch diff_grids(const StageData& a, const StageData& b, const DumpDiffOptions& opt,
+                     const std::map<LeafKey, size_t>& kb, DumpDiffResult& r) {
+  GridStageDiff& g = r.grids;
+  g.mixed_precision = a.info.precision != b.info.precision;
+  GridMatch m;
+  m.differs_a.assign(a.grids.size(), 0);
+  m.differs_b.assign(b.grids.size(), 0);
+  for (const auto& [ga, gb] : matched_grids(a, b, kb, opt, g)) {
+    const GridHeader &ha = a.grids[ga], &hb = b.grids[gb];
+    if (ha.flags != hb.flags) m.differs_a[ga] = m.differs_b[gb] = 2;
+    // Another dice rate: no vertex corresponds to another.
+    if (ha.nu != hb.nu || ha.nv != hb.nv) {
+      m.differs_a[ga] = m.differs_b[gb] = 2;
+      continue;
+    }
+    compare_grid_vertices(a, b, ga, gb, opt, g, m);
+  }
+  set_grid_status(g);
   return m;
 }
 
