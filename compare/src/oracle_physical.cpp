@@ -33,7 +33,7 @@ double ms_since(Clock::time_point t0) {
 }
 
 // Embree handles are reference counted; each of these owns one reference and gives it back on
-// every way out of the check, an exception from the tessellation or the trace included.
+// every way out of the check, an exception from the scene build or the trace included.
 struct DeviceRelease {
   void operator()(RTCDevice device) const { rtcReleaseDevice(device); }
 };
