@@ -57,6 +57,7 @@ set(REYES_UNIT_TESTS
     unit/fuzz_regressions_test.cpp
     unit/image_io_test.cpp
     unit/image_metrics_test.cpp
+    unit/metric_reference_test.cpp
     unit/motion_sampling_test.cpp
     unit/nurbs_test.cpp
     unit/output_paths_test.cpp
