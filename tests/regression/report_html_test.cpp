@@ -8,6 +8,7 @@
 #include <fstream>
 #include <string>
 
+#include "process_helpers.h"
 #include "scratch_dir.h"
 
 #define STB_IMAGE_IMPLEMENTATION
@@ -41,7 +42,7 @@ TEST(ReportHtml, SelfContained) {
 }
 
 TEST(ReportHtml, RendersInHeadlessChromium) {
-  if (run("command -v chromium > /dev/null 2>&1") != 0)
+  if (!reyes::test::chromium_available())
     GTEST_SKIP() << "chromium is not on PATH (scripts/test installs Debian's chromium)";
   const reyes::test::ScratchDir scratch;
   const std::string dir = scratch.str();
@@ -51,15 +52,7 @@ TEST(ReportHtml, RendersInHeadlessChromium) {
       0);
   const std::string html = std::filesystem::absolute(dir + "/report.html").string();
   const std::string shot = dir + "/screenshot.png", log = dir + "/chromium.log";
-  const std::string profile = dir + "/profile";
-  std::filesystem::create_directories(profile);
-  const std::string flags =
-      "--headless --no-sandbox --disable-gpu --disable-background-networking "
-      "--disable-component-update --disable-sync --no-first-run --user-data-dir=" +
-      profile;
-  const int rc =
-      run("timeout 120 chromium " + flags + " --enable-logging=stderr --v=0 --screenshot=" + shot +
-          " --window-size=1200,900 file://" + html + " > " + log + " 2>&1");
+  const int rc = reyes::test::chromium_screenshot(html, shot, 1200, 900, log);
   ASSERT_EQ(rc, 0) << slurp(log);
   // Console errors appear as "CONSOLE(...)" / "Uncaught" lines with --enable-logging.
   const std::string text = slurp(log);
@@ -85,9 +78,7 @@ TEST(ReportHtml, RendersInHeadlessChromium) {
 
   // --dump-dom: the DOM really holds the report (headings, embedded images).
   const std::string dom = dir + "/dom.html";
-  ASSERT_EQ(run("timeout 120 chromium " + flags + " --dump-dom file://" + html + " > " + dom +
-                " 2>/dev/null"),
-            0);
+  ASSERT_EQ(reyes::test::chromium_dump_dom(html, dom, dir + "/dom.log"), 0);
   const std::string d = slurp(dom);
   EXPECT_NE(d.find("oracle (cpu)"), std::string::npos);
   EXPECT_NE(d.find("<img"), std::string::npos);

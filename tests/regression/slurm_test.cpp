@@ -20,14 +20,21 @@ namespace {
 
 const std::string kScript = std::string(REYES_FIXTURES_DIR) + "/../scripts/slurm-single-node";
 
-// The cluster for one test: started in the constructor, always stopped in the destructor.
+// The cluster for one test: started in the constructor, always stopped (and its folder
+// removed) in the destructor. Its folder is a short one under /tmp, whatever TMPDIR is: munged
+// and slurmd put Unix sockets in it, and a socket path may not pass the 108 bytes of sun_path.
 struct SingleNodeSlurm {
-  std::string dir, reason;
+  std::string root, dir, reason;
   bool running = false;
-  explicit SingleNodeSlurm(const std::string& scratch) : dir(scratch) {
-    fs::remove_all(dir);
+  SingleNodeSlurm() {
+    root = "/tmp/reyes-slurm.XXXXXX";
+    if (!mkdtemp(root.data())) {
+      reason = "cannot create a folder under /tmp";
+      return;
+    }
+    dir = root + "/cluster";
     fs::create_directories(dir);
-    const std::string log = dir + "-start.log";
+    const std::string log = root + "/start.log";
     running = run_command(kScript + " start " + dir + " > " + log + " 2>&1") == 0;
     if (running)
       setenv("SLURM_CONF", (dir + "/slurm.conf").c_str(), 1);
@@ -35,15 +42,18 @@ struct SingleNodeSlurm {
       reason = read_text(log);
   }
   ~SingleNodeSlurm() {
-    run_command(kScript + " stop " + dir + " > /dev/null 2>&1");
+    if (!dir.empty()) run_command(kScript + " stop " + dir + " > /dev/null 2>&1");
     unsetenv("SLURM_CONF");
+    std::error_code ec;
+    if (root.find("XXXXXX") == std::string::npos) fs::remove_all(root, ec);
   }
 };
 
 TEST(Slurm, SweepAndVerifyRunAsJobArrays) {
   const std::string scratch = ::testing::TempDir() + "/slurm_e2e";
   fs::remove_all(scratch);  // a previous run's points would be cached, and nothing submitted
-  SingleNodeSlurm slurm(scratch + "/cluster");
+  fs::create_directories(scratch);
+  SingleNodeSlurm slurm;
   if (!slurm.running) GTEST_SKIP() << "single-node Slurm did not start: " << slurm.reason;
 
   // A two-by-two sweep: a reference job, a four-task array, the assembling job.

@@ -195,8 +195,7 @@ TEST(Sweep, ReportHtmlPlotsEveryPointInHeadlessChromium) {
   if (!reyes::test::chromium_available())
     GTEST_SKIP() << "chromium is not on PATH (scripts/test installs Debian's chromium)";
   const std::string dom = dir + "/dom.html", log = dir + "/chromium.log";
-  ASSERT_EQ(reyes::test::chromium_dump_dom(dir + "/report.html", dir, dom, log), 0)
-      << read_text(log);
+  ASSERT_EQ(reyes::test::chromium_dump_dom(dir + "/report.html", dom, log), 0) << read_text(log);
   const std::string text = read_text(log);
   EXPECT_EQ(text.find("Uncaught"), std::string::npos) << text;
   EXPECT_EQ(text.find(":CONSOLE("), std::string::npos) << text;
@@ -212,7 +211,7 @@ TEST(Sweep, ReportHtmlPlotsEveryPointInHeadlessChromium) {
 
   // It renders: the screenshot holds the drawn plots (the cpu series' colour), not a blank page.
   const std::string shot = dir + "/screenshot.png";
-  ASSERT_EQ(reyes::test::chromium_screenshot(dir + "/report.html", dir, shot, 1200, 900, log), 0)
+  ASSERT_EQ(reyes::test::chromium_screenshot(dir + "/report.html", shot, 1200, 900, log), 0)
       << read_text(log);
   int w = 0, h = 0, n = 0;
   unsigned char* px = stbi_load(shot.c_str(), &w, &h, &n, 3);

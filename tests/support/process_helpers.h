@@ -1,12 +1,14 @@
 // Running the `reyes` tool and headless Chromium from tests, and reading what they wrote.
 #pragma once
 
+#include <stdlib.h>
 #include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <system_error>
 
 namespace reyes::test {
 
@@ -31,34 +33,39 @@ inline bool chromium_available() {
   return run_command("command -v chromium > /dev/null 2>&1") == 0;
 }
 
-// Loads `html` in headless Chromium (no network, a throwaway profile under `scratch`), writes
-// the DOM after the page's scripts ran to `dom` and the browser's log (console messages
-// included) to `log`. Returns chromium's exit status.
-inline int chromium_dump_dom(const std::string& html, const std::string& scratch,
-                             const std::string& dom, const std::string& log) {
-  const std::string profile = scratch + "/chromium-profile";
-  std::filesystem::create_directories(profile);
-  const std::string flags =
-      "--headless --no-sandbox --disable-gpu --disable-background-networking "
-      "--disable-component-update --disable-sync --no-first-run --enable-logging=stderr --v=0 "
-      "--user-data-dir=" +
-      profile;
-  return run_command("timeout 120 chromium " + flags + " --dump-dom file://" +
-                     std::filesystem::absolute(html).string() + " > " + dom + " 2> " + log);
+// Runs headless Chromium (no network, a throwaway profile) with `args`. Chromium makes its
+// singleton socket under $TMPDIR, and a socket path over the 108 bytes of sun_path makes it
+// exit, so under a long TMPDIR it could not start: it gets a short folder of its own in /tmp,
+// as its TMPDIR and for its profile, removed afterwards.
+inline int run_chromium(const std::string& args) {
+  std::string home = "/tmp/reyes-chromium.XXXXXX";
+  if (!mkdtemp(home.data())) return -1;
+  const int rc =
+      run_command("TMPDIR=" + home +
+                  " timeout 120 chromium --headless --no-sandbox --disable-gpu "
+                  "--disable-background-networking --disable-component-update --disable-sync "
+                  "--no-first-run --user-data-dir=" +
+                  home + "/profile " + args);
+  std::error_code ec;
+  std::filesystem::remove_all(home, ec);
+  return rc;
 }
 
-// Like chromium_dump_dom, but a screenshot of a `width` x `height` window to `png`.
-inline int chromium_screenshot(const std::string& html, const std::string& scratch,
-                               const std::string& png, int width, int height,
-                               const std::string& log) {
-  const std::string profile = scratch + "/chromium-profile";
-  std::filesystem::create_directories(profile);
-  return run_command(
-      "timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-background-networking "
-      "--disable-component-update --disable-sync --no-first-run --user-data-dir=" +
-      profile + " --screenshot=" + png + " --window-size=" + std::to_string(width) + "," +
-      std::to_string(height) + " file://" + std::filesystem::absolute(html).string() + " > " + log +
-      " 2>&1");
+// Loads `html` in headless Chromium, writes the DOM after the page's scripts ran to `dom` and
+// the browser's log (console messages included) to `log`. Returns chromium's exit status.
+inline int chromium_dump_dom(const std::string& html, const std::string& dom,
+                             const std::string& log) {
+  return run_chromium("--enable-logging=stderr --v=0 --dump-dom file://" +
+                      std::filesystem::absolute(html).string() + " > " + dom + " 2> " + log);
+}
+
+// Like chromium_dump_dom, but a screenshot of a `width` x `height` window to `png` (the log
+// holds stdout and stderr).
+inline int chromium_screenshot(const std::string& html, const std::string& png, int width,
+                               int height, const std::string& log) {
+  return run_chromium("--enable-logging=stderr --v=0 --screenshot=" + png + " --window-size=" +
+                      std::to_string(width) + "," + std::to_string(height) + " file://" +
+                      std::filesystem::absolute(html).string() + " > " + log + " 2>&1");
 }
 
 }  // namespace reyes::test

@@ -1,13 +1,15 @@
 // A scratch folder that belongs to one test: created with mkdtemp under <build>/test-tmp and
 // named after the test, so tests that run at the same time (ctest -j, --repeat, two checkouts
 // building side by side) never share, overwrite or delete each other's files. Removed when the
-// test passes; kept, and named on stderr, when it fails, so what it wrote can be looked at.
+// test ends; with REYES_KEEP_SCRATCH=1 a failed test's folder is kept and named on stderr, so
+// what it wrote can be looked at.
 #pragma once
 
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
 #include <cctype>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <stdexcept>
@@ -34,8 +36,11 @@ class ScratchDir {
   ~ScratchDir() {
     const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
     if (info && info->result()->Failed()) {
-      std::cerr << "[scratch] files of the failed test kept in " << path_.string() << "\n";
-      return;
+      if (keep_requested()) {
+        std::cerr << "[scratch] files of the failed test kept in " << path_.string() << "\n";
+        return;
+      }
+      std::cerr << "[scratch] set REYES_KEEP_SCRATCH=1 to keep the failed test's files\n";
     }
     std::error_code ec;
     std::filesystem::remove_all(path_, ec);
@@ -49,6 +54,11 @@ class ScratchDir {
   std::string str() const { return path_.string(); }
 
  private:
+  // Kept only on request: failing renders' files filled build trees by gigabytes.
+  static bool keep_requested() {
+    const char* keep = std::getenv("REYES_KEEP_SCRATCH");
+    return keep && *keep && std::string(keep) != "0";
+  }
   std::filesystem::path path_;
 };
 
