@@ -113,7 +113,8 @@ const std::vector<RenderOptionRow> kRows = {
      "Image size WxH (overrides Format)", nullptr, tag_as_is,
      [](const Scene& sc, const RenderSettings&) {
        return std::to_string(sc.options.xres) + "x" + std::to_string(sc.options.yres);
-     }},
+     },
+     false},
     {"--spp", "spp", R::kSceneOverride, Reach::kAll, true, &O::spp,
      "Samples per pixel (overrides PixelSamples)", check_range<1, 1024>, tag_spp,
      [](const Scene& sc, const RenderSettings&) {
@@ -121,34 +122,34 @@ const std::vector<RenderOptionRow> kRows = {
      }},
     {"--shading-rate", "shading_rate", R::kSceneOverride, Reach::kAll, true, &O::shading_rate,
      "Micropolygon area in pixels (overrides ShadingRate)", check_positive, tag_shading_rate,
-     [](const Scene& sc, const RenderSettings&) { return number_text(sc.options.shading_rate); }},
+     [](const Scene& sc, const RenderSettings&) { return number_text(sc.options.shading_rate); },
+     false},
     {"--precision", "precision", R::kRenderSetting, Reach::kCpuBeyondDefault, true, &O::precision,
      "Scalar type of the geometry pipeline (double: CPU only)", choose_precision, tag_as_is,
-     [](const Scene&, const RenderSettings& s) {
-       return std::string(precision_name(s.precision));
-     }},
+     [](const Scene&, const RenderSettings& s) { return std::string(precision_name(s.precision)); },
+     false},
     {"--raster", "raster", R::kRenderSetting, Reach::kAll, true, &O::raster,
      "bbox: precise bounding-box sampling; nearest: fast nearest-neighbour fill", choose_raster,
      tag_as_is,
      [](const Scene&, const RenderSettings& s) {
        return std::string(rasterizer_name(s.rasterizer));
-     }},
+     },
+     false},
     {"--sampler", "sampler", R::kRenderSetting, Reach::kAll, true, &O::sampler,
      "How motion-blur times and lens positions are shared across pixels: coherent (every "
      "pixel's sample s has the same ones: fastest, correlated error), random (each sample its "
      "own: least structured error, most samples tested) or repetitive (a --repeat-tile square "
      "of pixels repeats across the image)",
      choose_sampler, tag_as_is,
-     [](const Scene&, const RenderSettings& s) {
-       return std::string(time_lens_name(s.time_lens));
-     }},
+     [](const Scene&, const RenderSettings& s) { return std::string(time_lens_name(s.time_lens)); },
+     false},
     {"--repeat-tile", "repeat_tile", R::kRenderSetting, Reach::kAll, true, &O::repeat_tile,
      "Tile size in pixels of the repetitive sampler (1 is coherent)",
      check_range_show_default<1, 64>, tag_repeat_tile,
      [](const Scene&, const RenderSettings& s) { return std::to_string(s.repeat_tile); }},
     {"--seed", "seed", R::kRenderSetting, Reach::kAll, true, &O::seed,
      "Seed of the sample-position hash", show_default, tag_seed,
-     [](const Scene&, const RenderSettings& s) { return std::to_string(s.seed); }},
+     [](const Scene&, const RenderSettings& s) { return std::to_string(s.seed); }, false},
     {"--dicing", "dicing", R::kSceneOverride, Reach::kAll, true, &O::dicing,
      "watertight: neighbouring grids agree on every shared edge, so no crack opens between "
      "them (the default; Option \"dice\" \"watertight\" [1]); per-leaf: each leaf diced at "
@@ -156,7 +157,8 @@ const std::vector<RenderOptionRow> kRows = {
      choose_dicing, tag_dicing,
      [](const Scene& sc, const RenderSettings&) {
        return std::string(sc.options.crack_free_dicing ? "watertight" : "per-leaf");
-     }},
+     },
+     false},
     {"--displacement", "displacement", R::kSceneOverride, Reach::kAll, true, &O::displacement,
      "on: primitives with a Displacement shader are displaced in Dice (the default); off: "
      "rendered as if they had none (no displacement, no displacementbound), to see what "
@@ -164,52 +166,58 @@ const std::vector<RenderOptionRow> kRows = {
      choose_on_off, tag_displacement,
      [](const Scene& sc, const RenderSettings&) {
        return std::string(sc.options.displacement ? "on" : "off");
-     }},
+     },
+     false},
     {"--threads", "threads", R::kRenderSetting, Reach::kCpu, false, &O::threads,
-     "CPU worker threads (0 = all cores; CPU only)", check_non_negative},
+     "CPU worker threads (0 = all cores; CPU only)", check_non_negative, nullptr, nullptr, false},
     {"--max-memory", "max_memory", R::kLimit, Reach::kAll, false, &O::max_memory,
      "Refuse a frame whose estimated host memory exceeds this (e.g. 8G, 512M; default: the "
      "machine's available memory): exit 71 before anything is allocated",
-     check_memory_size},
+     check_memory_size, nullptr, nullptr, false},
     {"--max-work-items", "max_work_items", R::kLimit, Reach::kAll, false, &O::max_work_items,
      "Refuse a frame whose Bound/Split needs more work items (bound tests) than this: exit 71 "
      "(default " +
          std::to_string(kDefaultMaxWorkItems) + ")",
-     check_positive},
+     check_positive, nullptr, nullptr, false},
     {"--quiet,-q", "quiet", R::kConsole, Reach::kAll, false, &O::quiet,
-     "No progress or summary on stderr (warnings and errors are still printed)"},
+     "No progress or summary on stderr (warnings and errors are still printed)", nullptr, nullptr,
+     nullptr, false},
     {"--strict", "strict", R::kConsole, Reach::kAll, false, &O::strict,
      "Treat every warning (skipped primitives and requests, unknown surfaces, geometry dropped "
-     "while rendering) as an error: exit 65 with nothing written (for CI)"},
+     "while rendering) as an error: exit 65 with nothing written (for CI)",
+     nullptr, nullptr, nullptr, false},
     {"--backend", "backend", R::kBackend, Reach::kAll, false, &O::backend,
      // add_backend_option checks it: the commands that compare the backends take both.
-     "cpu (reference), gpu (CUDA megakernel) or both", show_default},
+     "cpu (reference), gpu (CUDA megakernel) or both", show_default, nullptr, nullptr, false},
     {"--gpu-schedule", "gpu_schedule", R::kGpuSwitch, Reach::kGpu, false, &O::gpu_schedule,
-     "GPU: megakernel (persistent, queues) or multipass (kernel per stage)", choose_schedule},
+     "GPU: megakernel (persistent, queues) or multipass (kernel per stage)", choose_schedule,
+     nullptr, nullptr, false},
     {"--gpu-device", "gpu_device", R::kGpuSwitch, Reach::kGpu, false, &O::gpu_device,
-     "GPU: CUDA device index", check_non_negative},
+     "GPU: CUDA device index", check_non_negative, nullptr, nullptr, false},
     {"--gpu-min-blocks", "gpu_min_blocks", R::kGpuSwitch, Reach::kGpu, false, &O::gpu_min_blocks,
      "GPU: megakernel __launch_bounds__ min blocks per SM (1, 2 or 4: fewer registers, more "
      "warps, spills)",
-     choose_min_blocks},
+     choose_min_blocks, nullptr, nullptr, false},
     {"--gpu-sample-table", "gpu_sample_table", R::kGpuSwitch, Reach::kGpu, false,
      &O::gpu_sample_table,
      "GPU: on: the rasterizer reads sample positions from a table; off: re-hash them (same "
      "positions)",
-     choose_on_off},
+     choose_on_off, nullptr, nullptr, false},
     {"--gpu-resolve", "gpu_resolve", R::kGpuSwitch, Reach::kGpu, false, &O::gpu_resolve,
      "GPU colour pass: table (per sample, through a micropolygon-id table) or raster "
      "(re-rasterize every micropolygon)",
-     choose_resolve},
+     choose_resolve, nullptr, nullptr, false},
     {"--gpu-filter", "gpu_filter", R::kGpuSwitch, Reach::kGpu, false, &O::gpu_filter,
-     "GPU pixel filter: tiled (shared-memory tiles) or direct (thread per pixel)", choose_filter},
+     "GPU pixel filter: tiled (shared-memory tiles) or direct (thread per pixel)", choose_filter,
+     nullptr, nullptr, false},
     {"--gpu-max-memory", "gpu_max_memory", R::kGpuSwitch, Reach::kGpu, false, &O::gpu_max_memory,
      "GPU: device memory the frame may hold (e.g. 4G; default: what the device has); a sample "
-     "buffer over it is sampled in bands, a frame that still does not fit is refused, exit 71"},
+     "buffer over it is sampled in bands, a frame that still does not fit is refused, exit 71",
+     nullptr, nullptr, nullptr, false},
     {"--gpu-band-rows", "gpu_band_rows", R::kGpuSwitch, Reach::kGpu, false, &O::gpu_band_rows,
      "GPU: sample the frame in bands of at most N rows (each band runs the geometry again; "
      "same image); 0: bands only when the sample buffer does not fit the device",
-     check_non_negative},
+     check_non_negative, nullptr, nullptr, false},
     // A test hook, not a setting: hidden from --help, documented in docs/reliability.md.
     {"--gpu-inject-fault", "gpu_inject_fault", R::kGpuSwitch, Reach::kGpu, false,
      &O::gpu_inject_fault, "testing: trap (a kernel traps before the frame)", choose_fault, nullptr,

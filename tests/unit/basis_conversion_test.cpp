@@ -6,6 +6,10 @@
 // so neither side uses the parser's conversion tables or the renderer's Bezier code.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <sstream>
 #include <string>
@@ -64,25 +68,40 @@ struct MeshCase {
   bool explicit_matrices;
 };
 
+// One direction of a mesh: its basis matrix (for the direct evaluation) and how the RIB
+// file writes it (a name or a bracketed matrix).
+struct Direction {
+  const double* matrix;
+  std::string text;
+  int step;
+  bool periodic;
+};
+
+void check_mesh(const Direction& u, const Direction& v, std::mt19937& rng);
+
 // Builds the mesh, parses it and compares every piece at 25 parameters.
 void check_mesh(const MeshCase& c, std::mt19937& rng) {
   const NamedBasis &bu = kBases[c.ubasis], &bv = kBases[c.vbasis];
+  const auto text = [&c](const NamedBasis& b) {
+    return c.explicit_matrices ? matrix_text(b.matrix) : "\"" + std::string(b.name) + "\"";
+  };
+  check_mesh({bu.matrix, text(bu), c.ustep, c.uperiodic},
+             {bv.matrix, text(bv), c.vstep, c.vperiodic}, rng);
+}
+
+void check_mesh(const Direction& u, const Direction& v, std::mt19937& rng) {
   // Point counts that the counting rule accepts, with 2 or 3 pieces per direction.
   auto points_for = [](int step, bool periodic, int want) {
     return periodic ? std::max(3, want * step) : 4 + (want - 1) * step;
   };
-  const int nu = points_for(c.ustep, c.uperiodic, 3), nv = points_for(c.vstep, c.vperiodic, 2);
+  const int nu = points_for(u.step, u.periodic, 3), nv = points_for(v.step, v.periodic, 2);
   std::uniform_real_distribution<double> coord(-2, 2), unit(0, 1);
   std::vector<dvec3> pts(size_t(nu * nv));
   std::ostringstream rib;
   rib.precision(17);
-  const std::string ub =
-      c.explicit_matrices ? matrix_text(bu.matrix) : "\"" + std::string(bu.name) + "\"";
-  const std::string vb =
-      c.explicit_matrices ? matrix_text(bv.matrix) : "\"" + std::string(bv.name) + "\"";
-  rib << "WorldBegin\nBasis " << ub << " " << c.ustep << " " << vb << " " << c.vstep << "\n"
-      << "PatchMesh \"bicubic\" " << nu << (c.uperiodic ? " \"periodic\" " : " \"nonperiodic\" ")
-      << nv << (c.vperiodic ? " \"periodic\"" : " \"nonperiodic\"") << " \"P\" [";
+  rib << "WorldBegin\nBasis " << u.text << " " << u.step << " " << v.text << " " << v.step << "\n"
+      << "PatchMesh \"bicubic\" " << nu << (u.periodic ? " \"periodic\" " : " \"nonperiodic\" ")
+      << nv << (v.periodic ? " \"periodic\"" : " \"nonperiodic\"") << " \"P\" [";
   for (dvec3& p : pts) {
     p = dvec3(coord(rng), coord(rng), coord(rng));
     rib << p.x << " " << p.y << " " << p.z << " ";
@@ -91,7 +110,7 @@ void check_mesh(const MeshCase& c, std::mt19937& rng) {
   SCOPED_TRACE(rib.str().substr(0, 120));
   const Scene s = parse(rib.str());
   ASSERT_TRUE(s.warnings.empty()) << s.warnings[0];
-  const int pu = pieces(nu, c.ustep, c.uperiodic), pv = pieces(nv, c.vstep, c.vperiodic);
+  const int pu = pieces(nu, u.step, u.periodic), pv = pieces(nv, v.step, v.periodic);
   ASSERT_EQ(s.primitives.size(), size_t(pu * pv));
   for (int j = 0; j < pv; ++j)
     for (int i = 0; i < pu; ++i) {
@@ -105,10 +124,9 @@ void check_mesh(const MeshCase& c, std::mt19937& rng) {
       for (int k = 0; k < 25; ++k) {
         const double su = k < 4 ? double(k & 1) : unit(rng),
                      tv = k < 4 ? double(k >> 1) : unit(rng);
-        const dvec3 want =
-            direct(pts, nu, nv, bu.matrix, bv.matrix, c.ustep, c.vstep, i, j, su, tv);
+        const dvec3 want = direct(pts, nu, nv, u.matrix, v.matrix, u.step, v.step, i, j, su, tv);
         const dvec3 got = bezier.position(su, tv);
-        ASSERT_LT(glm::length(got - want), 1e-12)
+        ASSERT_LT(glm::length(got - want), 1e-12 * std::max(1.0, glm::length(want)))
             << "piece " << i << "," << j << " at (" << su << ", " << tv << ")";
       }
     }
@@ -133,6 +151,42 @@ TEST(BasisAgainstCurves, EveryBasisPairStepAndWrapTracesTheOriginalSurface) {
         ++meshes;
       }
   EXPECT_EQ(meshes, 100);
+}
+
+// Matrices as other tools write them, to 6 significant digits: every named basis (the
+// b-spline's sixths are then no longer the named matrix's bits, so the general conversion
+// runs) and random matrices, in pairs, several steps, periodic and not. The direct evaluation
+// uses each matrix as written.
+TEST(BasisAgainstCurves, SixDigitMatricesTraceTheOriginalSurface) {
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> entry(-2, 2);
+  std::vector<std::array<double, 16>> written;
+  std::vector<std::string> texts;
+  const auto add = [&](const double* m) {
+    std::array<double, 16> as_written{};
+    std::string text = "[";
+    for (int i = 0; i < 16; ++i) {
+      char digits[32];
+      std::snprintf(digits, sizeof digits, "%.6g", m[i]);
+      as_written[size_t(i)] = std::strtod(digits, nullptr);
+      text += (i ? " " : "") + std::string(digits);
+    }
+    written.push_back(as_written);
+    texts.push_back(text + "]");
+  };
+  for (const NamedBasis& b : kBases) add(b.matrix);
+  for (int r = 0; r < 6; ++r) {
+    double m[16];
+    for (double& e : m) e = entry(rng);
+    add(m);
+  }
+  ASSERT_NE(written[1][0], kBSpline[0]);  // -0.166667: the general conversion's case
+  for (size_t i = 0; i < written.size(); ++i) {
+    const size_t j = (i + 3) % written.size();
+    SCOPED_TRACE(texts[i] + " x " + texts[j]);
+    check_mesh({written[i].data(), texts[i], 1 + int(i % 3), i % 2 == 1},
+               {written[j].data(), texts[j], 1 + int((i + 1) % 4), i % 4 >= 2}, rng);
+  }
 }
 
 // Patch (one piece; steps do not matter) in two different bases.
