@@ -28,7 +28,7 @@ inline Scene fixture(const std::string& name, const std::string& resolution, int
   o.quiet = true;
   o.resolution = resolution;
   o.spp = spp;
-  // The device machine runs a copy of the tree elsewhere: scripts/gpu-run points here.
+  // The device machine runs a copy of the tree elsewhere: scripts/gpu run points here.
   const char* dir = std::getenv("REYES_FIXTURES_DIR");
   return load_scene(std::string(dir && *dir ? dir : REYES_FIXTURES_DIR) + "/" + name, o);
 }

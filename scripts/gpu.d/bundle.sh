@@ -1,25 +1,22 @@
-#!/usr/bin/env bash
-# Builds the GPU binaries here (no GPU needed) and packs everything a GPU run needs into
-# .gpu-bundle/reyes-gpu.tar.xz (<= 64 MiB): bin/ (production build: reyes, the GPU tests),
-# verify/bin/ (the same from a REYES_VERIFICATION_BUILD=ON build: strict IEEE on host and
-# device), lib/ (the non-system shared libraries ldd finds: Embree, OpenEXR, oneTBB, ...).
-# The fixtures travel with the working tree. Run it on the device machine with scripts/gpu-run
-# (device tool: carry [".gpu-bundle"], command "bash scripts/gpu-run").
+# bundle: builds the GPU binaries here (no GPU needed) and packs everything a GPU run needs
+# into .gpu-bundle/reyes-gpu.tar.xz (<= 64 MiB): bin/ (production build: reyes, the GPU
+# tests), verify/bin/ (the same from a REYES_VERIFICATION_BUILD=ON build: strict IEEE on host
+# and device), lib/ (the non-system shared libraries ldd finds: Embree, OpenEXR, oneTBB, ...).
+# The fixtures travel with the working tree.
 #
-#   scripts/gpu-bundle                 both builds
-#   scripts/gpu-bundle --no-verify     production build only
-#   scripts/gpu-bundle --old REV       also old/bin/reyes and old/verify/bin/reyes built from
+#   scripts/gpu bundle                 both builds
+#   scripts/gpu bundle --no-verify     production build only
+#   scripts/gpu bundle --old REV       also old/bin/reyes and old/verify/bin/reyes built from
 #                                      commit REV, for scripts/compare-builds and a benchmark
 #                                      against the old binary in the same GPU call
-#   scripts/gpu-bundle --old REV --old-production-only
+#   scripts/gpu bundle --old REV --old-production-only
 #                                      REV's production build only (a benchmark baseline)
 #
 # With --old, the old binaries are taken from the current bundle when its old/COMMIT is REV:
 # an old commit does not change, and rebuilding it from scratch costs ~20 min on 2 cores.
+# Sourced by scripts/gpu (in $root, with the arguments after "bundle").
 set -euo pipefail
 shopt -s nullglob
-root=$(cd "$(dirname "$0")/.." && pwd)
-cd "$root"
 export PATH=/usr/local/cuda/bin:$PATH
 jobs=${JOBS:-$(nproc)}
 builds=("build-gpu:OFF")
@@ -29,7 +26,7 @@ while [[ $# -gt 0 ]]; do
     --no-verify) verify_off=1 ;;
     --old) old_rev=$2; shift ;;
     --old-production-only) old_production_only=1 ;;
-    *) echo "gpu-bundle: unknown argument $1" >&2; exit 64 ;;
+    *) echo "scripts/gpu bundle: unknown argument $1" >&2; exit 64 ;;
   esac
   shift
 done
@@ -59,7 +56,7 @@ if [[ -n $old_rev && -f .gpu-bundle/reyes-gpu.tar.xz ]]; then
     tar -C "$stage" -xJf .gpu-bundle/reyes-gpu.tar.xz ./old
     if [[ -n ${old_production_only:-} || -f $stage/old/verify/bin/reyes ]]; then
       old_reused=1
-      echo "gpu-bundle: old/ ($want) taken from the current bundle"
+      echo "scripts/gpu bundle: old/ ($want) taken from the current bundle"
     else
       rm -rf "$stage/old"
     fi
@@ -99,8 +96,8 @@ date -u +%Y-%m-%dT%H:%M:%SZ >"$stage/BUILT"
 mkdir -p .gpu-bundle
 tar -C "$stage" -cf - . | xz -T0 -6 >.gpu-bundle/reyes-gpu.tar.xz
 size=$(stat -c %s .gpu-bundle/reyes-gpu.tar.xz)
-echo "gpu-bundle: .gpu-bundle/reyes-gpu.tar.xz $((size / 1024 / 1024)) MiB ($(ls "$stage/lib" | wc -l) libraries)"
+echo "scripts/gpu bundle: .gpu-bundle/reyes-gpu.tar.xz $((size / 1024 / 1024)) MiB ($(ls "$stage/lib" | wc -l) libraries)"
 if ((size > 60 * 1024 * 1024)); then
-  echo "gpu-bundle: bundle too large for the device machine (64 MiB with the working tree)" >&2
+  echo "scripts/gpu bundle: bundle too large for the device machine (64 MiB with the working tree)" >&2
   exit 1
 fi
