@@ -7,6 +7,9 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
 #include <sstream>
 #include <string>
 
@@ -209,6 +212,124 @@ TEST(DisplacementOracle, MovingDisplacedGridsPassTheMovingOracle) {
                       std::fabs(d.P_later[3 * v + 1] - d.P[3 * v + 1] - dy),
                       std::fabs(d.P_later[3 * v + 2] - d.P[3 * v + 2] - dz)});
   EXPECT_LT(worst, 1e-4);
+}
+
+// mb_spin.rib (the teapot turned 0, 12, 24, 36 degrees about its object z axis at four keys)
+// with `displacement` inserted before its motion block, rendered with its dumps.
+StageData spinning_teapot(const std::string& displacement) {
+  std::ifstream in(std::string(REYES_FIXTURES_DIR) + "/mb_spin.rib");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string rib = text.str();
+  const std::string motion = "    MotionBegin [0 0.333333 0.666667 1]";
+  EXPECT_NE(rib.find(motion), std::string::npos);
+  rib.insert(rib.find(motion), displacement);
+  Scene scene = parse_rib_string(rib, "mb_spin_displaced.rib");
+  scene.options.xres = scene.options.yres = 96;
+  update_camera(scene.options);
+  RenderSettings s;
+  s.keep_stage_data = true;
+  return render_cpu(scene, s).stages;
+}
+
+// The camera-space motion from key 0 to key k of mb_spin, from the file's own numbers (its
+// Transform, RenderMan's row vectors: p_camera = p_object * Rotate(12 k) * Transform),
+// independent of the parser.
+glm::dmat4 spin_key_motion(int key) {
+  const double m[16] = {-0.840432355,
+                        -0.243686424,
+                        -0.484035519,
+                        0,
+                        0.541916467,
+                        -0.377921631,
+                        -0.750667559,
+                        0,
+                        0,
+                        0.893192122,
+                        -0.449675253,
+                        0,
+                        0.210108089,
+                        -1.05556855,
+                        11.7132852,
+                        1};
+  const glm::dmat4 camera = glm::make_mat4(m);  // column-major: the row-vector matrix transposed
+  const glm::dmat4 turn = glm::rotate(glm::dmat4(1), glm::radians(12.0 * key), glm::dvec3(0, 0, 1));
+  return camera * turn * glm::inverse(camera);
+}
+
+// Largest distance of a later key's dumped vertex from key 0's vertex moved by that key's
+// camera-space motion, over every vertex and key.
+double rigid_motion_residual(const StageData& d) {
+  const size_t n = d.P.size() / 3;
+  const size_t keys = d.P_later.size() / (3 * n) + 1;
+  EXPECT_EQ(keys, 4u);
+  double worst = 0;
+  for (size_t k = 1; k < keys; ++k) {
+    const glm::dmat4 motion = spin_key_motion(int(k));
+    for (size_t v = 0; v < n; ++v) {
+      const glm::dvec3 moved =
+          glm::dvec3(motion * glm::dvec4(d.P[3 * v], d.P[3 * v + 1], d.P[3 * v + 2], 1));
+      const double* later = &d.P_later[((k - 1) * n + v) * 3];
+      worst = std::max(worst, glm::length(moved - glm::dvec3(later[0], later[1], later[2])));
+    }
+  }
+  return worst;
+}
+
+TEST(DisplacementOracle, RotatingDisplacedKeysMoveRigidly) {
+  // A rotation carries the surface's normal with it, so each key displaced along its own normal
+  // is key 0's displaced surface rotated: every later key's vertex is key 0's vertex moved by
+  // the key's rotation (a key displaced along another key's normal is off by about the
+  // amplitude times the angle, 0.06 x 0.6 here). The undisplaced teapot checks the motion.
+  const double undisplaced = rigid_motion_residual(spinning_teapot(""));
+  EXPECT_LT(undisplaced, 1e-4);
+  const StageData d = spinning_teapot(
+      "    Displacement \"bumps\" \"amplitude\" [0.06] \"frequency\" [3]\n"
+      "    Attribute \"displacementbound\" \"sphere\" [0.06]\n");
+  ASSERT_GT(d.P_later.size(), 0u);
+  EXPECT_LT(rigid_motion_residual(d), 1e-4);
+}
+
+TEST(DisplacementOracle, DisplacedNormalsAreTheDisplacedSurfacesNormals) {
+  // The shading normal of a displaced grid against the finite differences of its displaced
+  // positions (its neighbours along u and v), so a reference image regenerated after a change
+  // to the displaced normals cannot hide it: the angle stays small on a finely diced grid,
+  // where the undisplaced surface's normal is off by the bumps' slope.
+  RenderCliOptions o;
+  o.quiet = true;
+  o.resolution = "128x128";
+  o.shading_rate = 0.25f;
+  const Scene scene = load_scene(std::string(REYES_FIXTURES_DIR) + "/displaced_sphere.rib", o);
+  RenderSettings s = render_settings_for(o, Backend::kCpu);
+  s.keep_stage_data = true;
+  const StageData d = render_cpu(scene, s).stages;
+  ASSERT_FALSE(d.grids.empty());
+  size_t compared = 0, off = 0;
+  double worst = 0;
+  for (const GridHeader& g : d.grids) {
+    const auto P = [&](int i, int j) {
+      const size_t v = g.vertex_offset + size_t(j) * (g.nu + 1) + size_t(i);
+      return glm::dvec3(d.P[3 * v], d.P[3 * v + 1], d.P[3 * v + 2]);
+    };
+    for (int j = 1; j < g.nv; ++j)
+      for (int i = 1; i < g.nu; ++i) {
+        const size_t v = g.vertex_offset + size_t(j) * (g.nu + 1) + size_t(i);
+        const glm::dvec3 N(d.N[3 * v], d.N[3 * v + 1], d.N[3 * v + 2]);
+        const glm::dvec3 du = P(i + 1, j) - P(i - 1, j), dv = P(i, j + 1) - P(i, j - 1);
+        const glm::dvec3 fd = glm::cross(du, dv);
+        if (glm::length(fd) == 0 || glm::length(N) == 0) continue;
+        // Either orientation: the grid's flip decides the sign, the direction is the check.
+        const double c = std::fabs(glm::dot(fd, N)) / (glm::length(fd) * glm::length(N));
+        const double angle = std::acos(std::min(1.0, c));
+        worst = std::max(worst, angle);
+        off += angle > 0.05;
+        ++compared;
+      }
+  }
+  ASSERT_GT(compared, 10000u);
+  // Central differences of a smooth surface on a grid at a quarter-pixel shading rate: within
+  // 0.05 rad almost everywhere (a few vertices near the poles' pinched parametrisation aside).
+  EXPECT_LT(double(off), 0.001 * double(compared)) << "worst " << worst;
 }
 
 TEST(DisplacementOracle, DisplacementOffIsTheUndisplacedScene) {
