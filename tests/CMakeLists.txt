@@ -89,6 +89,7 @@ set(REYES_UNIT_TESTS
 set(REYES_ORACLE_TESTS
     oracle/displacement_oracle_test.cpp
     oracle/motion_oracle_test.cpp
+    oracle/motion_times_test.cpp
     oracle/oracle_fixtures_test.cpp
     oracle/planted_faults_test.cpp
     oracle/quadric_oracle_test.cpp
