@@ -391,12 +391,13 @@ class StaticTracer {
  public:
   StaticTracer(RTCDevice device, const CornerSource& cs, const OracleGeometry& g)
       : tris_(g.tris), near_(cs.target().near_clip), far_(cs.target().far_clip) {
-    scene_ = rtcNewScene(device);
-    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
-    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+    scene_.reset(rtcNewScene(device));
+    rtcSetSceneFlags(scene_.get(), RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(scene_.get(), RTC_BUILD_QUALITY_HIGH);
     const std::vector<RasterPoint>& rp = cs.static_points();
     if (!g.tris.empty()) {
-      RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      const GeometryHandle handle(rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE));
+      RTCGeometry geom = handle.get();
       rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
       float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
           geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), rp.size()));
@@ -411,12 +412,10 @@ class StaticTracer {
           geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), g.tris.size()));
       std::copy(g.index.begin(), g.index.end(), ib);
       rtcCommitGeometry(geom);
-      rtcAttachGeometry(scene_, geom);
-      rtcReleaseGeometry(geom);
+      rtcAttachGeometry(scene_.get(), geom);
     }
-    rtcCommitScene(scene_);
+    rtcCommitScene(scene_.get());
   }
-  ~StaticTracer() { rtcReleaseScene(scene_); }
   StaticTracer(const StaticTracer&) = delete;
   StaticTracer& operator=(const StaticTracer&) = delete;
 
@@ -432,7 +431,7 @@ class StaticTracer {
       oracle_detail::set_ray_lane(rh, k, float(s.sx) / float(kSubpixel),
                                   float(s.sy) / float(kSubpixel), 0.0f, 0.0f, near_, far_, 0.0f);
     }
-    rtcIntersect16(valid, scene_, &ctx, &rh);
+    rtcIntersect16(valid, scene_.get(), &ctx, &rh);
     for (int k = 0; k < n; ++k) {
       out[k] = EmbreeHit{rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID, 0.0f, {~0u, ~0u, 0}};
       if (!out[k].hit) continue;
@@ -442,7 +441,7 @@ class StaticTracer {
   }
 
  private:
-  RTCScene scene_;
+  SceneHandle scene_;
   const std::vector<TriangleRef>& tris_;
   float near_, far_;
 };
@@ -629,7 +628,7 @@ OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
   res.moving = cs.moving();
   OracleGeometry g = collect_triangles(d, cs, res);
   const auto t_build = Clock::now();
-  RTCDevice device = rtcNewDevice(nullptr);
+  const DeviceHandle device(rtcNewDevice(nullptr));
   if (!device) throw std::runtime_error("oracle: cannot create an Embree device");
   const Classifier cl{d,
                       cs,
@@ -641,20 +640,19 @@ OracleResult run_oracle(const StageData& d, const OracleOptions& opt) {
   if (opt.keep_sample_categories) res.sample_flags.assign(d.samples.size(), 0);
   tbb::enumerable_thread_specific<OracleTally> tallies;
   if (cs.moving()) {
-    const MovingTracer tracer(device, d, cs, g);
+    const MovingTracer tracer(device.get(), d, cs, g);
     res.build_ms = ms_since(t_build);
     const auto t_trace = Clock::now();
     trace_and_classify(d, cs, tracer, cl, opt, res, tallies);
     res.trace_ms = ms_since(t_trace);
   } else {
-    const StaticTracer tracer(device, cs, g);
+    const StaticTracer tracer(device.get(), cs, g);
     res.build_ms = ms_since(t_build);
     const auto t_trace = Clock::now();
     trace_and_classify(d, cs, tracer, cl, opt, res, tallies);
     res.trace_ms = ms_since(t_trace);
   }
   merge_tallies(tallies, opt, res);
-  rtcReleaseDevice(device);
   res.total_ms = ms_since(t_start);
   return res;
 }

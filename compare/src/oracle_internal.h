@@ -7,6 +7,7 @@
 #include <memory>
 #include <vector>
 
+#include "embree_handles.h"
 #include "reyes/core/fixed_point.h"
 #include "reyes/core/rasterize_moving.h"
 #include "reyes/core/sampler.h"
@@ -128,7 +129,7 @@ class MovingTracer {
   struct Context;  // what the filter function reads (oracle_moving.cpp)
 
  private:
-  RTCScene scene_;
+  SceneHandle scene_;
   std::unique_ptr<Context> ctx_;
 };
 

@@ -112,14 +112,15 @@ MovingTracer::MovingTracer(RTCDevice device, const StageData& d, const CornerSou
   for (size_t t = 0; t < g.tris.size(); ++t)
     c.sides_one[t] = (d.grids[g.tris[t].grid].flags & kGridSidesOne) != 0;
 
-  scene_ = rtcNewScene(device);
-  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+  scene_.reset(rtcNewScene(device));
+  rtcSetSceneFlags(scene_.get(), RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(scene_.get(), RTC_BUILD_QUALITY_HIGH);
   const int segments = c.motion.count > 1 ? c.motion.count - 1 : 1;
   c.segments.resize(size_t(segments));
   for (int s = 0; s < segments && !g.tris.empty(); ++s) {
     c.segments[size_t(s)] = {&c, s};
-    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    const GeometryHandle handle(rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE));
+    RTCGeometry geom = handle.get();
     rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
     const int steps = c.motion.count > 1 ? 2 : 1;
     rtcSetGeometryTimeStepCount(geom, unsigned(steps));
@@ -137,15 +138,12 @@ MovingTracer::MovingTracer(RTCDevice device, const StageData& d, const CornerSou
     rtcSetGeometryUserData(geom, &c.segments[size_t(s)]);
     rtcSetGeometryIntersectFilterFunction(geom, cull_filter);
     rtcCommitGeometry(geom);
-    rtcAttachGeometryByID(scene_, geom, unsigned(s));
-    rtcReleaseGeometry(geom);
+    rtcAttachGeometryByID(scene_.get(), geom, unsigned(s));
   }
-  rtcCommitScene(scene_);
+  rtcCommitScene(scene_.get());
 }
 
-MovingTracer::~MovingTracer() {
-  rtcReleaseScene(scene_);
-}
+MovingTracer::~MovingTracer() = default;
 
 void MovingTracer::trace(const SampleView* views, int n, EmbreeHit* out) const {
   const Context& c = *ctx_;
@@ -179,7 +177,7 @@ void MovingTracer::trace(const SampleView* views, int n, EmbreeHit* out) const {
     set_ray_lane(rh, k, float(ox), float(oy), float(dx), float(dy), c.near_clip, c.far_clip,
                  v.tl.time);
   }
-  rtcIntersect16(valid, scene_, &ictx, &rh);
+  rtcIntersect16(valid, scene_.get(), &ictx, &rh);
   for (int k = 0; k < n; ++k) {
     out[k] = EmbreeHit{rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID, 0.0f, {~0u, ~0u, 0}};
     if (!out[k].hit) continue;

@@ -32,21 +32,6 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// Embree handles are reference counted; each of these owns one reference and gives it back on
-// every way out of the check, an exception from the scene build or the trace included.
-struct DeviceRelease {
-  void operator()(RTCDevice device) const { rtcReleaseDevice(device); }
-};
-struct SceneRelease {
-  void operator()(RTCScene scene) const { rtcReleaseScene(scene); }
-};
-struct GeometryRelease {
-  void operator()(RTCGeometry geometry) const { rtcReleaseGeometry(geometry); }
-};
-using DeviceHandle = std::unique_ptr<std::remove_pointer_t<RTCDevice>, DeviceRelease>;
-using SceneHandle = std::unique_ptr<std::remove_pointer_t<RTCScene>, SceneRelease>;
-using GeometryHandle = std::unique_ptr<std::remove_pointer_t<RTCGeometry>, GeometryRelease>;
-
 // Rays from the eye of the dump's camera (the render's projection), clipped as the render is.
 struct EyeRays {
   const Camera& cam;
