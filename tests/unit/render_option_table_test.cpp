@@ -15,6 +15,7 @@
 
 #include "render_cli.h"
 #include "reyes/backend/render.h"
+#include "reyes/compare/sweep_axes.h"
 
 namespace reyes {
 namespace {
@@ -73,10 +74,7 @@ std::vector<std::string> words_of(const RenderOptionRow& row, const std::string&
 
 // Everything of a scene and its settings an option can reach, as text (written here, apart
 // from the table, so a row that never reaches the renderer shows as no change).
-std::string renderer_state(const RenderCliOptions& o, Backend backend) {
-  Scene scene;
-  apply_overrides(scene, o);
-  const RenderSettings s = render_settings_for(o, backend);
+std::string renderer_state(const Scene& scene, const RenderSettings& s) {
   const RenderOptions& r = scene.options;
   const GpuSettings& g = s.gpu;
   return std::to_string(r.xres) + " " + std::to_string(r.yres) + " " +
@@ -91,6 +89,12 @@ std::string renderer_state(const RenderCliOptions& o, Backend backend) {
          std::to_string(g.sample_table) + " " + std::to_string(int(g.resolve)) + " " +
          std::to_string(int(g.filter)) + " " + std::to_string(g.max_device_memory) + " " +
          std::to_string(g.band_rows) + " " + std::to_string(g.inject_trap);
+}
+
+std::string renderer_state(const RenderCliOptions& o, Backend backend) {
+  Scene scene;
+  apply_overrides(scene, o);
+  return renderer_state(scene, render_settings_for(o, backend));
 }
 
 // The backend a row's value is rendered on (the GPU reads the GPU switches).
@@ -130,10 +134,14 @@ TEST(RenderOptionTable, EveryValueParsesAndPrintsBack) {
     const RenderCliOptions o = parse_words(words_of(row, value));
     EXPECT_EQ(option_text(row, o), value);
     EXPECT_FALSE(option_is_default(row, o));
-    if (!is_flag(row)) EXPECT_TRUE(o.given.count(row.key));
+    if (!is_flag(row)) {
+      EXPECT_TRUE(o.given.count(row.key));
+    }
     // Every other row keeps its default.
     for (const RenderOptionRow& other : render_option_rows())
-      if (&other != &row) EXPECT_TRUE(option_is_default(other, o)) << other.key;
+      if (&other != &row) {
+        EXPECT_TRUE(option_is_default(other, o)) << other.key;
+      }
 
     // As the reproduce and job commands print it, typed again.
     const std::string text = option_command_text(o, OptionSet::kAll);
@@ -203,6 +211,25 @@ TEST(RenderOptionTable, ImageChangingRowsTagTheReferenceAndTheImageHeader) {
     EXPECT_NE(line.find(std::string(row.key) + "=" + kSampleValues.at(row.key)), std::string::npos)
         << line;
   }
+}
+
+TEST(RenderOptionTable, SweepAxesOfTheSameNameSetWhatTheOptionSets) {
+  // The sweep's axes (compare/src/sweep_axes.cpp) are a table of their own; where an axis and
+  // an option share a name, the axis must set exactly what the option sets.
+  const RenderCliOptions defaults;
+  int shared = 0;
+  for (const SweepAxis& axis : sweep_axes()) {
+    const RenderOptionRow* row = find_render_option(axis.name);
+    if (!row) continue;  // a scene value without an option (shutter, grid_size, filter)
+    SCOPED_TRACE(axis.name);
+    ++shared;
+    Scene scene;
+    apply_overrides(scene, defaults);
+    RenderSettings settings = render_settings_for(defaults, Backend::kCpu);
+    axis.apply(axis.canonical(kSampleValues.at(row->key)), scene, settings);
+    EXPECT_EQ(renderer_state(scene, settings), renderer_state(with_value(*row), Backend::kCpu));
+  }
+  EXPECT_EQ(shared, 8);
 }
 
 TEST(RenderOptionTable, ReferenceTagsKeepTheirNames) {
