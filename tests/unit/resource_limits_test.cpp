@@ -5,20 +5,34 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "command_fixture.h"
 #include "reyes/backend/render.h"
 #include "reyes/compare/exit_codes.h"
 #include "reyes/cpu/cpu_renderer.h"
+#include "reyes/frame/frame_setup.h"
 #include "reyes/scene/rib_parser.h"
 #include "test_scenes.h"
 
 namespace fs = std::filesystem;
+
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define REYES_HAS_ADDRESS_SANITIZER 1
+#endif
+#endif
+#ifndef REYES_HAS_ADDRESS_SANITIZER
+#define REYES_HAS_ADDRESS_SANITIZER 0
+#endif
 
 namespace reyes {
 namespace {
@@ -227,6 +241,63 @@ TEST_F(LimitsCommand, PeakMemoryStaysWithinTheEstimate) {
             kExitOutOfMemory);
   EXPECT_NE(err().find("256 MiB (--max-memory)"), std::string::npos) << err();
   EXPECT_FALSE(fs::exists(dir_ / "u.exr"));
+}
+
+// The estimate against the measured peak on static, moving (2, 3 and 4 motion keys) and
+// displaced frames: above the measurement (the process's own code and libraries included), at
+// most kEstimateFactor times it, and never below the exact terms (sample buffers and image).
+TEST_F(LimitsCommand, EstimateBoundsThePeakOfStaticMovingAndDisplacedFrames) {
+#if defined(__SANITIZE_ADDRESS__) || REYES_HAS_ADDRESS_SANITIZER
+  GTEST_SKIP() << "under AddressSanitizer the peak RSS holds its shadow memory, redzones and "
+                  "quarantine, not what the renderer allocates";
+#endif
+  // How far above the peak the estimate may be (measured: 1.29x-1.52x; docs/reliability.md).
+  constexpr double kEstimateFactor = 2.0;
+  const auto fixture_text = [](const std::string& name) {
+    std::ifstream in(std::string(REYES_FIXTURES_DIR) + "/" + name + ".rib");
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  // mb_spin's four keys made three (0, 18 and 36 degrees).
+  std::string three = fixture_text("mb_spin");
+  const std::string four_keys =
+      "MotionBegin [0 0.333333 0.666667 1]\n      Rotate 0 0 0 1\n      Rotate 12 0 0 1\n"
+      "      Rotate 24 0 0 1\n      Rotate 36 0 0 1\n";
+  ASSERT_NE(three.find(four_keys), std::string::npos);
+  three.replace(three.find(four_keys), four_keys.size(),
+                "MotionBegin [0 0.5 1]\n      Rotate 0 0 0 1\n      Rotate 18 0 0 1\n"
+                "      Rotate 36 0 0 1\n");
+  std::ofstream(dir_ / "mb_spin3.rib") << three;
+  const std::vector<std::pair<std::string, int>> frames = {
+      {std::string(REYES_FIXTURES_DIR) + "/teapot.rib", 1},
+      {std::string(REYES_FIXTURES_DIR) + "/mb_translate.rib", 2},
+      {(dir_ / "mb_spin3.rib").string(), 3},
+      {std::string(REYES_FIXTURES_DIR) + "/mb_spin.rib", 4},
+      {std::string(REYES_FIXTURES_DIR) + "/displaced_teapot.rib", 1},
+  };
+  for (const auto& [path, keys] : frames) {
+    SCOPED_TRACE(path);
+    ASSERT_EQ(reyes("render " + path + " -q --resolution 512x512 --spp 16 -o " +
+                    (dir_ / "f.exr").string() + " --stats " + (dir_ / "f.json").string()),
+              0)
+        << err();
+    nlohmann::json stats;
+    std::ifstream(dir_ / "f.json") >> stats;
+    Scene scene = parse_rib_file(path);
+    scene.options.xres = scene.options.yres = 512;
+    scene.options.pixel_samples_x = scene.options.pixel_samples_y = 4;
+    update_camera(scene.options);
+    EXPECT_EQ(frame_motion(scene).keys.count, keys);
+    const FrameMemoryEstimate e = estimate_frame_memory(scene, RenderSettings{});
+    const double peak = stats["peak_rss_bytes"].get<double>();
+    std::printf("[memory] %s: %d key(s), peak %.0f MiB, estimate %.0f MiB (%s)\n",
+                std::filesystem::path(path).filename().c_str(), keys, peak / (1 << 20),
+                e.total() / (1 << 20), e.describe().c_str());
+    EXPECT_LT(peak, e.total()) << e.describe();
+    EXPECT_LT(e.total(), kEstimateFactor * peak) << e.describe();
+    EXPECT_GT(peak, e.sample_buffers + e.image) << e.describe();
+  }
 }
 
 }  // namespace
