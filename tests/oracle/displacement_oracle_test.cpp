@@ -14,11 +14,13 @@
 #include <string>
 
 #include "height_map_fixture.h"
+#include "process_helpers.h"
 #include "render_cli.h"
 #include "reyes/compare/frame_warnings.h"
 #include "reyes/compare/oracle.h"
 #include "reyes/cpu/cpu_renderer.h"
 #include "reyes/scene/rib_parser.h"
+#include "rib_test_helpers.h"
 
 namespace reyes {
 namespace {
@@ -182,10 +184,7 @@ TEST(DisplacementOracle, MovingDisplacedGridsPassTheMovingOracle) {
   // mb_translate.rib (the teapot translated over the shutter) with bumps: every motion key is
   // displaced by the same amount along its own normal, and the moving oracle (Embree with
   // ray time on the dump's key positions) agrees with the 3D sampler.
-  std::ifstream in(std::string(REYES_FIXTURES_DIR) + "/mb_translate.rib");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string rib = text.str();
+  std::string rib = test::read_text(rib_test::fixture("mb_translate.rib"));
   const std::string motion = "    MotionBegin [0 1]";
   ASSERT_NE(rib.find(motion), std::string::npos);
   rib.insert(rib.find(motion),
@@ -217,10 +216,7 @@ TEST(DisplacementOracle, MovingDisplacedGridsPassTheMovingOracle) {
 // mb_spin.rib (the teapot turned 0, 12, 24, 36 degrees about its object z axis at four keys)
 // with `displacement` inserted before its motion block, rendered with its dumps.
 StageData spinning_teapot(const std::string& displacement) {
-  std::ifstream in(std::string(REYES_FIXTURES_DIR) + "/mb_spin.rib");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string rib = text.str();
+  std::string rib = test::read_text(rib_test::fixture("mb_spin.rib"));
   const std::string motion = "    MotionBegin [0 0.333333 0.666667 1]";
   EXPECT_NE(rib.find(motion), std::string::npos);
   rib.insert(rib.find(motion), displacement);
@@ -236,23 +232,8 @@ StageData spinning_teapot(const std::string& displacement) {
 // Transform, RenderMan's row vectors: p_camera = p_object * Rotate(12 k) * Transform),
 // independent of the parser.
 glm::dmat4 spin_key_motion(int key) {
-  const double m[16] = {-0.840432355,
-                        -0.243686424,
-                        -0.484035519,
-                        0,
-                        0.541916467,
-                        -0.377921631,
-                        -0.750667559,
-                        0,
-                        0,
-                        0.893192122,
-                        -0.449675253,
-                        0,
-                        0.210108089,
-                        -1.05556855,
-                        11.7132852,
-                        1};
-  const glm::dmat4 camera = glm::make_mat4(m);  // column-major: the row-vector matrix transposed
+  const glm::dmat4 camera =
+      glm::make_mat4(rib_test::kTeapotCamera);  // column-major: the row-vector matrix transposed
   const glm::dmat4 turn = glm::rotate(glm::dmat4(1), glm::radians(12.0 * key), glm::dvec3(0, 0, 1));
   return camera * turn * glm::inverse(camera);
 }

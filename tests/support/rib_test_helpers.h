@@ -18,6 +18,25 @@ using reyes::RibParseOptions;
 using reyes::Scene;
 using reyes::Vec3;
 
+// The `Transform` of the teapot fixtures (teapot, mb_spin, mb_translate, displaced_teapot, ...),
+// as the files write it: RenderMan's row-vector matrix, p_camera = p_world * M.
+inline const double kTeapotCamera[16] = {-0.840432355,
+                                         -0.243686424,
+                                         -0.484035519,
+                                         0,
+                                         0.541916467,
+                                         -0.377921631,
+                                         -0.750667559,
+                                         0,
+                                         0,
+                                         0.893192122,
+                                         -0.449675253,
+                                         0,
+                                         0.210108089,
+                                         -1.05556855,
+                                         11.7132852,
+                                         1};
+
 inline Scene parse(const std::string& text, const RibParseOptions& options = {}) {
   return reyes::parse_rib_string(text, "test.rib", options);
 }

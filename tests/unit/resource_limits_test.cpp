@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "command_fixture.h"
+#include "process_helpers.h"
 #include "reyes/backend/render.h"
 #include "reyes/compare/exit_codes.h"
 #include "reyes/cpu/cpu_renderer.h"
@@ -253,14 +254,9 @@ TEST_F(LimitsCommand, EstimateBoundsThePeakOfStaticMovingAndDisplacedFrames) {
 #endif
   // How far above the peak the estimate may be (measured: 1.29x-1.52x; docs/reliability.md).
   constexpr double kEstimateFactor = 2.0;
-  const auto fixture_text = [](const std::string& name) {
-    std::ifstream in(std::string(REYES_FIXTURES_DIR) + "/" + name + ".rib");
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  };
+
   // mb_spin's four keys made three (0, 18 and 36 degrees).
-  std::string three = fixture_text("mb_spin");
+  std::string three = test::read_text(std::string(REYES_FIXTURES_DIR) + "/mb_spin.rib");
   const std::string four_keys =
       "MotionBegin [0 0.333333 0.666667 1]\n      Rotate 0 0 0 1\n      Rotate 12 0 0 1\n"
       "      Rotate 24 0 0 1\n      Rotate 36 0 0 1\n";

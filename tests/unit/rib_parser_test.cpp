@@ -62,22 +62,7 @@ TEST(RibParser, TeapotParses) {
   EXPECT_EQ(s.primitives[0].source_line, 16u);  // line 15 is "# rim"
   EXPECT_EQ(s.source_path, fixture("teapot.rib"));
   // The first control point (1.4, 0, 2.4) times the row-vector camera matrix of the file.
-  const double M[16] = {-0.840432355,
-                        -0.243686424,
-                        -0.484035519,
-                        0,
-                        0.541916467,
-                        -0.377921631,
-                        -0.750667559,
-                        0,
-                        0,
-                        0.893192122,
-                        -0.449675253,
-                        0,
-                        0.210108089,
-                        -1.05556855,
-                        11.7132852,
-                        1};
+  const double* M = kTeapotCamera;
   double p[4] = {1.4, 0, 2.4, 1}, q[3];
   for (int j = 0; j < 3; ++j) q[j] = p[0] * M[j] + p[1] * M[4 + j] + p[2] * M[8 + j] + M[12 + j];
   expect_near(s.primitives[0].patch.p[0], Vec3<double>(q[0], q[1], q[2]));
@@ -471,7 +456,8 @@ TEST(RibParser, UnknownRequestWarnsAndSkipsItsArguments) {
 
 TEST(RibParser, UnsupportedGeometryGivesOneWarningPerKind) {
   Scene s = parse(
-      "WorldBegin\nPoints \"P\" [0 0 0]\nBlobby 1 [1001 0] [1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1] [\"\"]\n"
+      "WorldBegin\nPoints \"P\" [0 0 0]\nBlobby 1 [1001 0] [1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1] "
+      "[\"\"]\n"
       "Points \"P\" [0 0 0]\nPoints \"P\" [1 1 1] \"uniform float foo\" [1]\n"
       "Blobby 1 [1001 0] [1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1] [\"\"]\n" +
       kUnitBilinear + "WorldEnd\n");
