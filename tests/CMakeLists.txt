@@ -77,6 +77,7 @@ set(REYES_UNIT_TESTS
     unit/rib_parser_test.cpp
     unit/rib_quadric_test.cpp
     unit/rib_subdivision_test.cpp
+    unit/sample_strata_test.cpp
     unit/sampler_test.cpp
     unit/shading_grid_test.cpp
     unit/shading_pixels_test.cpp

@@ -211,6 +211,8 @@ nlohmann::json series_json(const Series& s, const SeriesFigures& f) {
   js["samples_total"] = s.stats.samples_total;
   js["samples_tested"] = s.stats.samples_tested;
   js["samples_covered"] = s.stats.samples_covered;
+  js["samples_hit"] = s.stats.samples_hit;
+  js["sample_test_efficiency"] = sample_test_efficiency(s.stats);
   js["micropolygons_per_s"] = f.mpolys_per_s * 1e6;
   js["samples_per_s"] = f.gsamples_per_s * 1e9;
   js["max_split_depth"] = s.stats.max_split_depth;
@@ -236,6 +238,11 @@ std::map<std::string, double> print_series_table(const BenchRun& run, int width,
     j["results"][s.name] = series_json(s, f);
     median_ms[s.name] = f.median_ms;
   }
+  // Covered tests over tests: what share of the rasterizer's sample tests found coverage.
+  std::printf("sample-test efficiency:");
+  for (const Series& s : run.series)
+    std::printf(" %s %.2f %%", s.name.c_str(), 100.0 * sample_test_efficiency(s.stats));
+  std::printf("\n");
   return median_ms;
 }
 

@@ -20,8 +20,7 @@ nlohmann::json stats_to_json(const RenderStats& s) {
   j["sample"] = {{"samples_total", s.samples_total},
                  {"samples_tested", s.samples_tested},
                  {"samples_hit", s.samples_hit},
-                 {"sample_test_efficiency",
-                  s.samples_tested ? double(s.samples_hit) / double(s.samples_tested) : 0.0},
+                 {"sample_test_efficiency", sample_test_efficiency(s)},
                  {"samples_covered", s.samples_covered},
                  {"micropolygons_outside_guard_band", s.micropolygons_outside_guard_band}};
   j["time_ms"] = s.stage_ms;

@@ -98,7 +98,7 @@ __device__ inline void sample_moving_grid_placed(const DeviceFrame& f, const Gri
             moving_corners<K>(f.params.camera, f.params.motion, P,
                               sample_time_lens(target, cx, cy, s), c);
             if (c[0].valid && c[1].valid && c[2].valid && c[3].valid) {
-              const CellPixels r = cell_pixels(target, corner_bound(c), cx, cy, k);
+              const CellPixels r = cell_pixels(target, corner_bound(c), cx, cy, k, s);
               n = unsigned(r.count());
               px0 = int32_t(r.px0), py0 = int32_t(r.py0), columns = int32_t(r.columns());
               for (int q = 0; q < 4; ++q)

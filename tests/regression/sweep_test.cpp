@@ -59,14 +59,16 @@ TEST(Sweep, TwoByTwoOnASmallScene) {
     EXPECT_TRUE(fs::exists(dir + "/points/" + p["key"].get<std::string>() + ".heat.png"));
   }
   // Properties the measurements must have, whatever the machine: halving the shading rate
-  // about doubles the micropolygons; four times the samples tests about four times as many
-  // and (Monte Carlo) lowers the error against the 256-spp reference.
+  // about doubles the micropolygons; four times the samples covers about four times as many
+  // (tests grow less: only the strata a micropolygon's bound meets are tested) and (Monte
+  // Carlo) lowers the error against the 256-spp reference.
   for (const char* sr : {"1", "0.5"}) {
     const auto* one = point_with(points, sr, "1");
     const auto* four = point_with(points, sr, "4");
     ASSERT_TRUE(one && four);
     EXPECT_LT((*four)["error"]["rmse"].get<double>(), (*one)["error"]["rmse"].get<double>());
-    EXPECT_GT((*four)["samples_tested"].get<double>(), 3 * (*one)["samples_tested"].get<double>());
+    EXPECT_GT((*four)["samples_hit"].get<double>(), 3 * (*one)["samples_hit"].get<double>());
+    EXPECT_GT((*four)["samples_tested"].get<double>(), (*one)["samples_tested"].get<double>());
   }
   EXPECT_GT((*point_with(points, "0.5", "1"))["micropolygons"].get<double>(),
             1.4 * (*point_with(points, "1", "1"))["micropolygons"].get<double>());

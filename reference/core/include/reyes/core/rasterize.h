@@ -187,10 +187,51 @@ REYES_HDI bool nearest_footprint(const RasterTarget& target, const RasterVertex<
   return !(z < T(target.near_clip) || z > T(target.far_clip));
 }
 
+// Triangle `tri` of a micropolygon set up for coverage tests (live: not degenerate nor culled),
+// with its corners' indices in the micropolygon and their depths.
+template <typename T>
+struct RasterTriangle {
+  EdgeTriangle t;
+  int idx[3];
+  T z3[3];
+  bool live;
+};
+
+template <typename T>
+REYES_HDI RasterTriangle<T> raster_triangle(const RasterVertex<T> corner[4], int tri,
+                                            bool cull_backfacing, bool flip) {
+  RasterTriangle<T> r;
+  triangle_corners(tri, flip, r.idx);
+  const RasterVertex<T> a = corner_at(corner, r.idx[0]), b = corner_at(corner, r.idx[1]),
+                        c = corner_at(corner, r.idx[2]);
+  r.live = setup_triangle(a.p, b.p, c.p, cull_backfacing, r.t);
+  r.z3[0] = a.z, r.z3[1] = b.z, r.z3[2] = c.z;
+  return r;
+}
+
+// Coverage of the sample at (sx, sy) by one set-up triangle: visit(depth, weights[4]) when it
+// covers it inside the depth range.
+template <typename T, typename Visitor>
+REYES_HDI void cover_with_triangle(const RasterTarget& target, const RasterTriangle<T>& r,
+                                   int32_t sx, int32_t sy, Visitor& visit) {
+  const EdgeTriangle& t = r.t;
+  if (!r.live || sx < t.min_x || sx > t.max_x || sy < t.min_y || sy > t.max_y) return;
+  int64_t e[3];
+  if (!triangle_covers(t, sx, sy, e)) return;
+  const T z = interpolate(t, e, r.z3);
+  if (z < T(target.near_clip) || z > T(target.far_clip)) return;
+  T w[4];
+  corner_weights(t, e, r.idx, w);
+  visit(z, w);
+}
+
 // Corners of micropolygon (i, j): 0 = (i, j), 1 = (i+1, j), 2 = (i+1, j+1), 3 = (i, j+1).
-// The visitor is called as visit(sample_index, depth, weights[4]) for each covered sample,
-// with weights over the four corners (they sum to one). `cull_backfacing`: Sides 1; `flip`:
-// the primitive's outward normal is -(dPdu x dPdv). Returns the number of samples tested.
+// Each sample of the strata the bound of its two triangles meets, in each pixel the bound
+// touches, is tested once, against triangle 0 and then triangle 1 (a sample's calls keep that
+// order, which rasterize_micropolygon_sample reproduces). The visitor is called as
+// visit(sample_index, depth, weights[4]) for each covered sample, with weights over the four
+// corners (they sum to one). `cull_backfacing`: Sides 1; `flip`: the primitive's outward normal is
+// -(dPdu x dPdv). Returns the number of samples tested.
 template <typename T, typename Visitor>
 REYES_HD uint32_t rasterize_micropolygon(const RasterTarget& target,
                                          const RasterVertex<T> corner[4], bool cull_backfacing,
@@ -209,38 +250,41 @@ REYES_HD uint32_t rasterize_micropolygon(const RasterTarget& target,
     for (int s = 0; s < spp; ++s) visit(base + uint32_t(s), z, w);
     return uint32_t(spp);
   }
-  for (int tri = 0; tri < 2; ++tri) {
-    int idx[3];
-    triangle_corners(tri, flip, idx);
-    const RasterVertex<T> a = corner_at(corner, idx[0]), b = corner_at(corner, idx[1]),
-                          c = corner_at(corner, idx[2]);
-    EdgeTriangle t;
-    if (!setup_triangle(a.p, b.p, c.p, cull_backfacing, t)) continue;
-    int64_t px0 = floor_div_subpixel(t.min_x), px1 = floor_div_subpixel(t.max_x);
-    int64_t py0 = floor_div_subpixel(t.min_y), py1 = floor_div_subpixel(t.max_y);
-    px0 = px0 < 0 ? 0 : px0;
-    py0 = py0 < row0 ? row0 : py0;
-    px1 = px1 >= width ? width - 1 : px1;
-    py1 = py1 >= row_end ? row_end - 1 : py1;
-    const T z3[3] = {a.z, b.z, c.z};
-    for (int64_t py = py0; py <= py1; ++py) {
-      for (int64_t px = px0; px <= px1; ++px) {
-        // (window_sample_index, from locals: the visitor's stores may alias the target)
-        const uint32_t base = uint32_t(((py - row0) * width + px) * spp);
-        for (int s = 0; s < spp; ++s) {
+  const RasterTriangle<T> t0 = raster_triangle(corner, 0, cull_backfacing, flip);
+  const RasterTriangle<T> t1 = raster_triangle(corner, 1, cull_backfacing, flip);
+  if (!t0.live && !t1.live) return 0;
+  // The bound of the live triangles: each sample in it is tested once, against both.
+  const EdgeTriangle& first = t0.live ? t0.t : t1.t;
+  const EdgeTriangle& second = t1.live ? t1.t : t0.t;
+  const int64_t min_x = first.min_x < second.min_x ? first.min_x : second.min_x;
+  const int64_t max_x = first.max_x > second.max_x ? first.max_x : second.max_x;
+  const int64_t min_y = first.min_y < second.min_y ? first.min_y : second.min_y;
+  const int64_t max_y = first.max_y > second.max_y ? first.max_y : second.max_y;
+  int64_t px0 = floor_div_subpixel(min_x), px1 = floor_div_subpixel(max_x);
+  int64_t py0 = floor_div_subpixel(min_y), py1 = floor_div_subpixel(max_y);
+  px0 = px0 < 0 ? 0 : px0;
+  py0 = py0 < row0 ? row0 : py0;
+  px1 = px1 >= width ? width - 1 : px1;
+  py1 = py1 >= row_end ? row_end - 1 : py1;
+  const int strata_x = target.sampler.strata_x, strata_y = target.sampler.strata_y;
+  for (int64_t py = py0; py <= py1; ++py) {
+    // Only the strata the bound meets hold samples the micropolygon can cover (ascending s).
+    const StratumSpan rows =
+        strata_meeting(strata_y, min_y - py * kSubpixel, max_y - py * kSubpixel);
+    for (int64_t px = px0; px <= px1; ++px) {
+      const StratumSpan columns =
+          strata_meeting(strata_x, min_x - px * kSubpixel, max_x - px * kSubpixel);
+      // (window_sample_index, from locals: the visitor's stores may alias the target)
+      const uint32_t base = uint32_t(((py - row0) * width + px) * spp);
+      for (int ry = rows.c0; ry <= rows.c1; ++ry)
+        for (int s = ry * strata_x + columns.c0; s <= ry * strata_x + columns.c1; ++s) {
           int32_t sx, sy;
           window_sample_position(target, base + uint32_t(s), px, py, s, sx, sy);
           ++tested;
-          if (sx < t.min_x || sx > t.max_x || sy < t.min_y || sy > t.max_y) continue;
-          int64_t e[3];
-          if (!triangle_covers(t, sx, sy, e)) continue;
-          T z = interpolate(t, e, z3);
-          if (z < T(target.near_clip) || z > T(target.far_clip)) continue;
-          T w[4];
-          corner_weights(t, e, idx, w);
-          visit(base + uint32_t(s), z, w);
+          auto at_sample = [&](T z, const T* w) { visit(base + uint32_t(s), z, w); };
+          cover_with_triangle(target, t0, sx, sy, at_sample);
+          cover_with_triangle(target, t1, sx, sy, at_sample);
         }
-      }
     }
   }
   return tested;
@@ -267,26 +311,15 @@ REYES_HD int rasterize_micropolygon_sample(const RasterTarget& target,
     visit(z, w);
     return 1;
   }
+  // (A covered sample lies inside its triangle's bounding box, so the rasterizer's pixel and
+  // strata loops would have reached it.)
   int calls = 0;
-  for (int tri = 0; tri < 2; ++tri) {
-    int idx[3];
-    triangle_corners(tri, flip, idx);
-    const RasterVertex<T> a = corner_at(corner, idx[0]), b = corner_at(corner, idx[1]),
-                          c = corner_at(corner, idx[2]);
-    EdgeTriangle t;
-    if (!setup_triangle(a.p, b.p, c.p, cull_backfacing, t)) continue;
-    // (A covered sample lies inside the triangle's bounding box, so the rasterizer's pixel
-    // and bounding-box loops would have reached it.)
-    int64_t e[3];
-    if (!triangle_covers(t, sx, sy, e)) continue;
-    const T z3[3] = {a.z, b.z, c.z};
-    T z = interpolate(t, e, z3);
-    if (z < T(target.near_clip) || z > T(target.far_clip)) continue;
-    T w[4];
-    corner_weights(t, e, idx, w);
+  auto counted = [&](T z, const T* w) {
     visit(z, w);
     ++calls;
-  }
+  };
+  cover_with_triangle(target, raster_triangle(corner, 0, cull_backfacing, flip), sx, sy, counted);
+  cover_with_triangle(target, raster_triangle(corner, 1, cull_backfacing, flip), sx, sy, counted);
   return calls;
 }
 

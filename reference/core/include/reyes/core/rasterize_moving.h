@@ -147,24 +147,12 @@ REYES_HDI int cover_sample(const RasterTarget& target, const RasterVertex<T> cor
   // below, lies inside it, so this changes no result).
   if (sx < bound.x0 || sx > bound.x1 || sy < bound.y0 || sy > bound.y1) return 0;
   int calls = 0;
-  for (int tri = 0; tri < 2; ++tri) {
-    int idx[3];
-    triangle_corners(tri, flip, idx);
-    const RasterVertex<T> a = corner_at(corner, idx[0]), b = corner_at(corner, idx[1]),
-                          c = corner_at(corner, idx[2]);
-    EdgeTriangle t;
-    if (!setup_triangle(a.p, b.p, c.p, cull_backfacing, t)) continue;
-    if (sx < t.min_x || sx > t.max_x || sy < t.min_y || sy > t.max_y) continue;
-    int64_t e[3];
-    if (!triangle_covers(t, sx, sy, e)) continue;
-    const T z3[3] = {a.z, b.z, c.z};
-    const T z = interpolate(t, e, z3);
-    if (z < T(target.near_clip) || z > T(target.far_clip)) continue;
-    T w[4];
-    corner_weights(t, e, idx, w);
+  auto counted = [&](T z, const T* w) {
     visit(z, w);
     ++calls;
-  }
+  };
+  cover_with_triangle(target, raster_triangle(corner, 0, cull_backfacing, flip), sx, sy, counted);
+  cover_with_triangle(target, raster_triangle(corner, 1, cull_backfacing, flip), sx, sy, counted);
   return calls;
 }
 
@@ -187,8 +175,8 @@ REYES_HDI bool cell_reached(int64_t c, int64_t lo, int64_t hi, int k) {
   return hi - lo + 1 >= k || ((c - lo) % k + k) % k <= hi - lo;
 }
 
-// The pixels of pattern cell (cx, cy), every k-th, that a micropolygon placed for that cell's
-// sample s touches: its corners' bound, clamped to the window.
+// The pixels of pattern cell (cx, cy), every k-th, whose sample s can lie in the bound of a
+// micropolygon placed for that cell's sample s, clamped to the window.
 struct CellPixels {
   int64_t px0, py0, px1, py1;
   int k;
@@ -198,11 +186,18 @@ struct CellPixels {
 };
 
 REYES_HDI CellPixels cell_pixels(const RasterTarget& target, const CornerBound& b, int cx, int cy,
-                                 int k) {
+                                 int k, int s) {
   CellPixels r;
   r.k = k;
-  r.px0 = floor_div_subpixel(b.x0), r.px1 = floor_div_subpixel(b.x1);
-  r.py0 = floor_div_subpixel(b.y0), r.py1 = floor_div_subpixel(b.y1);
+  // Only pixels whose sample s can lie in the bound: its stratum's offsets, shifted by the
+  // pixel, must meet the bound (a narrower range than the pixels the bound touches).
+  const int strata_x = target.sampler.strata_x, strata_y = target.sampler.strata_y;
+  const int64_t lo_x = stratum_low(strata_x, s % strata_x);
+  const int64_t hi_x = stratum_high(strata_x, s % strata_x);
+  const int64_t lo_y = stratum_low(strata_y, s / strata_x);
+  const int64_t hi_y = stratum_high(strata_y, s / strata_x);
+  r.px0 = floor_div_subpixel(b.x0 - hi_x + kSubpixel - 1), r.px1 = floor_div_subpixel(b.x1 - lo_x);
+  r.py0 = floor_div_subpixel(b.y0 - hi_y + kSubpixel - 1), r.py1 = floor_div_subpixel(b.y1 - lo_y);
   r.px0 = r.px0 < 0 ? 0 : r.px0;
   r.py0 = r.py0 < target.row0 ? target.row0 : r.py0;
   r.px1 = r.px1 >= target.width ? target.width - 1 : r.px1;
@@ -405,7 +400,7 @@ REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, cons
           moving_corners<K>(cam, motion, P, sample_time_lens(target, cx, cy, s), c);
           if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) continue;
           const CornerBound b = corner_bound(c);
-          const CellPixels r = cell_pixels(target, b, cx, cy, k);
+          const CellPixels r = cell_pixels(target, b, cx, cy, k, s);
           for (int64_t py = r.py0; py <= r.py1; py += k)
             for (int64_t px = r.px0; px <= r.px1; px += k) {
               int32_t sx, sy;

@@ -41,6 +41,16 @@ enum SampleDimension : uint32_t {
   kDimLensV = 4
 };
 
+// The fixed-point offset inside its pixel (always in [0, kSubpixel)) of a sample of stratum c
+// of n along one axis, at jitter j in [0, 1) of the stratum.
+REYES_HDI int32_t stratum_offset(int n, int c, float j) {
+  int32_t o = int32_t((float(c) + j) * (float(kSubpixel) / float(n)));
+  // Rounding down may land one unit inside the previous stratum: keep each sample in its own.
+  const int32_t lo = (c * kSubpixel + n - 1) / n;
+  o = o < lo ? lo : o;
+  return o < kSubpixel ? o : kSubpixel - 1;
+}
+
 // Position of sample s of pixel (px, py) in fixed point (1/256 px): stratified, jittered.
 REYES_HDI void sample_position(const SamplerParams& p, int px, int py, int s, int32_t& x,
                                int32_t& y) {
@@ -50,18 +60,38 @@ REYES_HDI void sample_position(const SamplerParams& p, int px, int py, int s, in
     jx = unit_float(hash5(uint32_t(px), uint32_t(py), uint32_t(s), p.seed, kDimX));
     jy = unit_float(hash5(uint32_t(px), uint32_t(py), uint32_t(s), p.seed, kDimY));
   }
-  // Stratum offset in fixed-point units, always inside [0, kSubpixel) of the pixel.
-  int32_t ox = int32_t((float(sx) + jx) * (float(kSubpixel) / float(p.strata_x)));
-  int32_t oy = int32_t((float(sy) + jy) * (float(kSubpixel) / float(p.strata_y)));
-  // Rounding down may land one unit inside the previous stratum: keep each sample in its own.
-  const int32_t lo_x = (sx * kSubpixel + p.strata_x - 1) / p.strata_x;
-  const int32_t lo_y = (sy * kSubpixel + p.strata_y - 1) / p.strata_y;
-  ox = ox < lo_x ? lo_x : ox;
-  oy = oy < lo_y ? lo_y : oy;
-  ox = ox < kSubpixel ? ox : kSubpixel - 1;
-  oy = oy < kSubpixel ? oy : kSubpixel - 1;
-  x = int32_t(px) * kSubpixel + ox;
-  y = int32_t(py) * kSubpixel + oy;
+  x = int32_t(px) * kSubpixel + stratum_offset(p.strata_x, sx, jx);
+  y = int32_t(py) * kSubpixel + stratum_offset(p.strata_y, sy, jy);
+}
+
+// The fixed-point offsets stratum_offset can give stratum c of n at any jitter:
+// [stratum_low, stratum_high], its clamps and float rounding included (sample_strata_test
+// checks every n up to kSubpixel at the jitter's extremes; the offset grows with the jitter).
+// Strata narrower than a unit (n > kSubpixel) share units; any offset is then possible.
+REYES_HDI int32_t stratum_low(int n, int c) {
+  return n > kSubpixel ? 0 : (c * kSubpixel + n - 1) / n;
+}
+REYES_HDI int32_t stratum_high(int n, int c) {
+  if (n > kSubpixel) return kSubpixel - 1;
+  const int32_t h = ((c + 1) * kSubpixel) / n;
+  return h < kSubpixel - 1 ? h : kSubpixel - 1;
+}
+
+// The strata [c0, c1] of n along one axis whose offsets can meet [lo, hi], a range of units
+// that meets the pixel (clamped to it): the c with stratum_high(n, c) >= lo and stratum_low(n, c)
+// <= hi. The rasterizers test only the samples of strata a micropolygon's bound meets.
+struct StratumSpan {
+  int c0, c1;
+};
+REYES_HDI StratumSpan strata_meeting(int n, int64_t lo, int64_t hi) {
+  if (n > kSubpixel) return {0, n - 1};
+  lo = lo < 0 ? 0 : lo > kSubpixel - 1 ? kSubpixel - 1 : lo;
+  hi = hi < 0 ? 0 : hi > kSubpixel - 1 ? kSubpixel - 1 : hi;
+  // floor((c + 1) kSubpixel / n) >= lo  <=>  c >= ceil(lo n / kSubpixel) - 1;
+  // ceil(c kSubpixel / n) <= hi  <=>  c <= floor(hi n / kSubpixel).
+  const int c0 = int((lo * n + kSubpixel - 1) >> kSubpixelBits) - 1;
+  const int c1 = int((hi * n) >> kSubpixelBits);
+  return {c0 < 0 ? 0 : c0, c1 < n - 1 ? c1 : n - 1};
 }
 
 // A permutation of [0, n) chosen by `seed`: cycle-walking a bijection of the k-bit integers

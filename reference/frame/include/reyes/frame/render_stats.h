@@ -39,4 +39,9 @@ struct RenderStats {
   std::map<std::string, uint64_t> counters;
 };
 
+// The share of the rasterizer's sample tests that found coverage (0 when none was tested).
+inline double sample_test_efficiency(const RenderStats& s) {
+  return s.samples_tested ? double(s.samples_hit) / double(s.samples_tested) : 0.0;
+}
+
 }  // namespace reyes
