@@ -311,15 +311,28 @@ REYES_HD int rasterize_micropolygon_sample(const RasterTarget& target,
     visit(z, w);
     return 1;
   }
-  // (A covered sample lies inside its triangle's bounding box, so the rasterizer's pixel and
-  // strata loops would have reached it.)
+  // One triangle set up at a time (the device's per-sample resolve: two set up at once, as
+  // raster_triangle would hold them, took 114 -> 171 registers and slowed it 1.9x).
   int calls = 0;
-  auto counted = [&](T z, const T* w) {
+  for (int tri = 0; tri < 2; ++tri) {
+    int idx[3];
+    triangle_corners(tri, flip, idx);
+    const RasterVertex<T> a = corner_at(corner, idx[0]), b = corner_at(corner, idx[1]),
+                          c = corner_at(corner, idx[2]);
+    EdgeTriangle t;
+    if (!setup_triangle(a.p, b.p, c.p, cull_backfacing, t)) continue;
+    // (A covered sample lies inside the triangle's bounding box, so the rasterizer's pixel
+    // and strata loops would have reached it.)
+    int64_t e[3];
+    if (!triangle_covers(t, sx, sy, e)) continue;
+    const T z3[3] = {a.z, b.z, c.z};
+    T z = interpolate(t, e, z3);
+    if (z < T(target.near_clip) || z > T(target.far_clip)) continue;
+    T w[4];
+    corner_weights(t, e, idx, w);
     visit(z, w);
     ++calls;
-  };
-  cover_with_triangle(target, raster_triangle(corner, 0, cull_backfacing, flip), sx, sy, counted);
-  cover_with_triangle(target, raster_triangle(corner, 1, cull_backfacing, flip), sx, sy, counted);
+  }
   return calls;
 }
 

@@ -146,13 +146,26 @@ REYES_HDI int cover_sample(const RasterTarget& target, const RasterVertex<T> cor
   // those outside the corners' bound before the edge set-up (a triangle's own bound, tested
   // below, lies inside it, so this changes no result).
   if (sx < bound.x0 || sx > bound.x1 || sy < bound.y0 || sy > bound.y1) return 0;
+  // One triangle set up at a time, in registers (see rasterize_micropolygon_sample).
   int calls = 0;
-  auto counted = [&](T z, const T* w) {
+  for (int tri = 0; tri < 2; ++tri) {
+    int idx[3];
+    triangle_corners(tri, flip, idx);
+    const RasterVertex<T> a = corner_at(corner, idx[0]), b = corner_at(corner, idx[1]),
+                          c = corner_at(corner, idx[2]);
+    EdgeTriangle t;
+    if (!setup_triangle(a.p, b.p, c.p, cull_backfacing, t)) continue;
+    if (sx < t.min_x || sx > t.max_x || sy < t.min_y || sy > t.max_y) continue;
+    int64_t e[3];
+    if (!triangle_covers(t, sx, sy, e)) continue;
+    const T z3[3] = {a.z, b.z, c.z};
+    const T z = interpolate(t, e, z3);
+    if (z < T(target.near_clip) || z > T(target.far_clip)) continue;
+    T w[4];
+    corner_weights(t, e, idx, w);
     visit(z, w);
     ++calls;
-  };
-  cover_with_triangle(target, raster_triangle(corner, 0, cull_backfacing, flip), sx, sy, counted);
-  cover_with_triangle(target, raster_triangle(corner, 1, cull_backfacing, flip), sx, sy, counted);
+  }
   return calls;
 }
 
