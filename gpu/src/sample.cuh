@@ -66,6 +66,12 @@ __device__ inline void sample_moving_grid_placed(const DeviceFrame& f, const Gri
   const bool flip = (g.flags & kGridFlipNormal) != 0;
   const int spp = target.sampler.spp(), k = pattern_cell_size(target.sampler);
   const int lane = lane_id();
+  // Sample s's stratum box, held by lane s when every box fits the warp: one shuffle per
+  // placement instead of dividing by the strata counts (a repetitive frame places each
+  // micropolygon k x k x spp times).
+  const bool boxes_in_lanes = spp <= 32;
+  const uint32_t lane_box =
+      boxes_in_lanes && lane < spp ? pack_stratum_box(stratum_box(target.sampler, lane)) : 0u;
   for (unsigned m0 = 0; m0 < mps; m0 += 32) {
     const unsigned m = m0 + unsigned(lane);
     Vec3<float> P[4][K];
@@ -93,12 +99,16 @@ __device__ inline void sample_moving_grid_placed(const DeviceFrame& f, const Gri
           float qz[4] = {};
           int32_t px0 = 0, py0 = 0, columns = 1;
           unsigned n = 0;
+          const uint32_t packed_box = boxes_in_lanes
+                                          ? __shfl_sync(~0u, lane_box, s)
+                                          : pack_stratum_box(stratum_box(target.sampler, s));
           if (reached) {
             RasterVertex<float> c[4];
             moving_corners<K>(f.params.camera, f.params.motion, P,
                               sample_time_lens(target, cx, cy, s), c);
             if (c[0].valid && c[1].valid && c[2].valid && c[3].valid) {
-              const CellPixels r = cell_pixels(target, corner_bound(c), cx, cy, k, s);
+              const CellPixels r =
+                  cell_pixels(target, corner_bound(c), cx, cy, k, unpack_stratum_box(packed_box));
               n = unsigned(r.count());
               px0 = int32_t(r.px0), py0 = int32_t(r.py0), columns = int32_t(r.columns());
               for (int q = 0; q < 4; ++q)

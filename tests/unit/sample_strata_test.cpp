@@ -80,6 +80,25 @@ TEST(SampleStrata, MeetingStrataAreThoseWhoseBoundsMeetTheRange) {
   }
 }
 
+TEST(SampleStrata, StratumBoxesPackIntoOneWord) {
+  for (int nx = 1; nx <= 16; ++nx)
+    for (int ny = 1; ny <= 16; ++ny) {
+      SamplerParams p;
+      p.strata_x = nx, p.strata_y = ny;
+      for (int s = 0; s < p.spp(); ++s) {
+        const StratumBox b = stratum_box(p, s);
+        ASSERT_EQ(b.lo_x, stratum_low(nx, s % nx));
+        ASSERT_EQ(b.hi_x, stratum_high(nx, s % nx));
+        ASSERT_EQ(b.lo_y, stratum_low(ny, s / nx));
+        ASSERT_EQ(b.hi_y, stratum_high(ny, s / nx));
+        const StratumBox u = unpack_stratum_box(pack_stratum_box(b));
+        ASSERT_EQ(std::tie(u.lo_x, u.hi_x, u.lo_y, u.hi_y),
+                  std::tie(b.lo_x, b.hi_x, b.lo_y, b.hi_y))
+            << nx << "x" << ny << " sample " << s;
+      }
+    }
+}
+
 using Visits = std::map<std::tuple<uint32_t, int>, std::tuple<float, float, float, float, float>>;
 
 // Every (sample, call) a micropolygon covers, with depth and weights.

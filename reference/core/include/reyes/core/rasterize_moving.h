@@ -199,18 +199,16 @@ struct CellPixels {
 };
 
 REYES_HDI CellPixels cell_pixels(const RasterTarget& target, const CornerBound& b, int cx, int cy,
-                                 int k, int s) {
+                                 int k, const StratumBox& box) {
   CellPixels r;
   r.k = k;
-  // Only pixels whose sample s can lie in the bound: its stratum's offsets, shifted by the
-  // pixel, must meet the bound (a narrower range than the pixels the bound touches).
-  const int strata_x = target.sampler.strata_x, strata_y = target.sampler.strata_y;
-  const int64_t lo_x = stratum_low(strata_x, s % strata_x);
-  const int64_t hi_x = stratum_high(strata_x, s % strata_x);
-  const int64_t lo_y = stratum_low(strata_y, s / strata_x);
-  const int64_t hi_y = stratum_high(strata_y, s / strata_x);
-  r.px0 = floor_div_subpixel(b.x0 - hi_x + kSubpixel - 1), r.px1 = floor_div_subpixel(b.x1 - lo_x);
-  r.py0 = floor_div_subpixel(b.y0 - hi_y + kSubpixel - 1), r.py1 = floor_div_subpixel(b.y1 - lo_y);
+  // Only pixels whose sample s can lie in the bound: its stratum's offsets (box, from
+  // stratum_box(sampler, s)), shifted by the pixel, must meet the bound (a narrower range than
+  // the pixels the bound touches).
+  r.px0 = floor_div_subpixel(b.x0 - box.hi_x + kSubpixel - 1);
+  r.px1 = floor_div_subpixel(b.x1 - box.lo_x);
+  r.py0 = floor_div_subpixel(b.y0 - box.hi_y + kSubpixel - 1);
+  r.py1 = floor_div_subpixel(b.y1 - box.lo_y);
   r.px0 = r.px0 < 0 ? 0 : r.px0;
   r.py0 = r.py0 < target.row0 ? target.row0 : r.py0;
   r.px1 = r.px1 >= target.width ? target.width - 1 : r.px1;
@@ -413,7 +411,7 @@ REYES_HD uint32_t rasterize_moving_micropolygon(const RasterTarget& target, cons
           moving_corners<K>(cam, motion, P, sample_time_lens(target, cx, cy, s), c);
           if (!(c[0].valid && c[1].valid && c[2].valid && c[3].valid)) continue;
           const CornerBound b = corner_bound(c);
-          const CellPixels r = cell_pixels(target, b, cx, cy, k, s);
+          const CellPixels r = cell_pixels(target, b, cx, cy, k, stratum_box(target.sampler, s));
           for (int64_t py = r.py0; py <= r.py1; py += k)
             for (int64_t px = r.px0; px <= r.px1; px += k) {
               int32_t sx, sy;

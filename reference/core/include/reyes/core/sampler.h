@@ -77,6 +77,25 @@ REYES_HDI int32_t stratum_high(int n, int c) {
   return h < kSubpixel - 1 ? h : kSubpixel - 1;
 }
 
+// The units inside its pixel that sample s of any pixel can take: its stratum's bounds along
+// both axes. Each bound is below kSubpixel, so the four pack into one 32-bit word (the device
+// hands a warp's boxes round by shuffle instead of dividing per placement).
+struct StratumBox {
+  int32_t lo_x, hi_x, lo_y, hi_y;
+};
+REYES_HDI StratumBox stratum_box(const SamplerParams& p, int s) {
+  const int cx = s % p.strata_x, cy = s / p.strata_x;
+  return {stratum_low(p.strata_x, cx), stratum_high(p.strata_x, cx), stratum_low(p.strata_y, cy),
+          stratum_high(p.strata_y, cy)};
+}
+REYES_HDI uint32_t pack_stratum_box(const StratumBox& b) {
+  return uint32_t(b.lo_x) | uint32_t(b.hi_x) << 8 | uint32_t(b.lo_y) << 16 | uint32_t(b.hi_y) << 24;
+}
+REYES_HDI StratumBox unpack_stratum_box(uint32_t w) {
+  return {int32_t(w & 0xffu), int32_t(w >> 8 & 0xffu), int32_t(w >> 16 & 0xffu), int32_t(w >> 24)};
+}
+static_assert(kSubpixel <= 256, "a stratum box packs its bounds into 8 bits each");
+
 // The strata [c0, c1] of n along one axis whose offsets can meet [lo, hi], a range of units
 // that meets the pixel (clamped to it): the c with stratum_high(n, c) >= lo and stratum_low(n, c)
 // <= hi. The rasterizers test only the samples of strata a micropolygon's bound meets.
