@@ -58,8 +58,8 @@ void copy_stage_data(const Scene& scene, const RenderSettings& settings,
   sd.P_later.resize(grids.P_later.size() * 3);
   for (size_t i = 0; i < grids.P_later.size(); ++i)
     for (int c = 0; c < 3; ++c) sd.P_later[i * 3 + c] = double(grids.P_later[i][c]);
-  sd.u = grids.u;
-  sd.v = grids.v;
+  sd.u.assign(grids.u.begin(), grids.u.end());
+  sd.v.assign(grids.v.begin(), grids.v.end());
   const size_t ns = buffers.keys.size();
   sd.samples.resize(ns);
   for (size_t i = 0; i < ns; ++i) {

@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "huge_page_allocator.h"
 #include "reyes/core/motion.h"
 #include "reyes/core/rasterize.h"
 #include "reyes/core/records.h"
@@ -44,10 +45,11 @@ template <typename T>
 struct GridSet {
   int keys = 1;  // motion key slots K
   std::vector<GridHeader> headers;
-  std::vector<Vec3<T>> P, N;
-  std::vector<Vec3<T>> P_later;  // keys 1..K-1, key-major: (k - 1) * P.size() + vertex
-  std::vector<float> u, v;
-  std::vector<Vec3<T>> Ci;
+  // (frame-sized: in huge pages, see huge_page_allocator.h)
+  FrameArray<Vec3<T>> P, N;
+  FrameArray<Vec3<T>> P_later;  // keys 1..K-1, key-major: (k - 1) * P.size() + vertex
+  FrameArray<float> u, v;
+  FrameArray<Vec3<T>> Ci;
   std::vector<uint32_t> leaf_hash;  // per grid
   const Vec3<T>& key_position(int key, size_t vertex) const {
     return key == 0 ? P[vertex] : P_later[size_t(key - 1) * P.size() + vertex];
@@ -88,8 +90,9 @@ void sample_grids(const RasterTarget& target, const CameraT<T>& camera, const Mo
 
 // One bucket row: `row_target` is a window of the frame (RasterTarget::row0/rows, its tables
 // the window's), `grid_list` the grids that reach it. Fills buffers.keys and buffers.color for
-// the row's samples, which the caller has sized and cleared (kEmptyKey, 0); adds the row's tests and hits to `stats` (each sample is tested in exactly
-// one row, so the frame's totals are the whole-frame sampler's).
+// the row's samples, which the caller has sized and cleared (kEmptyKey, 0); adds the row's tests
+// and hits to `stats` (each sample is tested in exactly one row, so the frame's totals are the
+// whole-frame sampler's).
 template <typename T>
 void sample_bucket_row(const RasterTarget& row_target, const CameraT<T>& camera,
                        const MotionKeys& motion, bool moving, const GridSet<T>& grids,
