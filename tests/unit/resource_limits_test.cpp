@@ -202,7 +202,35 @@ TEST(ResourceLimits, ParsesMemorySizes) {
   EXPECT_GT(available_memory_bytes(), 0u);  // /proc/meminfo on Linux
 }
 
-class LimitsCommand : public test::CommandTest {};
+// A square frame of `size` pixels at 16 spp rendered with --stats, and the estimate of the same
+// frame: the measured peak RSS against the model.
+struct MeasuredFrame {
+  bool rendered = false;
+  double peak = 0;
+  int motion_keys = 0;
+  FrameMemoryEstimate estimate;
+};
+
+class LimitsCommand : public test::CommandTest {
+ protected:
+  MeasuredFrame render_and_estimate(const std::string& path, int size) {
+    MeasuredFrame f;
+    const std::string resolution = std::to_string(size) + "x" + std::to_string(size);
+    f.rendered = reyes("render " + path + " -q --resolution " + resolution + " --spp 16 -o " +
+                       (dir_ / "f.exr").string() + " --stats " + (dir_ / "f.json").string()) == 0;
+    if (!f.rendered) return f;
+    nlohmann::json stats;
+    std::ifstream(dir_ / "f.json") >> stats;
+    f.peak = stats["peak_rss_bytes"].get<double>();
+    Scene scene = parse_rib_file(path);
+    scene.options.xres = scene.options.yres = size;
+    scene.options.pixel_samples_x = scene.options.pixel_samples_y = 4;
+    update_camera(scene.options);
+    f.motion_keys = frame_motion(scene).keys.count;
+    f.estimate = estimate_frame_memory(scene, RenderSettings{});
+    return f;
+  }
+};
 
 TEST_F(LimitsCommand, HugeFormatExits71AtOnceWithNothingWritten) {
   std::ofstream(dir_ / "big.rib") << kBigFormat;
@@ -221,18 +249,10 @@ TEST_F(LimitsCommand, PeakMemoryStaysWithinTheEstimate) {
   // peak RSS of a 1024 x 1024 x 16 spp frame (bucket rows: 48 rows of samples, 21 MiB; the
   // image, 24 MiB; the grids, about 224 MiB).
   const std::string teapot = std::string(REYES_FIXTURES_DIR) + "/teapot.rib";
-  ASSERT_EQ(reyes("render " + teapot + " -q --resolution 1024x1024 --spp 16 -o " +
-                  (dir_ / "t.exr").string() + " --stats " + (dir_ / "s.json").string()),
-            0)
-      << err();
-  nlohmann::json stats;
-  std::ifstream(dir_ / "s.json") >> stats;
-  Scene scene = parse_rib_file(teapot);
-  scene.options.xres = scene.options.yres = 1024;
-  scene.options.pixel_samples_x = scene.options.pixel_samples_y = 4;
-  update_camera(scene.options);
-  const FrameMemoryEstimate e = estimate_frame_memory(scene, RenderSettings{});
-  const double peak = stats["peak_rss_bytes"].get<double>();
+  const MeasuredFrame f = render_and_estimate(teapot, 1024);
+  ASSERT_TRUE(f.rendered) << err();
+  const FrameMemoryEstimate& e = f.estimate;
+  const double peak = f.peak;
   const double process_baseline = 150.0 * (1 << 20);  // code, libraries, the parsed scene
   EXPECT_LT(peak, e.total() + process_baseline) << e.describe();
   EXPECT_GT(peak, e.sample_buffers + e.image) << e.describe();  // the exact terms
@@ -274,19 +294,11 @@ TEST_F(LimitsCommand, EstimateBoundsThePeakOfStaticMovingAndDisplacedFrames) {
   };
   for (const auto& [path, keys] : frames) {
     SCOPED_TRACE(path);
-    ASSERT_EQ(reyes("render " + path + " -q --resolution 512x512 --spp 16 -o " +
-                    (dir_ / "f.exr").string() + " --stats " + (dir_ / "f.json").string()),
-              0)
-        << err();
-    nlohmann::json stats;
-    std::ifstream(dir_ / "f.json") >> stats;
-    Scene scene = parse_rib_file(path);
-    scene.options.xres = scene.options.yres = 512;
-    scene.options.pixel_samples_x = scene.options.pixel_samples_y = 4;
-    update_camera(scene.options);
-    EXPECT_EQ(frame_motion(scene).keys.count, keys);
-    const FrameMemoryEstimate e = estimate_frame_memory(scene, RenderSettings{});
-    const double peak = stats["peak_rss_bytes"].get<double>();
+    const MeasuredFrame f = render_and_estimate(path, 512);
+    ASSERT_TRUE(f.rendered) << err();
+    EXPECT_EQ(f.motion_keys, keys);
+    const FrameMemoryEstimate& e = f.estimate;
+    const double peak = f.peak;
     std::printf("[memory] %s: %d key(s), peak %.0f MiB, estimate %.0f MiB (%s)\n",
                 std::filesystem::path(path).filename().c_str(), keys, peak / (1 << 20),
                 e.total() / (1 << 20), e.describe().c_str());

@@ -43,10 +43,15 @@ enum SampleDimension : uint32_t {
 
 // The fixed-point offset inside its pixel (always in [0, kSubpixel)) of a sample of stratum c
 // of n along one axis, at jitter j in [0, 1) of the stratum.
+// The first unit of stratum c of n: ceil(c kSubpixel / n).
+REYES_HDI int32_t stratum_first_unit(int n, int c) {
+  return (c * kSubpixel + n - 1) / n;
+}
+
 REYES_HDI int32_t stratum_offset(int n, int c, float j) {
   int32_t o = int32_t((float(c) + j) * (float(kSubpixel) / float(n)));
   // Rounding down may land one unit inside the previous stratum: keep each sample in its own.
-  const int32_t lo = (c * kSubpixel + n - 1) / n;
+  const int32_t lo = stratum_first_unit(n, c);
   o = o < lo ? lo : o;
   return o < kSubpixel ? o : kSubpixel - 1;
 }
@@ -69,7 +74,7 @@ REYES_HDI void sample_position(const SamplerParams& p, int px, int py, int s, in
 // checks every n up to kSubpixel at the jitter's extremes; the offset grows with the jitter).
 // Strata narrower than a unit (n > kSubpixel) share units; any offset is then possible.
 REYES_HDI int32_t stratum_low(int n, int c) {
-  return n > kSubpixel ? 0 : (c * kSubpixel + n - 1) / n;
+  return n > kSubpixel ? 0 : stratum_first_unit(n, c);
 }
 REYES_HDI int32_t stratum_high(int n, int c) {
   if (n > kSubpixel) return kSubpixel - 1;
